@@ -1,0 +1,92 @@
+"""A virtual-time asyncio event loop: the same code, as fast as the CPU allows.
+
+Lockstep runs (``swarmctl fly --sim --lockstep``, regression flights in CI) must exercise the
+real station code — its TaskGroup, its timers, its loopback VRPN socket — but without waiting
+for the wall clock. ``VirtualTimeLoop`` keeps a simulated ``time()``. Whenever the loop would
+block waiting for the next timer, it first polls real IO without waiting; if nothing is ready it
+jumps its clock to that timer instead of sleeping. Real IO on loopback (the simulated VRPN
+server and our client) is delivered by the kernel as soon as it is sent, so it is always seen by
+the poll that follows.
+
+Work handed to threads would make virtual time race ahead of the thread, so lockstep runs keep
+the simulated dongle's blocking calls inline (see ``swarmctl.radio`` executors). When nothing at
+all is scheduled, the loop blocks on real IO exactly like a normal loop (a thread may still
+wake it through the loop's self-pipe).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import selectors
+from typing import TYPE_CHECKING, Any, TypeVar
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Coroutine, Mapping
+
+    from _typeshed import FileDescriptorLike
+
+__all__ = ["VirtualTimeLoop", "run_lockstep"]
+
+T = TypeVar("T")
+
+
+class _VirtualTimeSelector(selectors.BaseSelector):
+    """A selector that turns "wait up to t seconds" into "advance the virtual clock by t"."""
+
+    def __init__(self, advance: Callable[[float], None]) -> None:
+        self._real = selectors.DefaultSelector()
+        self._advance = advance
+
+    def register(
+        self, fileobj: FileDescriptorLike, events: int, data: Any = None
+    ) -> selectors.SelectorKey:
+        return self._real.register(fileobj, events, data)
+
+    def unregister(self, fileobj: FileDescriptorLike) -> selectors.SelectorKey:
+        return self._real.unregister(fileobj)
+
+    def modify(
+        self, fileobj: FileDescriptorLike, events: int, data: Any = None
+    ) -> selectors.SelectorKey:
+        return self._real.modify(fileobj, events, data)
+
+    def select(self, timeout: float | None = None) -> list[tuple[selectors.SelectorKey, int]]:
+        ready = self._real.select(0)
+        if ready:
+            return ready
+        if timeout is None:
+            # Nothing is scheduled: only real IO (or a thread) can wake us, so wait for it.
+            return self._real.select(None)
+        if timeout > 0:
+            self._advance(timeout)
+        return []
+
+    def close(self) -> None:
+        self._real.close()
+
+    def get_map(self) -> Mapping[FileDescriptorLike, selectors.SelectorKey]:
+        return self._real.get_map()
+
+
+class VirtualTimeLoop(asyncio.SelectorEventLoop):
+    """An event loop whose ``time()`` is simulated and jumps to the next timer when idle."""
+
+    def __init__(self, start: float = 0.0) -> None:
+        self._virtual_now = float(start)
+        self.idle_jumps = 0
+        """How many times the clock jumped instead of sleeping (a measure of lockstep work)."""
+        super().__init__(selector=_VirtualTimeSelector(self._jump))
+
+    def _jump(self, dt: float) -> None:
+        self._virtual_now += dt
+        self.idle_jumps += 1
+
+    def time(self) -> float:
+        """The virtual monotonic time in seconds."""
+        return self._virtual_now
+
+
+def run_lockstep(main: Coroutine[Any, Any, T], *, start: float = 0.0, debug: bool = False) -> T:
+    """Run a coroutine to completion on a fresh ``VirtualTimeLoop`` (like ``asyncio.run``)."""
+    with asyncio.Runner(loop_factory=lambda: VirtualTimeLoop(start), debug=debug) as runner:
+        return runner.run(main)

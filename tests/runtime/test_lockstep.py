@@ -1,0 +1,95 @@
+"""The virtual-time loop: timers fire in order at their virtual times, instantly, and real
+loopback IO still flows between tasks."""
+
+from __future__ import annotations
+
+import asyncio
+import time
+
+from swarmctl.runtime import VirtualTimeLoop, run_lockstep
+
+
+def test_sleeps_advance_virtual_time_not_wall_time() -> None:
+    async def main() -> tuple[float, float]:
+        loop = asyncio.get_running_loop()
+        t0 = loop.time()
+        await asyncio.sleep(3600.0)
+        return t0, loop.time()
+
+    wall = time.perf_counter()
+    t0, t1 = run_lockstep(main())
+    assert t1 - t0 >= 3600.0
+    assert t1 - t0 < 3600.01
+    assert time.perf_counter() - wall < 2.0
+
+
+def test_timers_interleave_in_virtual_time_order() -> None:
+    async def ticker(name: str, period: float, count: int, out: list[tuple[float, str]]) -> None:
+        loop = asyncio.get_running_loop()
+        for _ in range(count):
+            await asyncio.sleep(period)
+            out.append((round(loop.time(), 6), name))
+
+    async def main() -> list[tuple[float, str]]:
+        out: list[tuple[float, str]] = []
+        async with asyncio.TaskGroup() as tg:
+            tg.create_task(ticker("fast", 0.010, 10, out))
+            tg.create_task(ticker("slow", 0.025, 4, out))
+        return out
+
+    events = run_lockstep(main())
+    times = [t for t, _ in events]
+    assert times == sorted(times)
+    assert [t for t, name in events if name == "slow"] == [0.025, 0.05, 0.075, 0.1]
+    assert len(events) == 14
+
+
+def test_runs_are_deterministic() -> None:
+    async def main() -> list[float]:
+        loop = asyncio.get_running_loop()
+        seen: list[float] = []
+        for i in range(50):
+            await asyncio.sleep(0.001 * (i % 7))
+            seen.append(loop.time())
+        return seen
+
+    assert run_lockstep(main()) == run_lockstep(main())
+
+
+def test_loopback_socket_io_flows_in_virtual_time() -> None:
+    async def main() -> tuple[list[bytes], float]:
+        received: list[bytes] = []
+
+        async def handle(reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+            for i in range(5):
+                writer.write(b"frame%d\n" % i)
+                await writer.drain()
+                await asyncio.sleep(0.01)
+            writer.close()
+            await writer.wait_closed()
+
+        server = await asyncio.start_server(handle, "127.0.0.1", 0)
+        port = server.sockets[0].getsockname()[1]
+        reader, writer = await asyncio.open_connection("127.0.0.1", port)
+        while line := await reader.readline():
+            received.append(line.strip())
+        writer.close()
+        await writer.wait_closed()
+        server.close()
+        await server.wait_closed()
+        return received, asyncio.get_running_loop().time()
+
+    frames, end = run_lockstep(main())
+    assert frames == [b"frame%d" % i for i in range(5)]
+    assert 0.04 <= end < 1.0
+
+
+def test_idle_jumps_are_counted() -> None:
+    loop = VirtualTimeLoop(start=10.0)
+    try:
+        assert loop.time() == 10.0
+        loop.run_until_complete(asyncio.sleep(1.5))
+        assert loop.time() >= 11.5
+        assert loop.idle_jumps >= 1
+    finally:
+        loop.close()

@@ -1,0 +1,130 @@
+"""Architecture rules checked mechanically with ``ast`` (design.md lessons 1, 2, 4, 8, 12).
+
+Pure packages may not import IO, time or concurrency modules; each piece of the outside world
+has exactly one importer. The rules name modules by dotted prefix; modules that do not exist yet
+are simply not checked.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+
+#: Sans-IO code: bytes, values and ``now`` only.
+PURE_PREFIXES = (
+    "swarmctl.protocol",
+    "swarmctl.control",
+    "swarmctl.flight",
+    "swarmctl.mocap.codec",
+    "swarmctl.mocap.frames",
+    "swarmctl.sim.dynamics",
+    "swarmctl.sim.onboard",
+    "swarmctl.sim.firmware",
+    "swarmctl.model",
+    "swarmctl.errors",
+)
+BANNED_IN_PURE = (
+    "asyncio",
+    "time",
+    "socket",
+    "threading",
+    "usb",
+    "yaml",
+    "rich",
+    "prompt_toolkit",
+    "concurrent",
+    "selectors",
+)
+
+#: External module → the only module prefixes allowed to import it.
+SOLE_IMPORTERS: dict[str, tuple[str, ...]] = {
+    "usb": ("swarmctl.radio.crazyradio", "swarmctl.sim.usb"),
+    "libusb_package": ("swarmctl.radio.crazyradio",),
+    "socket": ("swarmctl.mocap.client", "swarmctl.sim.vrpn_server"),
+    "yaml": ("swarmctl.config.loader", "swarmctl.scripts.loader"),
+    "rich": ("swarmctl.ui",),
+    "prompt_toolkit": ("swarmctl.ui",),
+    "csv": ("swarmctl.recording", "swarmctl.report"),
+    "threading": ("swarmctl.radio.crazyradio", "swarmctl.sim.usb", "swarmctl.sim.clock"),
+    "matplotlib": ("swarmctl.report.plots",),
+}
+
+
+def _modules() -> list[tuple[str, ast.Module]]:
+    found = []
+    for path in sorted((SRC / "swarmctl").rglob("*.py")):
+        rel = path.relative_to(SRC).with_suffix("")
+        parts = list(rel.parts)
+        if parts[-1] == "__init__":
+            parts.pop()
+        found.append((".".join(parts), ast.parse(path.read_text(encoding="utf-8"))))
+    return found
+
+
+def _imports(tree: ast.Module) -> set[str]:
+    names: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names.add(node.module)
+    return names
+
+
+def _matches(module: str, prefix: str) -> bool:
+    return module == prefix or module.startswith(prefix + ".")
+
+
+MODULES = _modules()
+
+
+def test_there_are_modules_to_check() -> None:
+    assert len(MODULES) >= 5
+
+
+@pytest.mark.parametrize(("module", "tree"), MODULES, ids=[m for m, _ in MODULES])
+def test_pure_packages_do_no_io(module: str, tree: ast.Module) -> None:
+    if not any(_matches(module, p) for p in PURE_PREFIXES):
+        return
+    bad = sorted(
+        name
+        for name in _imports(tree)
+        if any(_matches(name, banned) for banned in BANNED_IN_PURE)
+    )
+    assert not bad, f"{module} is pure but imports {bad}"
+
+
+@pytest.mark.parametrize(("module", "tree"), MODULES, ids=[m for m, _ in MODULES])
+def test_each_outside_world_has_one_importer(module: str, tree: ast.Module) -> None:
+    for name in _imports(tree):
+        for external, allowed in SOLE_IMPORTERS.items():
+            if _matches(name, external):
+                assert any(_matches(module, a) for a in allowed), (
+                    f"{module} imports {name}; only {allowed} may"
+                )
+
+
+@pytest.mark.parametrize(("module", "tree"), MODULES, ids=[m for m, _ in MODULES])
+def test_only_the_cli_reads_argv_and_environment(module: str, tree: ast.Module) -> None:
+    if _matches(module, "swarmctl.cli") or _matches(module, "swarmctl.sim.shim"):
+        return
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name):
+            pair = (node.value.id, node.attr)
+            assert pair not in {("os", "environ"), ("sys", "argv"), ("os", "getenv")}, (
+                f"{module} reads {pair[0]}.{pair[1]}"
+            )
+
+
+@pytest.mark.parametrize(("module", "tree"), MODULES, ids=[m for m, _ in MODULES])
+def test_no_vanilla_exceptions(module: str, tree: ast.Module) -> None:
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Raise) and isinstance(node.exc, ast.Call):
+            func = node.exc.func
+            assert not (isinstance(func, ast.Name) and func.id == "Exception"), (
+                f"{module} raises a bare Exception"
+            )
