@@ -14,6 +14,7 @@ from contextlib import contextmanager
 __all__ = [
     "ConfigError",
     "DecodeError",
+    "EncodeError",
     "IllegalTransition",
     "LinkLost",
     "MocapError",
@@ -49,6 +50,10 @@ class ProtocolError(SwarmctlError):
 
 class DecodeError(ProtocolError, ValueError):
     """Bytes could not be decoded; the message gives the expected and the actual value."""
+
+
+class EncodeError(ProtocolError, ValueError):
+    """A record cannot be put on the wire: a field does not fit its wire type or a size limit."""
 
 
 class RadioError(SwarmctlError):
