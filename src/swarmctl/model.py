@@ -23,6 +23,8 @@ __all__ = [
 
 Vec3 = tuple[float, float, float]
 
+_HEX_DIGITS = frozenset("0123456789abcdefABCDEF")
+
 #: Factory unicast address of a Crazyflie (crtp.md §1.5).
 DEFAULT_ADDRESS = 0xE7E7E7E7E7
 #: Second pipe every Crazyflie listens on, never acked (crtp.md §1.7).
@@ -106,10 +108,10 @@ def parse_radio_uri(text: str) -> RadioUri:
     datarate = DataRate.from_label(rate_text)
     if len(address_text) > 10:
         raise ValueError(f"address {address_text!r} has more than 10 hex digits")
-    try:
-        address = int(address_text, 16)
-    except ValueError:
-        raise ValueError(f"address {address_text!r} is not hexadecimal") from None
+    # Digits only: int(…, 16) alone would also take a sign, "0x", "_" and spaces.
+    if not all(ch in _HEX_DIGITS for ch in address_text):
+        raise ValueError(f"address {address_text!r} is not hexadecimal")
+    address = int(address_text, 16)
     return RadioUri(dongle=dongle, channel=channel, datarate=datarate, address=address)
 
 

@@ -11,10 +11,13 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
-from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 from swarmctl import __version__
 from swarmctl.errors import SwarmctlError
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
 
 __all__ = ["add_common_options", "build_parser", "main"]
 

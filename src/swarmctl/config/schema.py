@@ -6,12 +6,14 @@ Units are in the field names (``_m``, ``_s``, ``_hz``, ``_deg``, ``_v``) whereve
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
-from swarmctl.model import RadioUri, Vec3
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+    from swarmctl.model import RadioUri, Vec3
 
 __all__ = [
     "FAULT_KINDS",
@@ -108,7 +110,8 @@ class MocapConfig:
     kind: str = "vrpn"
     tracker: str | None = None
     body_mode: Literal["trackers", "sensors"] = "trackers"
-    up_axis: Literal["z", "y"] = "z"
+    up_axis: Literal["z", "y", "x"] = "z"
+    """The mocap axis that points up (world z); derived from ``axes`` when those are given."""
     axes: tuple[str, str, str] = ("x", "y", "z")
     rate_hz: float = 100.0
     stale_after_s: float = 0.1
@@ -277,6 +280,4 @@ class StationConfig:
     def vehicles_on(self, radio_index: int) -> tuple[VehicleConfig, ...]:
         """The vehicles whose URI names this radio (by index or by its serial)."""
         radio = self.radio(radio_index)
-        return tuple(
-            v for v in self.vehicles if v.uri.dongle in (radio.index, radio.serial)
-        )
+        return tuple(v for v in self.vehicles if v.uri.dongle in (radio.index, radio.serial))

@@ -1,0 +1,25 @@
+"""Terminal views: the only importers of ``rich`` and ``prompt_toolkit`` (design.md lesson 13).
+
+Views are pure functions from data to rich renderables; nothing here touches radios, mocap or
+the simulator.
+"""
+
+from swarmctl.ui.app import LiveView, run_ui
+from swarmctl.ui.config_view import BudgetRow, config_summary, print_config_summary
+from swarmctl.ui.headless import HeadlessLog, format_status, run_headless
+from swarmctl.ui.views import SnapshotSource, ViewThresholds, swarm_view, vehicle_table
+
+__all__ = [
+    "BudgetRow",
+    "HeadlessLog",
+    "LiveView",
+    "SnapshotSource",
+    "ViewThresholds",
+    "config_summary",
+    "format_status",
+    "print_config_summary",
+    "run_headless",
+    "run_ui",
+    "swarm_view",
+    "vehicle_table",
+]
