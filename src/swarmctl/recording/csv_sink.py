@@ -1,0 +1,310 @@
+"""The flight recorder: tick and event records in, two plain RFC 4180 CSV files out.
+
+``CsvSink`` only ever sees records (design.md lesson 14, after python-can's log writers): it
+knows nothing about radios or vehicles. Rows are formatted as they arrive and kept in memory,
+then written and flushed to the operating system at least every ``flush_period_s`` of the
+injected clock and on ``close()``. A crash or SIGKILL of the station therefore loses at most
+that period of data; the OS still owns what was flushed. A write error (disk full, USB stick
+pulled) must not bring down a flight in progress, so the sink stops writing, counts what it
+drops and reports the error in :meth:`CsvSink.statistics` for the station to raise an alert.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import csv
+import logging
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, TextIO
+
+from swarmctl.errors import ConfigError
+from swarmctl.recording.records import EVENT_COLUMNS, TICK_COLUMNS, EventRecord, Record
+
+if TYPE_CHECKING:
+    import os
+    from collections.abc import Callable
+    from datetime import datetime
+    from types import TracebackType
+
+__all__ = ["DEFAULT_FLUSH_PERIOD_S", "CsvSink", "SinkStatistics", "flight_file_stem", "run_sink"]
+
+_log = logging.getLogger(__name__)
+
+#: Longest time a row may sit in memory before it reaches the OS.
+DEFAULT_FLUSH_PERIOD_S = 0.5
+#: Rows buffered before a flush regardless of the clock (bounds memory if the clock stalls).
+_MAX_BUFFERED_ROWS = 4096
+#: Same-second flights get ``-2``, ``-3`` … suffixes; give up (as a config problem) after this.
+_MAX_NAME_ATTEMPTS = 1000
+
+
+@dataclass(frozen=True, slots=True)
+class SinkStatistics:
+    """What the recorder has done so far (trio-style ``statistics()``)."""
+
+    tick_rows: int
+    """Tick rows handed to the OS."""
+    event_rows: int
+    """Event rows handed to the OS."""
+    buffered_rows: int
+    """Rows formatted but not yet flushed."""
+    flushes: int
+    dropped_rows: int
+    """Rows lost to a write error or written after ``close()``."""
+    error: str | None
+    """The first write error, or None while all is well."""
+
+
+def flight_file_stem(started_at: datetime) -> str:
+    """The base name of a flight's files: ``flight-YYYYmmdd-HHMMSS`` from its start time."""
+    return started_at.strftime("flight-%Y%m%d-%H%M%S")
+
+
+class CsvSink:
+    """Writes tick rows to one CSV stream and event rows to a sibling stream.
+
+    Build it over two open text streams (tests use ``io.StringIO``), or with
+    :meth:`create` for a new pair of files named by the flight's start time.
+    """
+
+    def __init__(
+        self,
+        ticks: TextIO,
+        events: TextIO,
+        *,
+        flush_period_s: float = DEFAULT_FLUSH_PERIOD_S,
+        owns_streams: bool = False,
+        tick_path: Path | None = None,
+        event_path: Path | None = None,
+    ) -> None:
+        """Write both headers and flush them at once, so even an empty flight leaves files.
+
+        ``owns_streams``: close the streams on :meth:`close` (files from :meth:`create` are
+        owned; injected streams are only flushed).
+        """
+        self._streams = (ticks, events)
+        self._tick_writer = csv.writer(ticks)
+        self._event_writer = csv.writer(events)
+        self._flush_period_s = flush_period_s
+        self._owns_streams = owns_streams
+        self.tick_path = tick_path
+        """Path of the tick file, or None for injected streams."""
+        self.event_path = event_path
+        """Path of the events file, or None for injected streams."""
+        self._tick_rows: list[tuple[str, ...]] = [TICK_COLUMNS]
+        self._event_rows: list[tuple[str, ...]] = [EVENT_COLUMNS]
+        self._next_flush_s: float | None = None
+        self._written = [0, 0]
+        self._flushes = 0
+        self._dropped = 0
+        self._error: str | None = None
+        self._closed = False
+        self.flush()
+        self._written = [0, 0]  # headers are not rows
+
+    @classmethod
+    def create(
+        cls,
+        directory: str | os.PathLike[str],
+        started_at: datetime,
+        *,
+        flush_period_s: float = DEFAULT_FLUSH_PERIOD_S,
+    ) -> CsvSink:
+        """Create ``<directory>/flight-YYYYmmdd-HHMMSS.csv`` and its ``.events.csv`` sibling.
+
+        ``started_at`` is the wall-clock start of the flight, passed in by the CLI (the only
+        layer that reads the real clock for names). A flight that starts in the same second as
+        an existing one gets a ``-2``, ``-3`` … suffix; files are opened in exclusive mode so two
+        stations can never share one.
+
+        Raises:
+            ConfigError: when the directory (``logging.directory``) cannot be created or
+                written.
+        """
+        folder = Path(directory)
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ConfigError(f"logging.directory: cannot create {folder}: {exc}") from exc
+        stem = flight_file_stem(started_at)
+        for attempt in range(1, _MAX_NAME_ATTEMPTS + 1):
+            name = stem if attempt == 1 else f"{stem}-{attempt}"
+            tick_path, event_path = folder / f"{name}.csv", folder / f"{name}.events.csv"
+            opened = _open_pair(tick_path, event_path)
+            if opened is not None:
+                ticks, events = opened
+                return cls(
+                    ticks,
+                    events,
+                    flush_period_s=flush_period_s,
+                    owns_streams=True,
+                    tick_path=tick_path,
+                    event_path=event_path,
+                )
+        raise ConfigError(
+            f"logging.directory: {folder} already holds {_MAX_NAME_ATTEMPTS} flights named {stem}"
+        )
+
+    def write(self, record: Record) -> None:
+        """Buffer one record; it reaches the file at the next due flush."""
+        if self._closed or self._error is not None:
+            self._dropped += 1
+            return
+        if isinstance(record, EventRecord):
+            self._event_rows.append(record.to_row())
+        else:
+            self._tick_rows.append(record.to_row())
+        if len(self._tick_rows) + len(self._event_rows) >= _MAX_BUFFERED_ROWS:
+            self.flush()
+
+    def next_flush_deadline(self) -> float | None:
+        """When the buffered rows must be flushed, or None when nothing is buffered.
+
+        ``-inf`` means "now": nothing has been flushed on the clock yet.
+        """
+        if not (self._tick_rows or self._event_rows):
+            return None
+        return float("-inf") if self._next_flush_s is None else self._next_flush_s
+
+    def flush_if_due(self, now: float) -> bool:
+        """Flush when the flush period has run out at ``now``; True when it flushed."""
+        deadline = self.next_flush_deadline()
+        if deadline is None or now < deadline:
+            return False
+        self.flush()
+        self._next_flush_s = now + self._flush_period_s
+        return True
+
+    def flush(self) -> None:
+        """Write every buffered row and flush both streams to the OS now."""
+        rows = (self._tick_rows, self._event_rows)
+        self._tick_rows, self._event_rows = [], []
+        if self._error is not None:
+            self._dropped += len(rows[0]) + len(rows[1])
+            return
+        try:
+            for index, (writer, pending) in enumerate(
+                zip((self._tick_writer, self._event_writer), rows, strict=True)
+            ):
+                writer.writerows(pending)
+                self._written[index] += len(pending)
+            for stream in self._streams:
+                stream.flush()
+        except OSError as exc:
+            self._error = f"flight log write failed: {exc}"
+            self._dropped += len(rows[0]) + len(rows[1])
+            _log.warning("%s; recording stops, the flight goes on", self._error)
+            return
+        self._flushes += 1
+
+    def close(self) -> None:
+        """Flush what is buffered and close owned files; later writes are dropped."""
+        if self._closed:
+            return
+        self.flush()
+        self._closed = True
+        if self._owns_streams:
+            for stream in self._streams:
+                try:
+                    stream.close()
+                except OSError as exc:
+                    self._error = self._error or f"flight log close failed: {exc}"
+
+    @property
+    def closed(self) -> bool:
+        """True once :meth:`close` has run."""
+        return self._closed
+
+    def statistics(self) -> SinkStatistics:
+        """Rows written, buffered and dropped so far, and the first write error."""
+        return SinkStatistics(
+            tick_rows=self._written[0],
+            event_rows=self._written[1],
+            buffered_rows=len(self._tick_rows) + len(self._event_rows),
+            flushes=self._flushes,
+            dropped_rows=self._dropped,
+            error=self._error,
+        )
+
+    def __enter__(self) -> CsvSink:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> None:
+        self.close()
+
+
+def _open_pair(tick_path: Path, event_path: Path) -> tuple[TextIO, TextIO] | None:
+    """Open both files exclusively; None when either name is taken.
+
+    Raises:
+        ConfigError: when the directory refuses the files for any other reason.
+    """
+    try:
+        ticks = tick_path.open("x", newline="", encoding="utf-8")
+    except FileExistsError:
+        return None
+    except OSError as exc:
+        raise ConfigError(f"logging.directory: cannot create {tick_path}: {exc}") from exc
+    try:
+        events = event_path.open("x", newline="", encoding="utf-8")
+    except OSError as exc:
+        ticks.close()
+        tick_path.unlink()
+        if isinstance(exc, FileExistsError):
+            return None
+        raise ConfigError(f"logging.directory: cannot create {event_path}: {exc}") from exc
+    return ticks, events
+
+
+async def run_sink(
+    sink: CsvSink,
+    queue: asyncio.Queue[Record | None],
+    clock: Callable[[], float],
+) -> None:
+    """Drain ``queue`` into ``sink`` until a ``None`` sentinel or cancellation, then close it.
+
+    Flushes whenever the sink's period has run out, also while the queue is idle, so a row
+    never waits longer than ``flush_period_s``. ``clock`` must run with the event loop's time
+    (``loop.time`` or the station clock): idle waits are loop timers. On cancellation the
+    records already queued are still written before the files close, so stopping the station
+    loses nothing; the ``CancelledError`` then propagates.
+    """
+    try:
+        while True:
+            try:
+                item = queue.get_nowait()
+            except asyncio.QueueEmpty:
+                sink.flush_if_due(clock())
+                deadline = sink.next_flush_deadline()
+                timeout = None if deadline is None else max(0.0, deadline - clock())
+                try:
+                    item = await asyncio.wait_for(queue.get(), timeout)
+                except TimeoutError:
+                    continue
+            queue.task_done()
+            if item is None:
+                return
+            sink.write(item)
+            sink.flush_if_due(clock())
+    finally:
+        _drain_into(sink, queue)
+        sink.close()
+
+
+def _drain_into(sink: CsvSink, queue: asyncio.Queue[Record | None]) -> None:
+    """Write every record still queued (stopping at a sentinel), without waiting."""
+    while True:
+        try:
+            item = queue.get_nowait()
+        except asyncio.QueueEmpty:
+            return
+        queue.task_done()
+        if item is None:
+            return
+        sink.write(item)

@@ -1,0 +1,310 @@
+"""Flat, frozen records of the flight log: one row per vehicle per control tick, plus events.
+
+The CSV header *is* ``dataclasses.fields(TickRecord)`` (design.md lesson 14), so the column list
+lives in exactly one place; the seed logged one row per callback with unit-bearing headers
+(seed.md §4.3.3) and so do we. Every field carries a :class:`Column` in its metadata (unit,
+resolution, meaning); ``docs/csv-format.md`` documents the same columns, and a test keeps the
+two in step.
+
+Floats are written with a fixed resolution per unit rather than a fixed number of significant
+digits, because a flight log mixes small and large magnitudes (a 1234.5 s timestamp must keep
+its microseconds). Trailing zeros are dropped (``0.5`` not ``0.500000``), missing values are
+empty cells, and NaN/inf are written as ``nan``/``inf``/``-inf`` (read back by both
+``float()`` and pandas).
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field, fields
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Any, Literal, TypeVar
+
+from swarmctl.errors import DecodeError
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+    from swarmctl.model import Alert
+
+__all__ = [
+    "EVENT_COLUMNS",
+    "TICK_COLUMNS",
+    "Column",
+    "EventKind",
+    "EventRecord",
+    "Record",
+    "TickRecord",
+    "format_float",
+]
+
+ColumnKind = Literal["float", "int", "bool", "text", "kind"]
+
+
+@dataclass(frozen=True, slots=True)
+class Column:
+    """How one record field is written: its unit, its resolution and what it means."""
+
+    kind: ColumnKind
+    unit: str
+    meaning: str
+    decimals: int = 0
+    """Digits after the decimal point for floats (6 for metres → 1 µm resolution)."""
+    optional: bool = True
+    """Whether the cell may be empty (the value was not known at that tick)."""
+
+
+def _column(
+    kind: ColumnKind,
+    unit: str,
+    meaning: str,
+    *,
+    decimals: int = 0,
+    default: object = None,
+    required: bool = False,
+    nullable: bool | None = None,
+) -> Any:
+    """A dataclass field whose metadata holds its :class:`Column` description.
+
+    ``required`` fields have no default; ``nullable`` (by default: the default is None) fields
+    are written as an empty cell when None.
+    """
+    if nullable is None:
+        nullable = not required and default is None
+    metadata = {"column": Column(kind, unit, meaning, decimals, optional=nullable)}
+    if required:
+        return field(metadata=metadata)
+    return field(default=default, metadata=metadata)
+
+
+def _metres(meaning: str) -> Any:
+    return _column("float", "m", meaning, decimals=6)
+
+
+def _degrees(meaning: str) -> Any:
+    return _column("float", "deg", meaning, decimals=3)
+
+
+class EventKind(enum.StrEnum):
+    """What an event row is about; the value is what the events file says."""
+
+    STATE = "state"
+    """A flight-state change, text ``OLD -> NEW``."""
+    LINK = "link"
+    """A link change (connecting, ready, lost) or connect progress."""
+    ALERT = "alert"
+    """An operator alert, text ``<level>: <message>``."""
+    KEY = "key"
+    """A key the operator pressed, text the key name and the command it gave."""
+    COMMAND = "command"
+    """A command from a script or gesture, or one the station applied."""
+    NOTE = "note"
+    """Anything else worth a line on the timeline (flight start, configuration used …)."""
+
+
+@dataclass(frozen=True, slots=True)
+class TickRecord:
+    """One vehicle at one control tick: measurement, setpoint, command, PID terms, link health.
+
+    Field order is the CSV column order and is a stable format users script against: new
+    columns are only ever appended (see docs/csv-format.md).
+    """
+
+    t_s: float = _column(
+        "float",
+        "s",
+        "station time of the tick (monotonic, shared with events)",
+        decimals=6,
+        required=True,
+    )
+    vehicle: str = _column("text", "", "vehicle name from the configuration", required=True)
+    state: str = _column("text", "", "flight state (GROUNDED, TAKEOFF, HOVER …)", required=True)
+    x_m: float | None = _metres("measured x position (mocap, world frame)")
+    y_m: float | None = _metres("measured y position (mocap, world frame)")
+    z_m: float | None = _metres("measured z position (mocap, world frame, up)")
+    yaw_deg: float | None = _degrees("measured yaw (mocap, world frame, CCW from +x)")
+    sp_x_m: float | None = _metres("setpoint x")
+    sp_y_m: float | None = _metres("setpoint y")
+    sp_z_m: float | None = _metres("setpoint z")
+    sp_yaw_deg: float | None = _degrees("setpoint yaw")
+    roll_cmd_deg: float = _column("float", "deg", "roll command sent", decimals=3, default=0.0)
+    pitch_cmd_deg: float = _column("float", "deg", "pitch command sent", decimals=3, default=0.0)
+    yawrate_cmd_dps: float = _column(
+        "float", "deg/s", "yaw-rate command sent", decimals=3, default=0.0
+    )
+    thrust_cmd: int = _column("int", "counts", "thrust command sent (0-65535)", default=0)
+    vbat_V: float | None = _column(  # noqa: N815 - the published column name carries the unit V
+        "float", "V", "battery voltage reported by the vehicle", decimals=3
+    )
+    ack_rate: float | None = _column(
+        "float", "1", "fraction of recent packets acknowledged (0-1)", decimals=4
+    )
+    latency_ms: float | None = _column(
+        "float", "ms", "radio round trip of this tick's setpoint (send to ack)", decimals=3
+    )
+    mocap_age_ms: float | None = _column(
+        "float", "ms", "age of the pose the controller used", decimals=3
+    )
+    x_p_deg: float | None = _column("float", "deg", "x loop P term (tilt)", decimals=4)
+    x_i_deg: float | None = _column("float", "deg", "x loop I term (tilt)", decimals=4)
+    x_d_deg: float | None = _column("float", "deg", "x loop D term (tilt)", decimals=4)
+    y_p_deg: float | None = _column("float", "deg", "y loop P term (tilt)", decimals=4)
+    y_i_deg: float | None = _column("float", "deg", "y loop I term (tilt)", decimals=4)
+    y_d_deg: float | None = _column("float", "deg", "y loop D term (tilt)", decimals=4)
+    z_p_counts: float | None = _column("float", "counts", "z loop P term (thrust)", decimals=1)
+    z_i_counts: float | None = _column("float", "counts", "z loop I term (thrust)", decimals=1)
+    z_d_counts: float | None = _column("float", "counts", "z loop D term (thrust)", decimals=1)
+    yaw_p_dps: float | None = _column("float", "deg/s", "yaw loop P term (rate)", decimals=3)
+    yaw_i_dps: float | None = _column("float", "deg/s", "yaw loop I term (rate)", decimals=3)
+    yaw_d_dps: float | None = _column("float", "deg/s", "yaw loop D term (rate)", decimals=3)
+    cf_roll_deg: float | None = _degrees("roll the vehicle reports (onboard estimate)")
+    cf_pitch_deg: float | None = _degrees("pitch the vehicle reports (onboard estimate)")
+    cf_yaw_deg: float | None = _degrees("yaw the vehicle reports (onboard estimate)")
+    yaw_offset_deg: float | None = _degrees("mocap yaw minus vehicle yaw from the yaw sync")
+    tick_period_ms: float | None = _column(
+        "float", "ms", "time since the previous tick started", decimals=3
+    )
+    compute_us: float | None = _column(
+        "float", "µs", "time spent computing this vehicle's control step", decimals=1
+    )
+    link_acked: bool | None = _column("bool", "0/1", "1 when this tick's setpoint was acked")
+    link_retries: int | None = _column(
+        "int", "count", "retransmissions the radio needed for this tick's setpoint"
+    )
+    mocap_seq: int | None = _column("int", "count", "sequence number of the pose used")
+    mocap_skipped: int | None = _column(
+        "int", "count", "poses dropped since the last tick because a newer one came"
+    )
+
+    def to_row(self) -> tuple[str, ...]:
+        """The CSV cells of this record, in :data:`TICK_COLUMNS` order."""
+        return _to_row(self)
+
+    @classmethod
+    def from_row(cls, row: Mapping[str, str]) -> TickRecord:
+        """Parse a ``csv.DictReader`` row back into a record.
+
+        Raises:
+            DecodeError: when a column is missing or a cell does not parse.
+        """
+        return _from_row(cls, row)
+
+
+@dataclass(frozen=True, slots=True)
+class EventRecord:
+    """Something that happened at one instant, on the same timeline as the tick rows."""
+
+    t_s: float = _column("float", "s", "station time of the event", decimals=6, required=True)
+    vehicle: str | None = _column(
+        "text",
+        "",
+        "vehicle it concerns; empty for the whole station",
+        required=True,
+        nullable=True,
+    )
+    # _column returns a dataclasses.field, not a shared default value.
+    kind: EventKind = _column(  # noqa: RUF009
+        "kind", "", "state, link, alert, key, command or note", required=True
+    )
+    text: str = _column("text", "", "what happened, in words", required=True)
+
+    @classmethod
+    def from_alert(cls, alert: Alert) -> EventRecord:
+        """The event row for an operator alert (``kind=alert``, text ``<level>: <text>``)."""
+        return cls(alert.t_s, alert.vehicle, EventKind.ALERT, f"{alert.level}: {alert.text}")
+
+    def to_row(self) -> tuple[str, ...]:
+        """The CSV cells of this record, in :data:`EVENT_COLUMNS` order."""
+        return _to_row(self)
+
+    @classmethod
+    def from_row(cls, row: Mapping[str, str]) -> EventRecord:
+        """Parse a ``csv.DictReader`` row back into a record.
+
+        Raises:
+            DecodeError: when a column is missing or a cell does not parse.
+        """
+        return _from_row(cls, row)
+
+
+Record = TickRecord | EventRecord
+
+#: The tick file's header, exactly ``dataclasses.fields(TickRecord)``.
+TICK_COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(TickRecord))
+#: The events file's header.
+EVENT_COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(EventRecord))
+
+
+def format_float(value: float, decimals: int) -> str:
+    """Write ``value`` with ``decimals`` digits after the point, trailing zeros dropped.
+
+    ``-0`` becomes ``0`` so that a sign flip in the noise does not look like data.
+    """
+    if not math.isfinite(value):
+        return str(value)
+    text = f"{value:.{decimals}f}"
+    if "." in text:
+        text = text.rstrip("0").rstrip(".")
+    return "0" if text == "-0" else text
+
+
+def _specs(cls: type[TickRecord | EventRecord]) -> tuple[tuple[str, Column], ...]:
+    return tuple((f.name, f.metadata["column"]) for f in fields(cls))
+
+
+#: Field names and column specs per record class, computed once at import.
+_COLUMNS: Mapping[type, tuple[tuple[str, Column], ...]] = MappingProxyType(
+    {TickRecord: _specs(TickRecord), EventRecord: _specs(EventRecord)}
+)
+
+
+def _format_cell(value: object, column: Column) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "1" if value else "0"
+    if column.kind == "float" and isinstance(value, int | float):
+        return format_float(float(value), column.decimals)
+    if isinstance(value, enum.Enum):
+        return str(value.value)
+    return str(value)
+
+
+def _to_row(record: object) -> tuple[str, ...]:
+    return tuple(
+        _format_cell(getattr(record, name), column) for name, column in _COLUMNS[type(record)]
+    )
+
+
+def _parse_cell(text: str, name: str, column: Column) -> object:
+    if text == "":
+        if column.optional:
+            return None
+        if column.kind == "text":
+            return ""
+        raise DecodeError(f"column {name}: expected a value, got an empty cell")
+    try:
+        if column.kind == "float":
+            return float(text)
+        if column.kind == "int":
+            return int(text)
+        if column.kind == "bool":
+            return {"1": True, "0": False}[text]
+        if column.kind == "kind":
+            return EventKind(text)
+    except (ValueError, KeyError) as exc:
+        raise DecodeError(f"column {name}: expected a {column.kind}, got {text!r}") from exc
+    return text
+
+
+_R = TypeVar("_R", TickRecord, EventRecord)
+
+
+def _from_row(cls: type[_R], row: Mapping[str, str]) -> _R:
+    values: dict[str, Any] = {}
+    for name, column in _COLUMNS[cls]:
+        if name not in row or row[name] is None:
+            raise DecodeError(f"expected column {name!r}, got columns {sorted(row)}")
+        values[name] = _parse_cell(row[name], name, column)
+    return cls(**values)

@@ -1,0 +1,218 @@
+"""The terminal UI: the one owner of the terminal (design.md lesson 13).
+
+A prompt_toolkit ``Application`` shows the live view (rich renderables from ``ui.views``,
+rendered to ANSI text) below the scrolling log, redraws about ``refresh_hz`` times a second
+from the newest snapshot (newest wins: a slow terminal skips snapshots, it never queues them),
+and turns single key presses into ``Command`` objects on a queue through the pure
+``commands.parse_key``. It never calls the station: the CLI hands it a snapshot source and a
+command queue, and an event that says when the station is done.
+
+Log lines print above the view without tearing it: while the UI runs, ``sys.stdout`` and
+``sys.stderr`` are prompt_toolkit proxies (``patch_stdout``), and root-logger stream handlers
+that wrote to the terminal are pointed at the proxy, then restored.
+"""
+
+from __future__ import annotations
+
+import io
+import logging
+import sys
+from collections import deque
+from contextlib import contextmanager
+from typing import TYPE_CHECKING
+
+from prompt_toolkit.application import Application, get_app
+from prompt_toolkit.application.current import create_app_session
+from prompt_toolkit.formatted_text import ANSI
+from prompt_toolkit.key_binding import KeyBindings
+from prompt_toolkit.layout import Layout, Window
+from prompt_toolkit.layout.controls import FormattedTextControl
+from prompt_toolkit.patch_stdout import patch_stdout
+from rich.console import Console
+
+from swarmctl.commands import parse_key
+from swarmctl.ui.views import ViewThresholds, swarm_view, waiting_view
+
+if TYPE_CHECKING:
+    import asyncio
+    from collections.abc import Iterator
+
+    from prompt_toolkit.input import Input
+    from prompt_toolkit.key_binding import KeyPressEvent
+    from prompt_toolkit.output import Output
+
+    from swarmctl.commands import Command
+    from swarmctl.model import SwarmSnapshot
+    from swarmctl.ui.views import SnapshotSource
+
+__all__ = ["KEY_BINDINGS", "LiveView", "run_ui"]
+
+#: prompt_toolkit key → the key name ``parse_key`` understands. Letters in both cases (caps
+#: lock must not disable the keys). Ctrl-C (and a SIGINT sent from outside) asks to quit like
+#: ``q``: the terminal is in raw mode, so Ctrl-C is a key press, and a first quit lands the
+#: vehicles instead of dropping them (the station turns a second one into an immediate stop).
+KEY_BINDINGS: tuple[tuple[str, str], ...] = (
+    *((letter, letter) for letter in "tlqfa"),
+    *((letter.upper(), letter) for letter in "tlqfa"),
+    *((digit, digit) for digit in "123456789"),
+    (" ", "space"),
+    ("up", "up"),
+    ("down", "down"),
+    ("left", "left"),
+    ("right", "right"),
+    ("pageup", "pageup"),
+    ("pagedown", "pagedown"),
+    ("c-c", "q"),
+    ("<sigint>", "q"),
+)
+
+#: Narrowest width the view is rendered at (the table is cropped to the terminal; panels and
+#: the key map would be unreadable below this).
+_MIN_WIDTH = 40
+
+
+class LiveView:
+    """Renders the newest snapshot to ANSI text, again only when it or the width changed."""
+
+    def __init__(self, snapshots: SnapshotSource, thresholds: ViewThresholds | None = None) -> None:
+        self._snapshots = snapshots
+        self._thresholds = thresholds or ViewThresholds()
+        self._rendered_for: tuple[SwarmSnapshot | None, int] | None = None
+        self._text = ""
+        self._console = Console(
+            file=io.StringIO(),
+            width=100,
+            color_system="standard",
+            force_terminal=True,
+            legacy_windows=False,
+            highlight=False,
+        )
+        self.renders = 0
+        """How many times the view was rendered (a redraw with nothing new costs nothing)."""
+
+    def text(self, width: int) -> str:
+        """The view of the newest snapshot as ANSI text, ``width`` columns wide."""
+        snapshot = self._snapshots()
+        width = max(width, _MIN_WIDTH)
+        cached = self._rendered_for
+        if cached is None or cached[0] is not snapshot or cached[1] != width:
+            self._text = self._render(snapshot, width)
+            self._rendered_for = (snapshot, width)
+            self.renders += 1
+        return self._text
+
+    def _render(self, snapshot: SwarmSnapshot | None, width: int) -> str:
+        # One console for all renders: building a Console costs about a third of a render.
+        self._console.width = width
+        view = waiting_view() if snapshot is None else swarm_view(snapshot, self._thresholds)
+        with self._console.capture() as capture:
+            self._console.print(view)
+        return capture.get().rstrip("\n")
+
+
+class _CommandForwarder:
+    """Puts commands on the queue in key order, never dropping one when the queue is full."""
+
+    def __init__(self, commands: asyncio.Queue[Command]) -> None:
+        self._commands = commands
+        self._backlog: deque[Command] = deque()
+
+    def send(self, command: Command) -> None:
+        if not self._backlog and not self._commands.full():
+            self._commands.put_nowait(command)
+            return
+        self._backlog.append(command)
+        if len(self._backlog) == 1:
+            get_app().create_background_task(self._drain())
+
+    async def _drain(self) -> None:
+        while self._backlog:
+            await self._commands.put(self._backlog[0])
+            self._backlog.popleft()
+
+
+def _key_bindings(forwarder: _CommandForwarder) -> KeyBindings:
+    bindings = KeyBindings()
+    for key, name in KEY_BINDINGS:
+
+        def handler(event: KeyPressEvent, name: str = name) -> None:
+            command = parse_key(name)
+            if command is not None:
+                forwarder.send(command)
+
+        bindings.add(key)(handler)
+    return bindings
+
+
+async def _exit_when_done(app: Application[None], done: asyncio.Event) -> None:
+    await done.wait()
+    if app.future is not None and not app.future.done():
+        app.exit()
+
+
+@contextmanager
+def _logs_above_the_view() -> Iterator[None]:
+    """Route prints and terminal log handlers through prompt_toolkit while the UI runs."""
+    terminal_streams = [sys.stdout, sys.stderr, sys.__stdout__, sys.__stderr__]
+    with patch_stdout(raw=True):
+        moved = [
+            (handler, handler.setStream(sys.stderr))
+            for handler in logging.getLogger().handlers
+            if isinstance(handler, logging.StreamHandler)
+            and any(handler.stream is stream for stream in terminal_streams)
+        ]
+        try:
+            yield
+        finally:
+            for handler, original in moved:
+                if original is not None:
+                    handler.setStream(original)
+
+
+async def run_ui(
+    snapshots: SnapshotSource,
+    commands: asyncio.Queue[Command],
+    *,
+    done: asyncio.Event | None = None,
+    terminal_input: Input | None = None,
+    terminal_output: Output | None = None,
+    refresh_hz: float = 10.0,
+    thresholds: ViewThresholds | None = None,
+) -> None:
+    """Show the live view and forward keys as commands until ``done`` is set or cancelled.
+
+    Args:
+        snapshots: returns the newest snapshot (or None before the first); called on every
+            redraw, so newest wins.
+        commands: where key presses go, in order; the station consumes it.
+        done: set by the station when it has finished (after landing on quit); the UI then
+            exits. Without it the UI runs until cancelled.
+        terminal_input: prompt_toolkit input (tests pass a pipe input); default the terminal.
+        terminal_output: prompt_toolkit output (tests pass ``DummyOutput``); default the
+            terminal.
+        refresh_hz: redraw rate.
+        thresholds: when values turn red or yellow.
+
+    The terminal is restored on every exit path, cancellation included; the last view stays
+    on screen above the shell prompt.
+    """
+    view = LiveView(snapshots, thresholds)
+    forwarder = _CommandForwarder(commands)
+    control = FormattedTextControl(
+        lambda: ANSI(view.text(get_app().output.get_size().columns)), show_cursor=False
+    )
+    with create_app_session(input=terminal_input, output=terminal_output):
+        app: Application[None] = Application(
+            layout=Layout(Window(control, dont_extend_height=True, wrap_lines=False)),
+            key_bindings=_key_bindings(forwarder),
+            full_screen=False,
+            refresh_interval=1.0 / refresh_hz,
+        )
+
+        def watch_done() -> None:
+            # Started from pre_run, when the app is running and app.exit() is allowed.
+            if done is not None:
+                app.create_background_task(_exit_when_done(app, done))
+
+        with _logs_above_the_view():
+            await app.run_async(pre_run=watch_done)

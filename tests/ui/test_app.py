@@ -1,0 +1,200 @@
+"""The terminal app, driven headless: pipe input in, commands out, terminal restored."""
+
+from __future__ import annotations
+
+import asyncio
+import io
+import logging
+import sys
+from typing import TYPE_CHECKING
+
+import pytest
+from prompt_toolkit.data_structures import Size
+from prompt_toolkit.input import PipeInput, create_pipe_input
+from prompt_toolkit.output import DummyOutput, Output
+from prompt_toolkit.output.vt100 import Vt100_Output
+
+from swarmctl.commands import (
+    NUDGE_STEP_M,
+    Command,
+    EmergencyStop,
+    Land,
+    Nudge,
+    Quit,
+    Select,
+    Takeoff,
+    ToggleFollow,
+)
+from swarmctl.ui.app import LiveView, run_ui
+from tests.ui.snapshots import BUSY, QUITTING
+
+if TYPE_CHECKING:
+    from collections.abc import Iterator
+
+    from swarmctl.model import SwarmSnapshot
+
+UP, DOWN, RIGHT, LEFT = "\x1b[A", "\x1b[B", "\x1b[C", "\x1b[D"
+PAGE_UP, PAGE_DOWN, CTRL_C = "\x1b[5~", "\x1b[6~", "\x03"
+
+
+@pytest.fixture
+def pipe() -> Iterator[PipeInput]:
+    with create_pipe_input() as pipe_input:
+        yield pipe_input
+
+
+async def type_keys(
+    pipe: PipeInput,
+    keys: str,
+    expected: int,
+    *,
+    maxsize: int = 0,
+    output: Output | None = None,
+    snapshot: SwarmSnapshot | None = BUSY,
+) -> list[Command]:
+    """Run the UI, type ``keys``, collect ``expected`` commands, then let the station finish."""
+    commands: asyncio.Queue[Command] = asyncio.Queue(maxsize=maxsize)
+    done = asyncio.Event()
+    ui = asyncio.ensure_future(
+        run_ui(
+            lambda: snapshot,
+            commands,
+            done=done,
+            terminal_input=pipe,
+            terminal_output=output or DummyOutput(),
+        )
+    )
+    pipe.send_text(keys)
+    got = [await asyncio.wait_for(commands.get(), 10) for _ in range(expected)]
+    done.set()
+    await asyncio.wait_for(ui, 10)
+    assert commands.empty(), f"unexpected extra commands: {commands.qsize()}"
+    return got
+
+
+async def test_keys_become_commands_in_order(pipe: PipeInput) -> None:
+    keys = "t2l q" + UP + DOWN + LEFT + RIGHT + PAGE_UP + PAGE_DOWN
+    assert await type_keys(pipe, keys, 11) == [
+        Takeoff(),
+        Select(2),
+        Land(),
+        EmergencyStop(),
+        Quit(),
+        Nudge(dx=NUDGE_STEP_M),
+        Nudge(dx=-NUDGE_STEP_M),
+        Nudge(dy=NUDGE_STEP_M),
+        Nudge(dy=-NUDGE_STEP_M),
+        Nudge(dz=NUDGE_STEP_M),
+        Nudge(dz=-NUDGE_STEP_M),
+    ]
+
+
+async def test_other_keys_digits_capitals_and_ctrl_c(pipe: PipeInput) -> None:
+    keys = "x0z" + "9" + "a" + "f" + "T" + "Q" + CTRL_C + "1"
+    assert await type_keys(pipe, keys, 7) == [
+        Select(9),
+        Select(None),
+        ToggleFollow(),
+        Takeoff(),
+        Quit(),
+        Quit(),
+        Select(1),
+    ]
+
+
+async def test_a_full_queue_delays_but_never_drops_or_reorders(pipe: PipeInput) -> None:
+    got = await type_keys(pipe, "tlf 3a", 6, maxsize=1)
+    assert got == [Takeoff(), Land(), ToggleFollow(), EmergencyStop(), Select(3), Select(None)]
+
+
+async def test_exits_at_once_when_the_station_is_already_done(pipe: PipeInput) -> None:
+    done = asyncio.Event()
+    done.set()
+    commands: asyncio.Queue[Command] = asyncio.Queue()
+    await asyncio.wait_for(
+        run_ui(
+            lambda: None, commands, done=done, terminal_input=pipe, terminal_output=DummyOutput()
+        ),
+        10,
+    )
+
+
+async def test_cancellation_restores_stdout(pipe: PipeInput) -> None:
+    stdout, stderr = sys.stdout, sys.stderr
+    commands: asyncio.Queue[Command] = asyncio.Queue()
+    ui = asyncio.ensure_future(
+        run_ui(lambda: BUSY, commands, terminal_input=pipe, terminal_output=DummyOutput())
+    )
+    pipe.send_text("t")
+    assert await asyncio.wait_for(commands.get(), 10) == Takeoff()
+    assert sys.stdout is not stdout  # patched while the UI runs
+    ui.cancel()
+    with pytest.raises(asyncio.CancelledError):
+        await ui
+    assert (sys.stdout, sys.stderr) == (stdout, stderr)
+
+
+def screen() -> tuple[io.StringIO, Vt100_Output]:
+    buffer = io.StringIO()
+    return buffer, Vt100_Output(buffer, lambda: Size(rows=40, columns=100), term="xterm")
+
+
+async def test_renders_the_view_and_prints_logs_above_it(pipe: PipeInput) -> None:
+    buffer, output = screen()
+    terminal = sys.stderr
+    handler = logging.StreamHandler(terminal)
+    root = logging.getLogger()
+    root.addHandler(handler)
+    root_level = root.level
+    root.setLevel(logging.INFO)
+    try:
+        commands: asyncio.Queue[Command] = asyncio.Queue()
+        done = asyncio.Event()
+        ui = asyncio.ensure_future(
+            run_ui(lambda: BUSY, commands, done=done, terminal_input=pipe, terminal_output=output)
+        )
+        pipe.send_text("t")
+        assert await asyncio.wait_for(commands.get(), 10) == Takeoff()
+        assert handler.stream is sys.stderr is not terminal  # the proxy, while the UI runs
+        logging.getLogger("swarmctl.test").info("cf1 took off")
+        print("a stray print")
+        done.set()
+        await asyncio.wait_for(ui, 10)
+        for _ in range(5):  # let the proxy's last write run on the loop
+            await asyncio.sleep(0)
+    finally:
+        root.removeHandler(handler)
+        root.setLevel(root_level)
+    text = buffer.getvalue()
+    assert "cf1 took off" in text
+    assert "a stray print" in text
+    assert "STALE 250ms" in text  # the rich view, rendered to ANSI
+    assert "\x1b[" in text
+    assert handler.stream is terminal
+
+
+def test_live_view_renders_only_when_the_snapshot_or_width_changes() -> None:
+    current: list[SwarmSnapshot | None] = [None]
+    view = LiveView(lambda: current[0])
+    assert "waiting for the station" in view.text(100)
+    view.text(100)
+    assert view.renders == 1
+    current[0] = BUSY
+    busy = view.text(100)
+    assert "cf2" in busy
+    assert view.renders == 2
+    view.text(100)
+    assert view.renders == 2
+    view.text(80)
+    assert view.renders == 3
+    current[0] = QUITTING
+    assert "QUITTING" in view.text(80)
+    assert view.renders == 4
+
+
+def test_live_view_newest_wins() -> None:
+    published: list[SwarmSnapshot] = [BUSY, QUITTING]
+    view = LiveView(lambda: published[-1])
+    text = view.text(100)
+    assert "QUITTING" in text
+    assert view.renders == 1
