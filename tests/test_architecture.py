@@ -20,7 +20,24 @@ PURE_PREFIXES = (
     "swarmctl.control",
     "swarmctl.flight",
     "swarmctl.mocap.codec",
+    # the codec is split over flat sibling modules (codec_*.py), all sans-IO
+    "swarmctl.mocap.codec_endpoint",
+    "swarmctl.mocap.codec_events",
+    "swarmctl.mocap.codec_outbox",
+    "swarmctl.mocap.codec_payloads",
+    "swarmctl.mocap.codec_router",
+    "swarmctl.mocap.codec_stream",
+    "swarmctl.mocap.codec_wire",
     "swarmctl.mocap.frames",
+    "swarmctl.radio.budget",  # the radio budget estimate is arithmetic over a config
+    "swarmctl.config.profiles",
+    # the simulated dongle's firmware, radio, timing and fault models take ``now`` arguments;
+    # only sim/usb.py (the pyusb backend) touches pyusb, a lock and the clock
+    "swarmctl.sim.usb_descriptors",
+    "swarmctl.sim.usb_dongle",
+    "swarmctl.sim.usb_faults",
+    "swarmctl.sim.usb_radio",
+    "swarmctl.sim.usb_timing",
     "swarmctl.sim.dynamics",
     "swarmctl.sim.onboard",
     "swarmctl.sim.firmware",
@@ -91,9 +108,7 @@ def test_pure_packages_do_no_io(module: str, tree: ast.Module) -> None:
     if not any(_matches(module, p) for p in PURE_PREFIXES):
         return
     bad = sorted(
-        name
-        for name in _imports(tree)
-        if any(_matches(name, banned) for banned in BANNED_IN_PURE)
+        name for name in _imports(tree) if any(_matches(name, banned) for banned in BANNED_IN_PURE)
     )
     assert not bad, f"{module} is pure but imports {bad}"
 

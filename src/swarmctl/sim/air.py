@@ -59,5 +59,7 @@ class Air:
     def listeners(self, channel: int, datarate: DataRate, address: int) -> list[AirPeer]:
         """Peers that hear a packet sent on this pipe (broadcast reaches every peer there)."""
         if address == BROADCAST_ADDRESS:
-            return [p for p in self.peers if (p.pipe.channel, p.pipe.datarate) == (channel, datarate)]
+            return [
+                p for p in self.peers if (p.pipe.channel, p.pipe.datarate) == (channel, datarate)
+            ]
         return [p for p in self.peers if p.pipe == RadioPipe(channel, datarate, address)]
