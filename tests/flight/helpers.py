@@ -1,0 +1,80 @@
+"""Shared builders for the flight tests: poses, machines driven into each state, sample events."""
+
+from __future__ import annotations
+
+from swarmctl.config.schema import FlightConfig
+from swarmctl.flight import (
+    Arrived,
+    EmergencyStop,
+    FlightEvent,
+    FlightMachine,
+    FlightState,
+    FollowOff,
+    FollowOn,
+    GeofenceBreach,
+    GoTo,
+    Land,
+    Landed,
+    LinkLost,
+    LowBattery,
+    MocapFresh,
+    MocapLost,
+    MocapStale,
+    Nudge,
+    PoseSample,
+    Reset,
+    Takeoff,
+    TakeoffDone,
+    TrackingErrorTooLarge,
+)
+
+FLIGHT = FlightConfig()
+GROUND = (0.2, -0.3, 0.03)
+HOVER_THRUST = 38800
+
+#: One instance of every event type the machine knows.
+SAMPLE_EVENTS: dict[type[FlightEvent], FlightEvent] = {
+    Takeoff: Takeoff(),
+    Land: Land(),
+    GoTo: GoTo((1.0, 0.5, 1.0)),
+    Nudge: Nudge(dz=0.1),
+    FollowOn: FollowOn((0.0, 0.0, 1.2)),
+    FollowOff: FollowOff(),
+    EmergencyStop: EmergencyStop(),
+    Reset: Reset(),
+    TakeoffDone: TakeoffDone(),
+    Landed: Landed(),
+    Arrived: Arrived(),
+    MocapStale: MocapStale(0.2),
+    MocapFresh: MocapFresh(),
+    MocapLost: MocapLost(1.5),
+    LinkLost: LinkLost(20),
+    GeofenceBreach: GeofenceBreach((4.0, 0.0, 1.0)),
+    LowBattery: LowBattery(3.0),
+    TrackingErrorTooLarge: TrackingErrorTooLarge(0.8),
+}
+
+PATHS: dict[FlightState, tuple[FlightEvent, ...]] = {
+    FlightState.GROUNDED: (),
+    FlightState.TAKEOFF: (Takeoff(),),
+    FlightState.HOVER: (Takeoff(), TakeoffDone()),
+    FlightState.GOTO: (Takeoff(), TakeoffDone(), GoTo((0.8, 0.0, 0.6))),
+    FlightState.FOLLOW: (Takeoff(), TakeoffDone(), FollowOn((0.0, 0.0, 1.0))),
+    FlightState.LANDING: (Takeoff(), TakeoffDone(), Land()),
+    FlightState.FAILSAFE: (Takeoff(), TakeoffDone(), MocapStale(0.2)),
+    FlightState.EMERGENCY: (EmergencyStop(),),
+}
+
+
+def pose(t: float, position: tuple[float, float, float] = GROUND, yaw: float = 0.0) -> PoseSample:
+    return PoseSample(position=position, yaw_rad=yaw, t_s=t)
+
+
+def machine_in(state: FlightState, now: float = 10.0, flight: FlightConfig = FLIGHT):
+    """A machine that has seen a fresh pose at ``now`` and was driven into ``state``."""
+    machine = FlightMachine("cf1", flight, HOVER_THRUST)
+    machine.update(now, pose(now))
+    for event in PATHS[state]:
+        machine.handle(event, now)
+    assert machine.state is state
+    return machine
