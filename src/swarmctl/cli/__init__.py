@@ -22,7 +22,11 @@ if TYPE_CHECKING:
 __all__ = ["add_common_options", "build_parser", "main"]
 
 #: Subcommand modules, in the order ``--help`` lists them.
-SUBCOMMAND_MODULES: tuple[str, ...] = ("swarmctl.cli.config_cmd",)
+SUBCOMMAND_MODULES: tuple[str, ...] = (
+    "swarmctl.cli.config_cmd",
+    "swarmctl.cli.mocap_cmd",
+    "swarmctl.cli.sim_cmd",
+)
 
 EXIT_OK = 0
 EXIT_ERROR = 1

@@ -7,17 +7,23 @@ the simulator.
 from swarmctl.ui.app import LiveView, run_ui
 from swarmctl.ui.config_view import BudgetRow, config_summary, print_config_summary
 from swarmctl.ui.headless import HeadlessLog, format_status, run_headless
+from swarmctl.ui.mocap_view import BodyRow, MocapLive, PoseRow, mocap_table, print_mocap_table
 from swarmctl.ui.views import SnapshotSource, ViewThresholds, swarm_view, vehicle_table
 
 __all__ = [
+    "BodyRow",
     "BudgetRow",
     "HeadlessLog",
     "LiveView",
+    "MocapLive",
+    "PoseRow",
     "SnapshotSource",
     "ViewThresholds",
     "config_summary",
     "format_status",
+    "mocap_table",
     "print_config_summary",
+    "print_mocap_table",
     "run_headless",
     "run_ui",
     "swarm_view",

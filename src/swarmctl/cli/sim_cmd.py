@@ -1,0 +1,128 @@
+"""``swarmctl sim``: run pieces of the simulated hardware on their own, for other programs.
+
+A group of actions, one ``register_<action>`` function each (listed in :data:`SIM_ACTIONS`):
+
+* ``swarmctl sim vrpn CONFIG [--host H] [--port P] [--duration S]`` serves the config's
+  vehicles (at their start spots) and ``sim.bodies`` from the simulated VRPN server, in the
+  config's mocap frame and with its ``sim`` mocap faults, so cfclient, Crazyswarm's
+  libmotioncapture or ``swarmctl mocap --server`` can connect. It prints the address and runs
+  until ``--duration`` has passed or Ctrl-C.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+from typing import TYPE_CHECKING
+
+from swarmctl.cli import EXIT_OK, EXIT_USAGE, add_common_options
+
+if TYPE_CHECKING:
+    import argparse
+    from collections.abc import Callable
+
+    from swarmctl.config.schema import StationConfig
+
+__all__ = ["SIM_ACTIONS", "register", "register_vrpn", "run_vrpn"]
+
+
+def _vrpn_port(config: StationConfig, requested: int | None) -> int:
+    """``--port``, else ``sim.vrpn_port``, else the port ``mocap.server`` names."""
+    if requested is not None:
+        return requested
+    return config.sim.vrpn_port or config.mocap.port
+
+
+async def _serve_vrpn(config: StationConfig, host: str, port: int, duration: float | None) -> None:
+    from swarmctl.sim.vrpn_reports import faults_from_config, static_pose_source
+    from swarmctl.sim.vrpn_server import open_sim_vrpn_server
+
+    names = [v.body for v in config.vehicles] + [b.name for b in config.sim.bodies]
+    async with open_sim_vrpn_server(
+        static_pose_source(config),
+        host=host,
+        port=port,
+        rate_hz=config.sim.mocap_rate_hz,
+        faults=faults_from_config(config.sim),
+        seed=config.sim.seed,
+        axes=config.mocap.axes,
+        body_mode=config.mocap.body_mode,
+    ) as server:
+        print(
+            f"simulated VRPN server on {server.address} (classic) and tcp://{server.address}: "
+            f"{', '.join(names)} at {server.rate_hz:g} Hz, {config.mocap.up_axis}-up; "
+            "Ctrl-C to stop",
+            flush=True,
+        )
+        try:
+            if duration is None:
+                await asyncio.Event().wait()
+            else:
+                await asyncio.sleep(duration)
+        finally:  # also on Ctrl-C, which cancels us
+            stats = server.statistics()
+            print(
+                f"served {stats.connections} connections, {stats.reports_sent} reports in "
+                f"{stats.ticks} ticks",
+                flush=True,
+            )
+
+
+def run_vrpn(args: argparse.Namespace) -> int:
+    """Load the config and serve its bodies until the duration ends or Ctrl-C.
+
+    Raises:
+        ConfigError: the configuration is missing or invalid.
+        MocapError: the port cannot be bound.
+    """
+    from swarmctl.config import load
+
+    config = load(args.config)
+    port = _vrpn_port(config, args.port)
+    with contextlib.suppress(KeyboardInterrupt):  # Ctrl-C is how this command normally ends
+        asyncio.run(_serve_vrpn(config, args.host, port, args.duration))
+    return EXIT_OK
+
+
+def register_vrpn(actions: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add ``sim vrpn``."""
+    parser = actions.add_parser(
+        "vrpn",
+        help="serve the config's bodies from a simulated VRPN server",
+        description=(
+            "Run the simulated VRPN server (TCP and UDP on one port, both connection styles) "
+            "with the config's vehicles at their start spots and its sim.bodies, until "
+            "--duration or Ctrl-C. The port defaults to sim.vrpn_port, else mocap.server's."
+        ),
+    )
+    add_common_options(parser)
+    parser.add_argument("config", metavar="CONFIG", help="a station configuration")
+    parser.add_argument("--host", default="127.0.0.1", help="IPv4 address to listen on")
+    parser.add_argument("--port", type=int, metavar="P", help="TCP and UDP port (0 = any free)")
+    parser.add_argument("--duration", type=float, metavar="S", help="stop after S seconds")
+    parser.set_defaults(run=run_vrpn)
+
+
+#: The ``sim`` actions; add ``register_exec`` and friends here.
+SIM_ACTIONS: tuple[Callable[[argparse._SubParsersAction[argparse.ArgumentParser]], None], ...] = (
+    register_vrpn,
+)
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add the ``sim`` group and its actions to the top-level parser."""
+    parser = subparsers.add_parser(
+        "sim",
+        help="run simulated hardware on its own (sim vrpn: a VRPN server)",
+        description="Run pieces of the simulated hardware for other programs to use.",
+    )
+    add_common_options(parser)
+    actions = parser.add_subparsers(dest="sim_action", metavar="ACTION")
+    for register_action in SIM_ACTIONS:
+        register_action(actions)
+
+    def show_help(_args: argparse.Namespace) -> int:
+        parser.print_help()
+        return EXIT_USAGE
+
+    parser.set_defaults(run=show_help)

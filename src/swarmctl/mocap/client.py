@@ -1,0 +1,339 @@
+"""The asyncio VRPN tracker client: ``async with open_vrpn(config) as mocap``.
+
+This is the IO shell around :class:`~swarmctl.mocap.session.ClientSession` (and through it
+the sans-IO codec) and the only client-side importer of ``socket`` (for name lookup; the
+transports of one attempt live in :mod:`swarmctl.mocap.transports`). It connects in either
+style VRPN offers (vrpn.md §2):
+
+* ``tcp://host:port``: one TCP connection to the server's port, everything over it (§2.2);
+* classic ``host:port``: a TCP listen socket on the local address of the route to the
+  server, a UDP "lob" datagram ``"<ip> <port>\\0"`` every ~2 s until the server connects
+  back (§2.1), our UDP description right after the cookie, and reports over UDP — believed
+  only from the server's address — as well as over TCP (§8).
+
+Once connected it never gives up: when the server goes away it reconnects by itself, first at
+once and then every ~2 s like the real client (§11), and the bodies simply age (go stale) in
+between. A connection that carries no data at all for ``silence_timeout_s`` is dropped and
+redialled, because VRPN has no idle timeout of its own (§11). Only the *first* connection has
+a deadline: ``open_vrpn`` fails with one clear line if the server cannot be reached within
+``connect_timeout_s``.
+
+Poses are kept newest-wins (:mod:`swarmctl.mocap.bodies`): :meth:`VrpnClient.frames` yields
+one frame per read, but a consumer that falls behind gets the reads it missed merged into one
+frame with only the newest pose of each body, never a backlog. All times are the running
+loop's ``loop.time()``, so under ``swarmctl.runtime.VirtualTimeLoop`` the client follows
+virtual time. Every task is a child of one TaskGroup owned by ``open_vrpn``.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import ipaddress
+import socket
+import time
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from swarmctl.errors import MocapError, MocapUnreachable
+from swarmctl.mocap.bodies import BodyStore
+from swarmctl.mocap.feed import FrameFeed, MocapFrame
+from swarmctl.mocap.frames import AxisMap
+from swarmctl.mocap.session import BodyNaming, ClientSession, SessionCounters
+from swarmctl.mocap.transports import LobDialer, ReadHooks, StreamProtocol
+
+if TYPE_CHECKING:
+    from collections.abc import AsyncIterator, Collection
+
+    from swarmctl.config.schema import MocapConfig
+    from swarmctl.mocap.bodies import BodyPose, BodyStatistics
+
+__all__ = ["MocapFrame", "MocapStatistics", "VrpnClient", "open_vrpn"]
+
+
+@dataclass(frozen=True, slots=True)
+class MocapStatistics:
+    """Counters of one client since it was opened (summed over reconnects)."""
+
+    server: str
+    connected: bool
+    connections: int
+    """Connections that came up; each one after the first is a reconnect."""
+    rtt_ms: float | None
+    """Ping → pong round trip of the latest answered ping (vrpn.md §10)."""
+    reports: int
+    ignored_reports: int
+    foreign_datagrams: int
+    malformed: int
+    lobs_sent: int
+    last_error: str | None
+
+
+class VrpnClient:
+    """A VRPN tracker client; use :func:`open_vrpn` to get a running one.
+
+    Read poses with ``async for frame in client.frames()`` or :meth:`latest`; read statistics
+    with :meth:`snapshot` and :meth:`statistics`.
+    """
+
+    def __init__(
+        self,
+        config: MocapConfig,
+        *,
+        bodies: Collection[str] | None = None,
+        stale_after_s: float | None = None,
+        retry_interval_s: float = 2.0,
+        ping_interval_s: float = 1.0,
+        silence_timeout_s: float = 5.0,
+    ) -> None:
+        self.config = config
+        self._store = BodyStore(
+            stale_after_s=stale_after_s or config.stale_after_s, expected=bodies or ()
+        )
+        self._naming = BodyNaming.build(config.body_mode, config.tracker, bodies)
+        self._axes = AxisMap.from_config(config)
+        self._retry_interval_s = retry_interval_s
+        self._ping_interval_s = ping_interval_s
+        self._silence_timeout_s = silence_timeout_s
+        self._loop = asyncio.get_running_loop()
+        self._epoch_offset = time.time() - self._loop.time()
+        self._feed = FrameFeed(self._store)
+        self._hooks = ReadHooks(self._now, self._delivered)
+        self._lob: LobDialer | None = None
+        self._connected = asyncio.Event()
+        self._first_connection: asyncio.Future[None] = self._loop.create_future()
+        self._server_ip: str | None = None
+        self._last_rx = 0.0
+        self._session: ClientSession | None = None
+        self._totals = SessionCounters()
+        self._connections = 0
+        self._rtt_s: float | None = None
+        self._last_error: str | None = None
+
+    # -- reading -------------------------------------------------------------------------------
+
+    @property
+    def server(self) -> str:
+        """The server address as configured (used in messages)."""
+        return self.config.server
+
+    @property
+    def connected(self) -> bool:
+        """True while a connection is up."""
+        return self._connected.is_set()
+
+    def frames(self) -> AsyncIterator[MocapFrame]:
+        """An async iterator of frames, newest poses only; it ends when the client closes.
+
+        Each frame holds the bodies one read updated; a consumer that falls behind gets the
+        reads it missed merged into one frame (see :mod:`swarmctl.mocap.feed`).
+        """
+        return self._feed.stream()
+
+    def latest(self, body: str) -> BodyPose | None:
+        """The newest pose of ``body`` (None before its first report); marks it read."""
+        return self._store.latest(body)
+
+    def snapshot(self, now: float | None = None) -> tuple[BodyStatistics, ...]:
+        """Per-body statistics at ``now`` (default: the loop's current time)."""
+        return self._store.snapshot(self._now() if now is None else now)
+
+    def statistics(self) -> MocapStatistics:
+        """Client-wide counters."""
+        totals = self._totals
+        live = self._session.counters if self._session is not None else SessionCounters()
+        rtt = self._rtt_s
+        return MocapStatistics(
+            server=self.server,
+            connected=self.connected,
+            connections=self._connections,
+            rtt_ms=None if rtt is None else rtt * 1000.0,
+            reports=totals.reports + live.reports,
+            ignored_reports=totals.ignored_reports + live.ignored_reports,
+            foreign_datagrams=totals.foreign_datagrams + live.foreign_datagrams,
+            malformed=totals.malformed + live.malformed,
+            lobs_sent=0 if self._lob is None else self._lob.lobs_sent,
+            last_error=self._last_error,
+        )
+
+    async def wait_connected(self) -> None:
+        """Return once a connection is up (at once if one is)."""
+        await self._connected.wait()
+
+    # -- internals -----------------------------------------------------------------------------
+
+    def _now(self) -> float:
+        return self._loop.time()
+
+    def _delivered(self, updates: dict[str, BodyPose]) -> None:
+        """Note one trusted read; hand its updates to every frames() consumer, newest-wins."""
+        now = self._now()
+        self._last_rx = now
+        session = self._session
+        if session is not None and session.rtt_s is not None:
+            self._rtt_s = session.rtt_s
+        self._feed.publish(updates, now)
+
+    def _new_session(self, udp_address: tuple[str, int] | None = None) -> ClientSession:
+        return ClientSession(
+            store=self._store,
+            naming=self._naming,
+            axes=self._axes,
+            epoch_offset=self._epoch_offset,
+            udp_address=udp_address,
+            server_host=self._server_ip,
+            ping_interval_s=self._ping_interval_s,
+        )
+
+    def _unreachable(self, reason: str) -> MocapUnreachable:
+        return MocapUnreachable(f"mocap server {self.server}: {reason}")
+
+    async def _resolve(self) -> str:
+        """The server's IPv4 address (VRPN is IPv4 only, vrpn.md §1)."""
+        host = self.config.host
+        with contextlib.suppress(ValueError):
+            return str(ipaddress.IPv4Address(host))
+        try:
+            infos = await self._loop.getaddrinfo(
+                host, self.config.port, family=socket.AF_INET, type=socket.SOCK_STREAM
+            )
+        except OSError as exc:
+            raise self._unreachable(f"cannot resolve host {host!r} ({exc})") from exc
+        return str(infos[0][4][0])
+
+    async def _run(self, connect_timeout_s: float) -> None:
+        """Connect, serve the connection, reconnect; forever once the first one came up."""
+        try:
+            self._server_ip = await self._resolve()
+        except MocapError as exc:
+            self._first_connection.set_exception(exc)
+            return
+        deadline = self._now() + connect_timeout_s
+        server = (self._server_ip, self.config.port)
+        lob = None if self.config.tcp_only else LobDialer(self._hooks, server, self._new_session)
+        self._lob = lob
+        try:
+            while True:
+                started = self._now()
+                limit = self._retry_interval_s
+                if self._connections == 0:  # only the first connection has a deadline
+                    if started >= deadline:
+                        reason = self._last_error or "no answer"
+                        self._first_connection.set_exception(self._unreachable(reason))
+                        return
+                    limit = min(limit, deadline - started)
+                if lob is None:
+                    stream = await self._dial_tcp(limit)
+                else:
+                    stream = await lob.dial(limit)
+                    self._last_error = lob.last_error if stream is None else self._last_error
+                if stream is not None:
+                    await self._serve(stream)
+                    continue  # after a drop, redial at once (vrpn.md §11)
+                wake = started + self._retry_interval_s
+                if self._connections == 0:
+                    wake = min(wake, deadline)
+                await asyncio.sleep(max(0.0, wake - self._now()))
+        finally:
+            if lob is not None:
+                lob.close()
+
+    async def _dial_tcp(self, limit: float) -> StreamProtocol | None:
+        """One ``tcp://`` connection attempt; None (and ``_last_error``) if it failed."""
+        assert self._server_ip is not None
+        session = self._new_session(None)
+        try:
+            async with asyncio.timeout(limit):
+                _, stream = await self._loop.create_connection(
+                    lambda: StreamProtocol(self._hooks, session), self._server_ip, self.config.port
+                )
+        except ConnectionRefusedError:
+            self._last_error = "connection refused"
+            return None
+        except TimeoutError:
+            self._last_error = "no answer (the TCP connect timed out)"
+            return None
+        except OSError as exc:
+            self._last_error = exc.strerror or str(exc)
+            return None
+        return stream
+
+    async def _serve(self, stream: StreamProtocol) -> None:
+        """Run one established connection until it ends, then fold its counters in."""
+        session = stream.session
+        self._session = session
+        self._connections += 1
+        self._connected.set()
+        self._last_rx = self._now()
+        if not self._first_connection.done():
+            self._first_connection.set_result(None)
+        try:
+            while True:
+                quiet_until = self._last_rx + self._silence_timeout_s
+                done, _ = await asyncio.wait({stream.closed}, timeout=quiet_until - self._now())
+                if done:
+                    self._last_error = stream.closed.result()
+                    break
+                if self._now() >= self._last_rx + self._silence_timeout_s:
+                    stream.end(f"no data for {self._silence_timeout_s:g} s")
+        finally:
+            stream.end("closed")
+            self._connected.clear()
+            self._session = None
+            totals, counters = self._totals, session.counters
+            totals.reports += counters.reports
+            totals.ignored_reports += counters.ignored_reports
+            totals.foreign_datagrams += counters.foreign_datagrams
+            totals.malformed += counters.malformed
+
+    def _close(self) -> None:
+        self._feed.close()
+
+
+@contextlib.asynccontextmanager
+async def open_vrpn(
+    config: MocapConfig,
+    *,
+    bodies: Collection[str] | None = None,
+    stale_after_s: float | None = None,
+    connect_timeout_s: float = 3.0,
+    retry_interval_s: float = 2.0,
+    ping_interval_s: float = 1.0,
+    silence_timeout_s: float = 5.0,
+) -> AsyncIterator[VrpnClient]:
+    """Connect to the VRPN server ``config`` names and keep a connection up until exit.
+
+    Args:
+        config: the mocap section (address, connection style, axes, body mode).
+        bodies: the body names to keep; None keeps every body the server announces.
+        stale_after_s: staleness threshold (default ``config.stale_after_s``).
+        connect_timeout_s: how long the first connection may take before we give up.
+        retry_interval_s: pause between connection attempts (VRPN's own client: ~2 s).
+        ping_interval_s: how often to ping for the round-trip time.
+        silence_timeout_s: drop and redial a connection that carries nothing this long.
+
+    Raises:
+        MocapUnreachable: no connection within ``connect_timeout_s`` (refused, no answer, no
+            connect-back), or the host name does not resolve; one line naming the server.
+    """
+    client = VrpnClient(
+        config,
+        bodies=bodies,
+        stale_after_s=stale_after_s,
+        retry_interval_s=retry_interval_s,
+        ping_interval_s=ping_interval_s,
+        silence_timeout_s=silence_timeout_s,
+    )
+    failure: Exception | None = None
+    async with asyncio.TaskGroup() as tasks:
+        runner = tasks.create_task(client._run(connect_timeout_s), name=f"vrpn {config.server}")
+        try:
+            await client._first_connection
+            yield client
+        except Exception as exc:  # noqa: BLE001  re-raised below, outside the TaskGroup
+            failure = exc
+        finally:
+            client._close()
+            runner.cancel()
+    if failure is not None:
+        raise failure
