@@ -29,6 +29,9 @@ PURE_PREFIXES = (
     "swarmctl.mocap.codec_stream",
     "swarmctl.mocap.codec_wire",
     "swarmctl.mocap.frames",
+    "swarmctl.mocap.bodies",
+    "swarmctl.mocap.session",  # one client connection's logic, sans-IO
+    "swarmctl.sim.vrpn_reports",  # what the simulated VRPN server says each tick
     "swarmctl.radio.budget",  # the radio budget estimate is arithmetic over a config
     "swarmctl.config.profiles",
     # the simulated dongle's firmware, radio, timing and fault models take ``now`` arguments;
@@ -40,7 +43,31 @@ PURE_PREFIXES = (
     "swarmctl.sim.usb_timing",
     "swarmctl.sim.dynamics",
     "swarmctl.sim.onboard",
+    # the rest of the simulated vehicle (physics, firmware control, supervisor, numba glue):
+    # time is the ``now``/``t`` argument everywhere
+    "swarmctl.sim.boot",
+    "swarmctl.sim.estimator",
+    "swarmctl.sim.jit",
+    "swarmctl.sim.kernel_params",
+    "swarmctl.sim.kernels",
+    "swarmctl.sim.params",
+    "swarmctl.sim.state",
+    "swarmctl.sim.supervisor",
+    "swarmctl.sim.swarm",
+    "swarmctl.sim.telemetry",
     "swarmctl.sim.firmware",
+    # the simulated firmware's services and the fleet around them (engineer D): ``now`` only
+    "swarmctl.sim.firmware_commander",
+    "swarmctl.sim.firmware_hl",
+    "swarmctl.sim.firmware_localization",
+    "swarmctl.sim.firmware_log",
+    "swarmctl.sim.firmware_nrf",
+    "swarmctl.sim.firmware_param_table",
+    "swarmctl.sim.firmware_params",
+    "swarmctl.sim.firmware_stats",
+    "swarmctl.sim.firmware_supervisor",
+    "swarmctl.sim.firmware_timeline",
+    "swarmctl.sim.fleet",
     "swarmctl.model",
     "swarmctl.errors",
 )

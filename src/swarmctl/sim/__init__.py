@@ -1,0 +1,45 @@
+"""Simulated hardware that speaks the real protocols: Crazyradio dongles, Crazyflies, VRPN.
+
+The vehicle model (physics, onboard control, supervisor) is exported here lazily: importing
+``swarmctl.sim.usb`` or any other submodule does not pull in numba until a name below is used.
+See docs/sim.md for the model and its API.
+"""
+
+from __future__ import annotations
+
+import importlib
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from swarmctl.sim.onboard import cflib_rpyt_to_wire, wire_rpyt_to_internal
+    from swarmctl.sim.params import VehicleParams
+    from swarmctl.sim.swarm import SimSwarm
+    from swarmctl.sim.telemetry import LOG_VARIABLES
+
+__all__ = [
+    "LOG_VARIABLES",
+    "SimSwarm",
+    "VehicleParams",
+    "cflib_rpyt_to_wire",
+    "wire_rpyt_to_internal",
+]
+
+#: Exported name → the submodule that defines it.
+_HOMES = MappingProxyType(
+    {
+        "LOG_VARIABLES": "swarmctl.sim.telemetry",
+        "SimSwarm": "swarmctl.sim.swarm",
+        "VehicleParams": "swarmctl.sim.params",
+        "cflib_rpyt_to_wire": "swarmctl.sim.onboard",
+        "wire_rpyt_to_internal": "swarmctl.sim.onboard",
+    }
+)
+
+
+def __getattr__(name: str) -> Any:
+    """Import an exported name from its submodule on first use (PEP 562)."""
+    home = _HOMES.get(name)
+    if home is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(home), name)
