@@ -58,12 +58,14 @@ PURE_PREFIXES = (
     "swarmctl.sim.firmware",
     # the simulated firmware's services and the fleet around them (engineer D): ``now`` only
     "swarmctl.sim.firmware_commander",
+    "swarmctl.sim.firmware_effects",
     "swarmctl.sim.firmware_hl",
     "swarmctl.sim.firmware_localization",
     "swarmctl.sim.firmware_log",
     "swarmctl.sim.firmware_nrf",
     "swarmctl.sim.firmware_param_table",
     "swarmctl.sim.firmware_params",
+    "swarmctl.sim.firmware_platform",
     "swarmctl.sim.firmware_stats",
     "swarmctl.sim.firmware_supervisor",
     "swarmctl.sim.firmware_timeline",
@@ -86,14 +88,20 @@ BANNED_IN_PURE = (
 
 #: External module → the only module prefixes allowed to import it.
 SOLE_IMPORTERS: dict[str, tuple[str, ...]] = {
-    "usb": ("swarmctl.radio.crazyradio", "swarmctl.sim.usb"),
-    "libusb_package": ("swarmctl.radio.crazyradio",),
+    # sim.shim (sim exec) points other programs' pyusb backend lookups at the simulated dongles
+    "usb": ("swarmctl.radio.crazyradio", "swarmctl.sim.usb", "swarmctl.sim.shim"),
+    "libusb_package": ("swarmctl.radio.crazyradio", "swarmctl.sim.shim"),
     "socket": ("swarmctl.mocap.client", "swarmctl.sim.vrpn_server"),
     "yaml": ("swarmctl.config.loader", "swarmctl.scripts.loader"),
     "rich": ("swarmctl.ui",),
     "prompt_toolkit": ("swarmctl.ui",),
     "csv": ("swarmctl.recording", "swarmctl.report"),
-    "threading": ("swarmctl.radio.crazyradio", "swarmctl.sim.usb", "swarmctl.sim.clock"),
+    "threading": (
+        "swarmctl.radio.crazyradio",
+        "swarmctl.sim.usb",
+        "swarmctl.sim.clock",
+        "swarmctl.sim.shim",  # the sim exec child runs the simulated world on a daemon thread
+    ),
     "matplotlib": ("swarmctl.report.plots",),
 }
 

@@ -12,6 +12,11 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from swarmctl.sim.firmware import SimCrazyflie
+    from swarmctl.sim.firmware_param_table import FirmwareBuild
+    from swarmctl.sim.firmware_stats import FirmwareStatistics, IgnoreReason
+    from swarmctl.sim.firmware_timeline import FirmwareTimeline
+    from swarmctl.sim.fleet import SimFleet
     from swarmctl.sim.onboard import cflib_rpyt_to_wire, wire_rpyt_to_internal
     from swarmctl.sim.params import VehicleParams
     from swarmctl.sim.swarm import SimSwarm
@@ -19,6 +24,12 @@ if TYPE_CHECKING:
 
 __all__ = [
     "LOG_VARIABLES",
+    "FirmwareBuild",
+    "FirmwareStatistics",
+    "FirmwareTimeline",
+    "IgnoreReason",
+    "SimCrazyflie",
+    "SimFleet",
     "SimSwarm",
     "VehicleParams",
     "cflib_rpyt_to_wire",
@@ -29,6 +40,12 @@ __all__ = [
 _HOMES = MappingProxyType(
     {
         "LOG_VARIABLES": "swarmctl.sim.telemetry",
+        "FirmwareBuild": "swarmctl.sim.firmware_param_table",
+        "FirmwareStatistics": "swarmctl.sim.firmware_stats",
+        "FirmwareTimeline": "swarmctl.sim.firmware_timeline",
+        "IgnoreReason": "swarmctl.sim.firmware_stats",
+        "SimCrazyflie": "swarmctl.sim.firmware",
+        "SimFleet": "swarmctl.sim.fleet",
         "SimSwarm": "swarmctl.sim.swarm",
         "VehicleParams": "swarmctl.sim.params",
         "cflib_rpyt_to_wire": "swarmctl.sim.onboard",

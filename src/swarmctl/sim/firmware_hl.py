@@ -1,0 +1,302 @@
+"""The simulated firmware's high-level commander, port 8: takeoff, land, go to, stop (§6).
+
+The planner mirrors crtp_commander_high_level.c's states: **disabled** at boot (no setpoints),
+**flying** a segment, **stopped** (it wants the motors off and sends null setpoints). A segment
+is a minimum-jerk move (10τ³ − 15τ⁴ + 6τ⁵) from the planner's last setpoint — or the state
+estimate when it was not flying — to the target, held once reached; a landing segment stops
+the planner when it ends. :meth:`HighLevelCommander.tick` runs at 100 Hz (RATE_HL_COMMANDER)
+and hands position setpoints to the swarm at the high-level priority, so a streamed CRTP
+setpoint overrides it and stops the planner, and notify-setpoint-stop hands control back.
+
+Replies are the firmware's: ``[cmd, byte1, byte2, errno]`` for every command — 0, EBUSY while
+the supervisor is locked or crashed, ENOEXEC for a command the firmware does not know. A
+command whose group mask excludes this vehicle (``hlCommander.groupmask``) is answered 0 and
+ignored. Not simulated, answered ENOEXEC and documented in docs/sim.md: ``spiral`` and
+``start_trajectory`` (there is no trajectory memory); ``define_trajectory`` is accepted for
+ids below 10 as the firmware accepts it. ``commander.enHighLevel = 0`` keeps the planner's
+output off the motors. Pure.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+import struct
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from swarmctl.errors import DecodeError
+from swarmctl.protocol import (
+    ALL_GROUPS,
+    Errno,
+    HighLevelCommand,
+    HighLevelReply,
+    HlDefineTrajectory,
+    HlGoTo,
+    HlLand,
+    HlStop,
+    HlTakeoff,
+    decode_high_level_command,
+)
+from swarmctl.sim.firmware_commander import PRIORITY_HIGH_LEVEL
+from swarmctl.sim.firmware_stats import IgnoreReason, Outcome
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from swarmctl.protocol import ParamValue
+    from swarmctl.sim.firmware_commander import Commander
+    from swarmctl.sim.swarm import SimSwarm
+
+__all__ = ["HL_RATE_HZ", "HighLevelCommander", "PlannerState"]
+
+#: The planner's setpoint rate (FW RATE_HL_COMMANDER).
+HL_RATE_HZ = 100.0
+#: Trajectory definitions the firmware keeps (NUM_TRAJECTORY_DEFINITIONS).
+_TRAJECTORY_SLOTS = 10
+# Deprecated forms the firmware still parses (crtp.md §6): set group mask, go_to v1, and
+# takeoff/land with a velocity instead of a duration.
+_SET_GROUP_MASK = struct.Struct("<BB")
+_GO_TO_V1 = struct.Struct("<BBBfffff")
+_WITH_VELOCITY = struct.Struct("<BBfBfBf")
+_NOT_SIMULATED = frozenset(
+    {
+        HighLevelCommand.SPIRAL,
+        HighLevelCommand.START_TRAJECTORY,
+        HighLevelCommand.START_TRAJECTORY_2,
+    }
+)
+_MOTION = frozenset(
+    {
+        HighLevelCommand.TAKEOFF_2,
+        HighLevelCommand.LAND_2,
+        HighLevelCommand.TAKEOFF_WITH_VELOCITY,
+        HighLevelCommand.LAND_WITH_VELOCITY,
+        HighLevelCommand.GO_TO,
+        HighLevelCommand.GO_TO_2,
+    }
+)
+
+
+class PlannerState(enum.Enum):
+    """The planner's state (FW planner.h ``trajectory_state``)."""
+
+    DISABLED = "disabled"
+    STOPPED = "stopped"
+    FLYING = "flying"
+
+
+@dataclass(frozen=True, slots=True)
+class _Segment:
+    start: tuple[float, float, float]
+    goal: tuple[float, float, float]
+    start_yaw_deg: float
+    goal_yaw_deg: float
+    t0: float
+    duration: float
+    landing: bool
+
+    def at(self, t: float) -> tuple[tuple[float, float, float], float, bool]:
+        """Position, yaw (deg) and whether the segment is over, at time ``t``."""
+        tau = 1.0 if self.duration <= 0.0 else min(max((t - self.t0) / self.duration, 0.0), 1.0)
+        s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau)
+        position = tuple(a + s * (b - a) for a, b in zip(self.start, self.goal, strict=True))
+        turn = (self.goal_yaw_deg - self.start_yaw_deg + 180.0) % 360.0 - 180.0
+        x, y, z = position
+        return (x, y, z), self.start_yaw_deg + s * turn, tau >= 1.0
+
+
+class HighLevelCommander:
+    """Port 8 of one simulated firmware (see the module docstring)."""
+
+    def __init__(
+        self,
+        swarm: SimSwarm,
+        index: int,
+        commander: Commander,
+        param: Callable[[str], ParamValue],
+        set_group_mask: Callable[[int], None],
+    ) -> None:
+        self._swarm = swarm
+        self._index = index
+        self._commander = commander
+        self._param = param
+        self._set_group_mask = set_group_mask
+        self.state = PlannerState.DISABLED
+        self._segment: _Segment | None = None
+        self._next_tick: float | None = None
+
+    def reset(self) -> None:
+        """Boot: planner disabled."""
+        self.state = PlannerState.DISABLED
+        self._segment = None
+        self._next_tick = None
+
+    @property
+    def finished(self) -> bool:
+        """True once the current segment reached its goal (supervisor bit 9)."""
+        return self._segment is not None and self._segment.at(self._swarm.t)[2]
+
+    def next_deadline(self) -> float | None:
+        """When the planner next produces a setpoint; None while it has nothing to say."""
+        if self.state is PlannerState.STOPPED and self._commander.priority > PRIORITY_HIGH_LEVEL:
+            return None  # a streamed setpoint holds the commander; see :meth:`wake`
+        return self._next_tick
+
+    def wake(self, now: float) -> None:
+        """Notify-setpoint-stop arrived: a stopped planner takes the motors again (off)."""
+        if self.state is not PlannerState.DISABLED:
+            self.tick(now)
+
+    # --------------------------------------------------------------- commands
+
+    def handle(self, data: bytes, now: float) -> Outcome:
+        """Answer one port 8 command (crtp.md §6).
+
+        Raises:
+            DecodeError: for a known command with a body of the wrong length.
+        """
+        if not data:
+            return Outcome.ignore(IgnoreReason.MALFORMED)
+        try:
+            command = HighLevelCommand(data[0])
+        except ValueError:
+            return Outcome.answer(HighLevelReply.for_request(data, Errno.ENOEXEC))
+        blocked = bool(self._swarm.locked[self._index] or self._swarm.crashed[self._index])
+        if command in _MOTION and blocked:
+            errno: int = Errno.EBUSY
+        elif command in _NOT_SIMULATED:
+            errno = Errno.ENOEXEC
+        else:
+            errno = self._run(command, data, now)
+        return Outcome.answer(HighLevelReply.for_request(data, errno))
+
+    def _run(self, command: HighLevelCommand, data: bytes, now: float) -> int:
+        if command is HighLevelCommand.SET_GROUP_MASK:
+            _, mask = _unpack(_SET_GROUP_MASK, data, "HL set group mask")
+            self._set_group_mask(int(mask))
+            return Errno.OK
+        if command is HighLevelCommand.TAKEOFF_WITH_VELOCITY:
+            return self._vertical_with_velocity(data, now, landing=False)
+        if command is HighLevelCommand.LAND_WITH_VELOCITY:
+            return self._vertical_with_velocity(data, now, landing=True)
+        if command is HighLevelCommand.GO_TO:
+            _, mask, relative, x, y, z, yaw, duration = _unpack(_GO_TO_V1, data, "HL go to v1")
+            if self._in_group(int(mask)):
+                self._go_to((x, y, z), yaw, duration, bool(relative), now)
+            return Errno.OK
+        message = decode_high_level_command(data)
+        if isinstance(message, HlDefineTrajectory):
+            return Errno.OK if message.trajectory_id < _TRAJECTORY_SLOTS else Errno.ENOEXEC
+        if not self._in_group(message.group_mask):
+            return Errno.OK
+        if isinstance(message, HlStop):
+            self._stop(now)
+        elif isinstance(message, HlTakeoff | HlLand):
+            landing = isinstance(message, HlLand)
+            goal_yaw = None if message.use_current_yaw else message.yaw
+            self._vertical(message.height, goal_yaw, message.duration, landing, now)
+        elif isinstance(message, HlGoTo):
+            target = (message.x, message.y, message.z)
+            self._go_to(target, message.yaw, message.duration, message.relative, now)
+        return Errno.OK
+
+    def _in_group(self, mask: int) -> bool:
+        return mask == ALL_GROUPS or bool(mask & int(self._param("hlCommander.groupmask")))
+
+    def _vertical_with_velocity(self, data: bytes, now: float, *, landing: bool) -> int:
+        what = "HL land with velocity" if landing else "HL takeoff with velocity"
+        _, mask, height, relative, yaw, current_yaw, velocity = _unpack(_WITH_VELOCITY, data, what)
+        if not self._in_group(int(mask)):
+            return Errno.OK
+        (_, _, z), _ = self._origin()
+        if relative:
+            height = z - height if landing else z + height
+        if not velocity > 0.0:
+            velocity = float(self._param("hlCommander.vland" if landing else "hlCommander.vtoff"))
+        duration = abs(height - z) / velocity if velocity > 0.0 else 0.0
+        self._vertical(height, None if current_yaw else yaw, duration, landing, now)
+        return Errno.OK
+
+    # ---------------------------------------------------------------- planning
+
+    def _origin(self) -> tuple[tuple[float, float, float], float]:
+        """Where a new segment starts: the last setpoint while flying, else the estimate."""
+        if self.state is PlannerState.FLYING and self._segment is not None:
+            position, yaw, _ = self._segment.at(self._swarm.t)
+            return position, yaw
+        x, y, z = (float(v) for v in self._swarm.position_estimate[self._index])
+        return (x, y, z), float(self._swarm.euler_deg()[self._index][2])
+
+    def _plan(
+        self,
+        goal: tuple[float, float, float],
+        yaw_deg: float,
+        duration: float,
+        landing: bool,
+        now: float,
+    ) -> None:
+        start, start_yaw = self._origin()
+        if not all(math.isfinite(v) for v in (*goal, yaw_deg, duration)):
+            return
+        self._segment = _Segment(start, goal, start_yaw, yaw_deg, now, max(duration, 0.0), landing)
+        self.state = PlannerState.FLYING
+        self.tick(now)
+
+    def _vertical(
+        self, height: float, yaw_rad: float | None, duration: float, landing: bool, now: float
+    ) -> None:
+        (x, y, _), yaw = self._origin()
+        goal_yaw = yaw if yaw_rad is None else math.degrees(yaw_rad)
+        self._plan((x, y, height), goal_yaw, duration, landing, now)
+
+    def _go_to(
+        self,
+        target: tuple[float, float, float],
+        yaw_rad: float,
+        duration: float,
+        relative: bool,
+        now: float,
+    ) -> None:
+        (x, y, z), yaw = self._origin()
+        if relative:
+            goal = (x + target[0], y + target[1], z + target[2])
+            self._plan(goal, yaw + math.degrees(yaw_rad), duration, False, now)
+        else:
+            self._plan(target, math.degrees(yaw_rad), duration, False, now)
+
+    def _stop(self, now: float) -> None:
+        self.state = PlannerState.STOPPED
+        self._segment = None
+        self.tick(now)
+
+    # -------------------------------------------------------------------- tick
+
+    def tick(self, t: float) -> None:
+        """One 100 Hz planner step at ``t``: hand the current setpoint to the swarm."""
+        self._next_tick = None if self.state is PlannerState.DISABLED else t + 1.0 / HL_RATE_HZ
+        if self.state is PlannerState.DISABLED:
+            return
+        if self._commander.priority > PRIORITY_HIGH_LEVEL:
+            # A streamed setpoint took over: the firmware stops the planner (commander.c).
+            self.state, self._segment = PlannerState.STOPPED, None
+            return
+        if not self._param("commander.enHighLevel"):
+            return
+        if not self._commander.accept(PRIORITY_HIGH_LEVEL):
+            return
+        i, swarm = self._index, self._swarm
+        if self.state is PlannerState.STOPPED or self._segment is None:
+            swarm.set_stop(i, t)
+            return
+        (x, y, z), yaw, done = self._segment.at(t)
+        swarm.set_position_setpoint(i, x, y, z, yaw, t)
+        if done and self._segment.landing:
+            self.state, self._segment = PlannerState.STOPPED, None
+
+
+def _unpack(layout: struct.Struct, data: bytes, what: str) -> tuple[int | float, ...]:
+    if len(data) != layout.size:
+        raise DecodeError(f"{what}: expected {layout.size} bytes, got {len(data)}")
+    values: tuple[int | float, ...] = layout.unpack(data)
+    return values

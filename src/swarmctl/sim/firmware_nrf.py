@@ -1,0 +1,209 @@
+"""The simulated Crazyflie's nRF51 radio chip: safelink, the ``F3`` side channel, the pipe.
+
+Everything a Crazyflie decides before a packet reaches the STM32 happens here (crtp.md §2.3,
+§2.5): the safelink handshake and counters (``VehicleSafelink`` from the protocol core, which
+also owns the nRF's 8-deep downlink queue), radio control (channel / data rate / power, which
+move the vehicle to another pipe), the bootloader and power commands (``F3 FE ..``), and P2P.
+What the STM32 must do — reboot, power its half off, answer a battery query — comes back as an
+:class:`NrfAction` for the firmware to carry out, because only it holds the physics.
+
+"One up, one down" (crtp.md §2.4): the STM32 hands one downlink packet to the nRF for every
+radio packet the nRF forwards to it, null pings included; ``stm_exchange`` says whether this
+packet was such a forward. Pure: no time, no IO.
+"""
+
+from __future__ import annotations
+
+import enum
+import struct
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
+
+from swarmctl.model import DataRate
+from swarmctl.protocol import (
+    HEADER_MASK,
+    NULL_HEADER,
+    VehicleSafelink,
+    is_safelink_handshake,
+)
+
+if TYPE_CHECKING:
+    from swarmctl.sim.air import RadioPipe
+
+__all__ = ["NRF_QUEUE_CAPACITY", "NrfAction", "NrfRadio", "NrfReception", "SideChannel"]
+
+#: Downlink packets the nRF can hold (crtp.md §2.4: 8-deep RX and TX queues).
+NRF_QUEUE_CAPACITY = 8
+#: Highest channel the nRF accepts from radio control (crtp.md §1.5: 2400 + 0..125 MHz).
+_MAX_CHANNEL = 125
+
+# Bootloader / power command bytes after ``F3 FE`` (crtp.md §2.3).
+_CMD_RESET_INIT = 0xFF
+_CMD_RESET = 0xF0
+_CMD_ALL_OFF = 0x01
+_CMD_STM_OFF = 0x02
+_CMD_STM_ON = 0x03
+_CMD_GET_VBAT = 0x04
+_CMD_LED_ON = 0x05
+_CMD_LED_OFF = 0x06
+_RADIO_CONTROL = 0x03
+_BOOTLOADER = 0xFE
+_RADIO_CHANNEL, _RADIO_DATARATE, _RADIO_POWER = 1, 2, 3
+_VBAT_REPLY = struct.Struct("<BBBf")
+_DATARATES = frozenset(int(rate) for rate in DataRate)
+
+
+class SideChannel(enum.Enum):
+    """What kind of ``F3``-class packet the nRF consumed (for the firmware's statistics)."""
+
+    NULL = "null packet"
+    RADIO_CONTROL = "radio control"
+    BOOTLOADER = "bootloader/power command"
+    P2P = "P2P packet"
+    MALFORMED = "malformed side-channel packet"
+
+
+class NrfAction(enum.Enum):
+    """Something the nRF asks the STM32 side (the firmware) to do."""
+
+    REBOOT_FIRMWARE = "reboot into the firmware"
+    REBOOT_BOOTLOADER = "reboot into the bootloader"
+    ALL_OFF = "power everything off"
+    STM_OFF = "power the STM32 off"
+    STM_ON = "power the STM32 on"
+    REPORT_VBAT = "report the battery voltage"
+
+
+@dataclass(frozen=True, slots=True)
+class NrfReception:
+    """The nRF's verdict on one unicast radio packet.
+
+    ``ack`` goes back to the dongle; ``crtp`` is the CRTP packet to hand to the STM32's
+    services (None for duplicates, null pings and side-channel commands); ``stm_exchange``
+    is True when the STM32 saw a radio packet and may hand back one downlink packet;
+    ``side`` names a consumed ``F3``-class packet; ``action`` is work for the firmware.
+    """
+
+    ack: bytes
+    crtp: bytes | None = None
+    stm_exchange: bool = False
+    side: SideChannel | None = None
+    action: NrfAction | None = None
+    duplicate: bool = False
+
+
+class NrfRadio:
+    """One Crazyflie's nRF51 (crtp.md §2.3-§2.5; see the module docstring).
+
+    Args:
+        pipe: the configured channel, data rate and address (restored on every reboot).
+    """
+
+    def __init__(self, pipe: RadioPipe) -> None:
+        self._configured = pipe
+        self._pipe = pipe
+        self._safelink = VehicleSafelink(queue_capacity=NRF_QUEUE_CAPACITY)
+
+    @property
+    def pipe(self) -> RadioPipe:
+        """Where the radio listens now (radio control can move it)."""
+        return self._pipe
+
+    @property
+    def safelink_enabled(self) -> bool:
+        """True while the host has safelink on."""
+        return self._safelink.enabled
+
+    @property
+    def queued(self) -> int:
+        """Downlink packets waiting in the nRF."""
+        return self._safelink.queued
+
+    @property
+    def device_address(self) -> bytes:
+        """A 6-byte chip address, as the reset-init reply carries (derived from the pipe)."""
+        return self._configured.address.to_bytes(6, "little")
+
+    def reset(self) -> None:
+        """Power-on state: safelink off, empty queue, the configured pipe."""
+        self._pipe = self._configured
+        self._safelink = VehicleSafelink(queue_capacity=NRF_QUEUE_CAPACITY)
+
+    def reconfigure(self, pipe: RadioPipe) -> None:
+        """Listen on ``pipe`` from now on and after every reboot (a changed radio config)."""
+        self._configured = pipe
+        self._pipe = pipe
+
+    def can_queue(self) -> bool:
+        """True when the downlink queue has room for one more packet."""
+        return self._safelink.can_queue()
+
+    def queue_downlink(self, packet: bytes) -> bool:
+        """Append a downlink packet; False when the queue is full."""
+        return self._safelink.queue_downlink(packet)
+
+    def vbat_reply(self, volts: float) -> bytes:
+        """The ``F3 FE 04 <f32>`` answer to a battery query (crtp.md §2.3)."""
+        return _VBAT_REPLY.pack(NULL_HEADER, _BOOTLOADER, _CMD_GET_VBAT, volts)
+
+    def receive(self, packet: bytes) -> NrfReception:
+        """Handle one unicast packet addressed to this radio."""
+        reception = self._safelink.on_unicast(packet)
+        delivered = reception.delivered
+        if delivered is None:
+            duplicate = bool(packet) and not is_safelink_handshake(packet)
+            return NrfReception(ack=reception.ack, duplicate=duplicate)
+        if delivered[0] & HEADER_MASK != NULL_HEADER:
+            return NrfReception(ack=reception.ack, crtp=delivered, stm_exchange=True)
+        return self._side_channel(delivered, reception.ack)
+
+    def _side_channel(self, packet: bytes, ack: bytes) -> NrfReception:
+        if len(packet) == 1:
+            return NrfReception(ack=ack, stm_exchange=True, side=SideChannel.NULL)
+        command = packet[1]
+        if command == _BOOTLOADER:
+            return self._bootloader(packet, ack)
+        if command == _RADIO_CONTROL:
+            return NrfReception(ack=ack, side=self._radio_control(packet))
+        if command & 0xF0 == 0x80:
+            return NrfReception(ack=ack, side=SideChannel.P2P)
+        # Any other null-class packet goes to the STM32, whose CRTP layer drops it (§2.3).
+        return NrfReception(ack=ack, stm_exchange=True, side=SideChannel.NULL)
+
+    def _radio_control(self, packet: bytes) -> SideChannel:
+        if len(packet) < 4:
+            return SideChannel.MALFORMED
+        what, value = packet[2], packet[3]
+        if what == _RADIO_CHANNEL and value <= _MAX_CHANNEL:
+            self._pipe = replace(self._pipe, channel=value)
+        elif what == _RADIO_DATARATE and value in _DATARATES:
+            self._pipe = replace(self._pipe, datarate=DataRate(value))
+        elif what != _RADIO_POWER:
+            return SideChannel.MALFORMED
+        return SideChannel.RADIO_CONTROL
+
+    def _bootloader(self, packet: bytes, ack: bytes) -> NrfReception:
+        side = SideChannel.BOOTLOADER
+        if len(packet) < 3:
+            return NrfReception(ack=ack, side=SideChannel.MALFORMED)
+        command = packet[2]
+        if command == _CMD_RESET_INIT:
+            reply = bytes((NULL_HEADER, _BOOTLOADER, _CMD_RESET_INIT)) + self.device_address
+            self.queue_downlink(reply)
+            return NrfReception(ack=ack, side=side)
+        if command == _CMD_RESET:
+            if len(packet) != 4:  # the reset command must be exactly 4 bytes (crtp.md §2.3)
+                return NrfReception(ack=ack, side=SideChannel.MALFORMED)
+            target = NrfAction.REBOOT_FIRMWARE if packet[3] else NrfAction.REBOOT_BOOTLOADER
+            return NrfReception(ack=ack, side=side, action=target)
+        actions = {
+            _CMD_ALL_OFF: NrfAction.ALL_OFF,
+            _CMD_STM_OFF: NrfAction.STM_OFF,
+            _CMD_STM_ON: NrfAction.STM_ON,
+            _CMD_GET_VBAT: NrfAction.REPORT_VBAT,
+        }
+        if command in actions:
+            return NrfReception(ack=ack, side=side, action=actions[command])
+        if command in (_CMD_LED_ON, _CMD_LED_OFF):
+            return NrfReception(ack=ack, side=side)
+        return NrfReception(ack=ack, side=SideChannel.MALFORMED)

@@ -1,0 +1,243 @@
+"""``SimFleet``: a whole simulated swarm built from a configuration — physics, firmwares, air.
+
+:meth:`SimFleet.from_config` makes one :class:`SimSwarm` (the vehicle model from
+``VehicleParams`` defaults with the ``sim.vehicle`` overrides, every vehicle at its start spot
+and heading), one :class:`SimCrazyflie` per configured vehicle on its URI's channel, data rate
+and address, all sharing one :class:`FirmwareTimeline`, and an :class:`Air` with all of them on
+it — the simulated dongles (``sim.usb``) transmit into that air.
+
+The vehicle-level faults of ``sim.faults`` are scheduled on the timeline and happen at their
+``at_s`` (crtp.md has no word on faults; FAULT_KINDS in config/schema.py names them):
+
+- ``silent``: the vehicle stops answering anything;
+- ``reboot``: the firmware restarts (log blocks, safelink, thrust lock all start over);
+- ``weak_battery``: a battery with open-circuit voltage ``voltage_v`` is swapped in;
+- ``wind``: a constant force ``force_n`` on one vehicle, or on all when none is named;
+- ``motor_failure``: motor ``motor`` (1-4) gives no thrust from then on;
+- ``same_address``: the vehicle's radio is reconfigured onto ``other``'s pipe, so two
+  Crazyflies answer there (their acks collide in the simulated radio) and its own goes quiet.
+
+Link faults (loss, latency, late acks, unplugging) belong to the simulated dongle, and mocap
+faults to the simulated VRPN server; both are skipped here. :meth:`SimFleet.body_poses` is the
+VRPN server's pose source: the true pose of every vehicle body, plus the static ``sim.bodies``.
+Pure: time is an argument; callers serialise access (the simulated USB backend's lock).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from swarmctl.errors import ConfigError
+from swarmctl.sim.air import Air, RadioPipe
+from swarmctl.sim.firmware import SimCrazyflie
+from swarmctl.sim.firmware_timeline import FirmwareTimeline
+from swarmctl.sim.params import VehicleParams
+from swarmctl.sim.swarm import SimSwarm
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from swarmctl.config.schema import FaultConfig, StationConfig
+    from swarmctl.model import Vec3
+    from swarmctl.sim.firmware_param_table import FirmwareBuild
+
+__all__ = ["VEHICLE_FAULT_KINDS", "BodyPose", "SimFleet"]
+
+#: The fault kinds this module carries out (the rest belong to the dongle or the VRPN server).
+VEHICLE_FAULT_KINDS = frozenset(
+    {"silent", "reboot", "weak_battery", "wind", "motor_failure", "same_address"}
+)
+
+#: (body name, world position in m, quaternion x, y, z, w), as the VRPN server consumes them.
+BodyPose = tuple[str, "Vec3", tuple[float, float, float, float]]
+
+
+@dataclass(frozen=True, slots=True)
+class _Scheduled:
+    at_s: float
+    fault: FaultConfig
+
+
+class SimFleet:
+    """Simulated vehicles with their firmware and the air they share (module docstring).
+
+    Args:
+        swarm: the physics of every vehicle.
+        names: vehicle names, lane order.
+        bodies: mocap body names, lane order.
+        timeline: the clock of ``swarm``, shared by the firmwares.
+        vehicles: one firmware per lane, on ``timeline``.
+        static_bodies: non-vehicle bodies (name, position, yaw in degrees).
+        faults: the configured faults; kinds this class does not handle are skipped.
+
+    Raises:
+        ConfigError: a fault names a vehicle that is not in ``names``.
+    """
+
+    def __init__(
+        self,
+        swarm: SimSwarm,
+        names: Sequence[str],
+        bodies: Sequence[str],
+        timeline: FirmwareTimeline,
+        vehicles: Sequence[SimCrazyflie],
+        static_bodies: Sequence[tuple[str, Vec3, float]] = (),
+        faults: Sequence[FaultConfig] = (),
+    ) -> None:
+        self.swarm = swarm
+        self.timeline = timeline
+        self.names = tuple(names)
+        self.bodies = tuple(bodies)
+        self.vehicles = tuple(vehicles)
+        self.air = Air()
+        for vehicle in self.vehicles:
+            self.air.add(vehicle)
+        self._static = tuple(
+            (name, position, _yaw_quaternion(yaw)) for name, position, yaw in static_bodies
+        )
+        self._lanes = {name: lane for lane, name in enumerate(self.names)}
+        for fault in faults:
+            named = (fault.vehicle, fault.params.get("other"))
+            unknown = [n for n in named if isinstance(n, str) and n not in self._lanes]
+            if fault.kind in VEHICLE_FAULT_KINDS and unknown:
+                raise ConfigError(f"sim.faults: {fault.kind} names unknown vehicle {unknown[0]!r}")
+        pending = [f for f in faults if f.kind in VEHICLE_FAULT_KINDS]
+        self._pending = sorted((_Scheduled(f.at_s, f) for f in pending), key=lambda s: s.at_s)
+        self.applied: list[FaultConfig] = []
+        """Faults carried out so far, in order."""
+        self.on_deadline(timeline.now)
+        timeline.attach(self)
+
+    @classmethod
+    def from_config(
+        cls,
+        config: StationConfig,
+        *,
+        seed: int | None = None,
+        compiled: bool = True,
+        build: FirmwareBuild | None = None,
+    ) -> SimFleet:
+        """Build the simulated swarm a configuration describes (module docstring).
+
+        Args:
+            config: the validated station configuration.
+            seed: noise seed; ``config.sim.seed`` when None.
+            compiled: use the numba kernel (False: the NumPy baseline).
+            build: firmware build options for every vehicle.
+
+        Raises:
+            ConfigError: a ``sim.vehicle`` override is unknown or invalid.
+        """
+        params = VehicleParams().with_overrides(config.sim.vehicle)
+        starts = np.array([vehicle.start for vehicle in config.vehicles], dtype=np.float64)
+        yaws = np.array([vehicle.start_yaw_deg for vehicle in config.vehicles])
+        swarm = SimSwarm(
+            params,
+            starts,
+            yaws,
+            seed=config.sim.seed if seed is None else seed,
+            compiled=compiled,
+        )
+        timeline = FirmwareTimeline(swarm)
+        vehicles = [
+            SimCrazyflie(
+                swarm,
+                lane,
+                RadioPipe(vehicle.uri.channel, vehicle.uri.datarate, vehicle.uri.address),
+                timeline=timeline,
+                build=build,
+            )
+            for lane, vehicle in enumerate(config.vehicles)
+        ]
+        static = [(body.name, body.position, body.yaw_deg) for body in config.sim.bodies]
+        return cls(
+            swarm,
+            [vehicle.name for vehicle in config.vehicles],
+            [vehicle.body for vehicle in config.vehicles],
+            timeline,
+            vehicles,
+            static,
+            config.sim.faults,
+        )
+
+    def vehicle(self, name: str) -> SimCrazyflie:
+        """The firmware of the vehicle called ``name``.
+
+        Raises:
+            KeyError: for an unknown name.
+        """
+        return self.vehicles[self._lanes[name]]
+
+    def advance(self, now: float) -> None:
+        """Apply the faults due by ``now`` and advance physics and firmware timers to it."""
+        self.timeline.advance(now)
+
+    def body_poses(self, now: float) -> list[BodyPose]:
+        """True pose of every vehicle body at ``now``, then the static ``sim.bodies``."""
+        self.advance(now)
+        positions, quaternions = self.swarm.position, self.swarm.quaternion
+        poses: list[BodyPose] = []
+        for lane, body in enumerate(self.bodies):
+            x, y, z = (float(v) for v in positions[lane])
+            qx, qy, qz, qw = (float(v) for v in quaternions[lane])
+            poses.append((body, (x, y, z), (qx, qy, qz, qw)))
+        poses.extend(self._static)
+        return poses
+
+    # ------------------------------------------------------------ TimedService
+
+    def next_deadline(self) -> float | None:
+        """When the next scheduled fault happens."""
+        return self._pending[0].at_s if self._pending else None
+
+    def on_deadline(self, t: float) -> None:
+        """Carry out every fault due at ``t``."""
+        while self._pending and self._pending[0].at_s <= t:
+            fault = self._pending.pop(0).fault
+            self._apply(fault, t)
+            self.applied.append(fault)
+
+    def _apply(self, fault: FaultConfig, t: float) -> None:
+        swarm, params = self.swarm, fault.params
+        if fault.kind == "wind":
+            force = tuple(float(v) for v in _vector(params.get("force_n", (0.0, 0.0, 0.0))))
+            lanes = range(swarm.n) if fault.vehicle is None else [self._lanes[fault.vehicle]]
+            for lane in lanes:
+                swarm.set_wind(lane, force)
+            return
+        if fault.vehicle is None:
+            return
+        lane = self._lanes[fault.vehicle]
+        vehicle = self.vehicles[lane]
+        if fault.kind == "silent":
+            vehicle.set_silent(True)
+        elif fault.kind == "reboot":
+            vehicle.reboot(t)
+        elif fault.kind == "weak_battery":
+            swarm.set_battery(lane, float(_scalar(params["voltage_v"])))
+        elif fault.kind == "motor_failure":
+            swarm.fail_motor(lane, int(_scalar(params["motor"])))
+        elif fault.kind == "same_address":
+            other = self.vehicles[self._lanes[str(params["other"])]]
+            vehicle.reconfigure_radio(other.pipe)
+
+
+def _scalar(value: float | tuple[float, ...] | str) -> float:
+    if isinstance(value, (int, float)):
+        return float(value)
+    raise ConfigError(f"sim.faults: expected a number, got {value!r}")
+
+
+def _vector(value: float | tuple[float, ...] | str) -> tuple[float, ...]:
+    if isinstance(value, tuple):
+        return value
+    raise ConfigError(f"sim.faults: expected a vector, got {value!r}")
+
+
+def _yaw_quaternion(yaw_deg: float) -> tuple[float, float, float, float]:
+    half = math.radians(yaw_deg) / 2.0
+    return (0.0, 0.0, math.sin(half), math.cos(half))
