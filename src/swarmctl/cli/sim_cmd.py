@@ -7,6 +7,8 @@ A group of actions, one ``register_<action>`` function each (listed in :data:`SI
   config's mocap frame and with its ``sim`` mocap faults, so cfclient, Crazyswarm's
   libmotioncapture or ``swarmctl mocap --server`` can connect. It prints the address and runs
   until ``--duration`` has passed or Ctrl-C.
+* ``swarmctl sim exec CONFIG -- COMMAND`` runs COMMAND against the simulated dongles and
+  vehicles (``swarmctl.cli.sim_exec``).
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import contextlib
 from typing import TYPE_CHECKING
 
 from swarmctl.cli import EXIT_OK, EXIT_USAGE, add_common_options
+from swarmctl.cli.sim_exec import register_exec
 
 if TYPE_CHECKING:
     import argparse
@@ -106,6 +109,7 @@ def register_vrpn(actions: argparse._SubParsersAction[argparse.ArgumentParser]) 
 #: The ``sim`` actions; add ``register_exec`` and friends here.
 SIM_ACTIONS: tuple[Callable[[argparse._SubParsersAction[argparse.ArgumentParser]], None], ...] = (
     register_vrpn,
+    register_exec,  # swarmctl.cli.sim_exec (engineer J)
 )
 
 

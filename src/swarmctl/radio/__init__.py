@@ -1,7 +1,14 @@
-"""IO for the Crazyradio dongles, and the pure radio budget estimate (``radio.budget``).
+"""IO for the Crazyradio dongles, the link layer over them, and the pure radio budget.
 
-The driver names are re-exported lazily: ``import swarmctl.radio`` (for the budget, say) does
-not load pyusb; the first use of ``swarmctl.radio.Crazyradio`` does (design.md lesson 2 and the
+* the driver (``radio.crazyradio``): ``Crazyradio``, ``AsyncCrazyradio``, ``find_crazyradios``;
+* the link layer: ``RadioLink``/``RadioTarget``/``open_radio`` (``radio.base``, the backend
+  registry), ``RadioScheduler``/``open_scheduler`` (one owner task per dongle),
+  ``VehicleLink`` (one vehicle's share), ``open_schedulers``/``simulated_radios``
+  (``radio.setup``), the executors for lockstep runs (``InlineExecutor``, ``LoopClock``);
+* ``radio.budget``: the radio load estimate behind ``config check``.
+
+Every name is re-exported lazily: ``import swarmctl.radio`` (for the budget, say) loads
+nothing else, and only the first use of a driver name loads pyusb (design.md lesson 2 and the
 lazy backend registry of its package layout).
 """
 
@@ -11,6 +18,15 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from swarmctl.radio.base import (
+        Ack,
+        RadioInfo,
+        RadioLink,
+        RadioStatistics,
+        RadioTarget,
+        open_radio,
+        radio_backend,
+    )
     from swarmctl.radio.crazyradio import (
         UDEV_RULE,
         AsyncCrazyradio,
@@ -20,22 +36,85 @@ if TYPE_CHECKING:
         find_crazyradios,
         open_crazyradio,
     )
+    from swarmctl.radio.executors import InlineExecutor, LoopClock
+    from swarmctl.radio.link import VehicleLink
+    from swarmctl.radio.link_config import LinkConfig, LinkState, Priority
+    from swarmctl.radio.link_stats import LinkStatistics
+    from swarmctl.radio.scan import ScanHit, ScanProgress, scan_channels
+    from swarmctl.radio.scheduler import RadioScheduler, SchedulerStatistics, open_scheduler
+    from swarmctl.radio.setup import SimRadios, open_schedulers, simulated_radios, vehicle_targets
+    from swarmctl.radio.stopping import StopReport
+    from swarmctl.radio.streams import PacketStream, reply_to
+
+#: Public name → the module that defines it.
+_HOMES = {
+    **dict.fromkeys(
+        ("UDEV_RULE", "AsyncCrazyradio", "Crazyradio", "CrazyradioInfo", "CrazyradioStatistics",
+         "find_crazyradios", "open_crazyradio"),
+        "swarmctl.radio.crazyradio",
+    ),
+    **dict.fromkeys(
+        ("Ack", "RadioInfo", "RadioLink", "RadioStatistics", "RadioTarget", "open_radio",
+         "radio_backend"),
+        "swarmctl.radio.base",
+    ),
+    **dict.fromkeys(("InlineExecutor", "LoopClock"), "swarmctl.radio.executors"),
+    "VehicleLink": "swarmctl.radio.link",
+    **dict.fromkeys(("LinkConfig", "LinkState", "Priority"), "swarmctl.radio.link_config"),
+    "LinkStatistics": "swarmctl.radio.link_stats",
+    **dict.fromkeys(("ScanHit", "ScanProgress", "scan_channels"), "swarmctl.radio.scan"),
+    **dict.fromkeys(
+        ("RadioScheduler", "SchedulerStatistics", "open_scheduler"), "swarmctl.radio.scheduler"
+    ),
+    **dict.fromkeys(
+        ("SimRadios", "open_schedulers", "simulated_radios", "vehicle_targets"),
+        "swarmctl.radio.setup",
+    ),
+    "StopReport": "swarmctl.radio.stopping",
+    **dict.fromkeys(("PacketStream", "reply_to"), "swarmctl.radio.streams"),
+}  # fmt: skip
 
 __all__ = [
     "UDEV_RULE",
+    "Ack",
     "AsyncCrazyradio",
     "Crazyradio",
     "CrazyradioInfo",
     "CrazyradioStatistics",
+    "InlineExecutor",
+    "LinkConfig",
+    "LinkState",
+    "LinkStatistics",
+    "LoopClock",
+    "PacketStream",
+    "Priority",
+    "RadioInfo",
+    "RadioLink",
+    "RadioScheduler",
+    "RadioStatistics",
+    "RadioTarget",
+    "ScanHit",
+    "ScanProgress",
+    "SchedulerStatistics",
+    "SimRadios",
+    "StopReport",
+    "VehicleLink",
     "find_crazyradios",
     "open_crazyradio",
+    "open_radio",
+    "open_scheduler",
+    "open_schedulers",
+    "radio_backend",
+    "reply_to",
+    "scan_channels",
+    "simulated_radios",
+    "vehicle_targets",
 ]
-
-_DRIVER_NAMES = frozenset(__all__)
 
 
 def __getattr__(name: str) -> Any:
-    """Import the Crazyradio driver on first use of one of its names (PEP 562)."""
-    if name in _DRIVER_NAMES:
-        return getattr(importlib.import_module("swarmctl.radio.crazyradio"), name)
+    """Import a name's module on its first use (PEP 562)."""
+    home = _HOMES.get(name)
+    if home is not None:
+        return getattr(importlib.import_module(home), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

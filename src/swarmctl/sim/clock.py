@@ -80,10 +80,13 @@ class WallClock:
         *,
         monotonic: Callable[[], float] = time.monotonic,
         sleep: Callable[[float], None] = time.sleep,
+        epoch: float | None = None,
     ) -> None:
         self._monotonic = monotonic
         self._sleep = sleep
-        self._epoch = monotonic()
+        # ``epoch=0`` with ``monotonic=loop.time`` makes this clock read the event loop's own
+        # time, so the simulated dongles, the fleet and the VRPN server share one time base.
+        self._epoch = monotonic() if epoch is None else epoch
 
     def now(self) -> float:
         """Seconds since the clock was made."""

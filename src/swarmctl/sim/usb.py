@@ -23,6 +23,7 @@ import array
 import errno
 import random
 import threading
+from contextlib import AbstractContextManager
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, NoReturn
 
@@ -151,6 +152,12 @@ class SimUsbBackend(usb.backend.IBackend):  # type: ignore[misc]  # pyusb ships 
     def dongles(self) -> tuple[SimDongle, ...]:
         """The simulated firmwares, in enumeration order (for tests and fault injection)."""
         return tuple(slot.dongle for slot in self._slots)
+
+    @property
+    def lock(self) -> AbstractContextManager[bool]:
+        """The lock that serialises the simulated air; hold it to read the fleet from another
+        thread (the VRPN server's pose source does, in wall-clock runs)."""
+        return self._lock
 
     def unplug(self, index: int) -> None:
         """Pull dongle ``index`` out of the bus now."""

@@ -8,15 +8,19 @@ from swarmctl.ui.app import LiveView, run_ui
 from swarmctl.ui.config_view import BudgetRow, config_summary, print_config_summary
 from swarmctl.ui.headless import HeadlessLog, format_status, run_headless
 from swarmctl.ui.mocap_view import BodyRow, MocapLive, PoseRow, mocap_table, print_mocap_table
+from swarmctl.ui.scan_view import DongleRow, FoundRow, ScanProgressBar, print_scan, scan_view
 from swarmctl.ui.views import SnapshotSource, ViewThresholds, swarm_view, vehicle_table
 
 __all__ = [
     "BodyRow",
     "BudgetRow",
+    "DongleRow",
+    "FoundRow",
     "HeadlessLog",
     "LiveView",
     "MocapLive",
     "PoseRow",
+    "ScanProgressBar",
     "SnapshotSource",
     "ViewThresholds",
     "config_summary",
@@ -24,8 +28,10 @@ __all__ = [
     "mocap_table",
     "print_config_summary",
     "print_mocap_table",
+    "print_scan",
     "run_headless",
     "run_ui",
+    "scan_view",
     "swarm_view",
     "vehicle_table",
 ]

@@ -1,0 +1,401 @@
+"""``RadioScheduler``: the one task that owns a dongle and shares it among its vehicles.
+
+cflib's ``_SharedRadio`` idea without the thread (design.md lesson 8): every channel, address
+and rate change, every transaction and every drain of one dongle happens here, one at a time.
+Each turn picks one thing to put on the air, in this order:
+
+1. emergency packets (``Priority.EMERGENCY``, e-stop broadcasts);
+2. a vehicle that has heard nothing for ``keepalive_s`` — so the firmware's 500 ms setpoint
+   watchdog and 1 s radio-activity rule never fire because of us (crtp.md §2.4, §4.3);
+3. setpoint-level work, oldest first: each vehicle's *newest* setpoint (``set_setpoint``; a
+   newer one replaces an unsent older one), setpoint-priority packets, non-urgent broadcasts;
+4. param/log traffic, and polls (``FF``) to vehicles whose downlink is likely waiting (a reply
+   is awaited, or the last ack carried data) — downlink only ever arrives inside acks
+   (crtp.md §2.4) — in one rotation over the vehicles, in short bursts (``burst``);
+5. idle polls, backing off up to ``poll_interval_max_s`` while only empty acks come back.
+
+When the dongle cannot carry every setpoint every tick, each vehicle simply gets fewer — evenly,
+because the oldest pending setpoint goes first — and the shortfall is explicit: per-vehicle
+``setpoint_rate_hz`` against ``setpoint_submit_hz`` in ``statistics()``, plus a logged warning.
+
+A lost vehicle never blocks the others: failed packets are retried on that vehicle's next turn,
+not in a loop. An unplugged dongle (``RadioUnplugged``) ends ``run()`` *normally* — its links go
+LOST with the error as the reason and raise it to their users — so a station's TaskGroup and the
+other dongles carry on. ``stop_all()`` is the safety path (see there).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+from collections import deque
+from contextlib import asynccontextmanager
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from swarmctl.errors import DecodeError, RadioError, RadioUnplugged, SwarmctlError
+from swarmctl.radio.base import RadioTarget
+from swarmctl.radio.link import VehicleLink
+from swarmctl.radio.link_config import JobKind, LinkConfig, Priority
+from swarmctl.radio.service_order import Broadcast, ServiceOrder
+from swarmctl.radio.stopping import StopReport, send_stop
+
+if TYPE_CHECKING:
+    from collections.abc import AsyncIterator, Callable, Mapping
+
+    from swarmctl.model import DataRate
+    from swarmctl.protocol import CrtpPacket
+    from swarmctl.radio.base import Ack, RadioLink, RadioStatistics
+    from swarmctl.radio.link_stats import LinkStatistics
+
+__all__ = ["RadioScheduler", "SchedulerStatistics", "StopReport", "open_scheduler"]
+
+_log = logging.getLogger("swarmctl.radio")
+_DEGRADED_WARNING_EVERY_S = 5.0
+
+
+@dataclass(frozen=True, slots=True)
+class SchedulerStatistics:
+    """One dongle's scheduler: its radio counters and every vehicle's link statistics."""
+
+    radio: RadioStatistics
+    vehicles: Mapping[str, LinkStatistics]
+    busy_fraction: float
+    """Share of the running time spent in transactions (1.0 = the dongle is saturated)."""
+    broadcasts: int
+    error: str | None
+
+
+@dataclass(slots=True)
+class _StopRequest:
+    repeats: int
+    estop: bool
+    done: asyncio.Future[StopReport]
+
+
+class RadioScheduler:
+    """The owner task of one dongle (see the module docstring)."""
+
+    def __init__(
+        self,
+        radio: RadioLink,
+        vehicles: Mapping[str, RadioTarget],
+        *,
+        clock: Callable[[], float] | None = None,
+        config: LinkConfig | None = None,
+    ) -> None:
+        """Serve ``vehicles`` (name → target) through ``radio``; ``clock`` defaults to loop time.
+
+        Must be called with an event loop running (``open_scheduler`` does).
+        """
+        self.radio = radio
+        self.config = config or LinkConfig()
+        self._clock = clock or asyncio.get_running_loop().time
+        self._wake_event = asyncio.Event()
+        self._links = {
+            name: VehicleLink(
+                name, target, config=self.config, clock=self._clock, wake=self._wake_event.set
+            )
+            for name, target in vehicles.items()
+        }
+        self._order = list(self._links.values())
+        # In CR2 inline mode a switch costs nothing, so bursts would only add latency.
+        self._service = ServiceOrder(self._order, 1 if radio.info.inline else self.config.burst)
+        self._broadcasts: deque[Broadcast] = deque()
+        self._broadcast_count = 0
+        self._stop: _StopRequest | None = None
+        self._running = False
+        self._closing = False
+        self._started_at: float | None = None
+        self._busy_s = 0.0
+        self._warned_at = float("-inf")
+        self.error: SwarmctlError | None = None
+        """Why the scheduler ended (``RadioUnplugged`` …), None while it runs or if closed."""
+
+    # -- public API --------------------------------------------------------------------------
+
+    def link(self, name: str) -> VehicleLink:
+        """The link of vehicle ``name``.
+
+        Raises:
+            KeyError: for a vehicle this dongle does not serve.
+        """
+        return self._links[name]
+
+    @property
+    def links(self) -> tuple[VehicleLink, ...]:
+        """Every vehicle link, in configuration order."""
+        return tuple(self._order)
+
+    def statistics(self) -> SchedulerStatistics:
+        """Counters of the dongle and of every link."""
+        now = self._clock()
+        elapsed = now - self._started_at if self._started_at is not None else 0.0
+        return SchedulerStatistics(
+            radio=self.radio.statistics(),
+            vehicles={link.name: link.statistics() for link in self._order},
+            busy_fraction=min(1.0, self._busy_s / elapsed) if elapsed > 0 else 0.0,
+            broadcasts=self._broadcast_count,
+            error=str(self.error) if self.error is not None else None,
+        )
+
+    def broadcast_nowait(
+        self,
+        channel: int,
+        datarate: DataRate,
+        packet: CrtpPacket,
+        *,
+        repeat: int = 3,
+        priority: Priority = Priority.SETPOINT,
+    ) -> None:
+        """Queue a no-ack packet to every Crazyflie on a channel/rate (``0xFFE7E7E7E7``, §1.7).
+
+        Used for e-stop-all and packed external positions; sent ``repeat`` times because
+        nothing acks it.
+
+        Raises:
+            asyncio.QueueFull: when ``queue_size`` broadcasts are already waiting.
+            SwarmctlError: the scheduler's error once it ended.
+        """
+        self._queue_broadcast(channel, datarate, packet, repeat, priority, done=False)
+
+    async def broadcast(
+        self,
+        channel: int,
+        datarate: DataRate,
+        packet: CrtpPacket,
+        *,
+        repeat: int = 3,
+        priority: Priority = Priority.SETPOINT,
+    ) -> None:
+        """``broadcast_nowait``, then wait until the packets are out.
+
+        Raises:
+            asyncio.QueueFull: when ``queue_size`` broadcasts are already waiting.
+            SwarmctlError: the scheduler's error once it ended.
+        """
+        job = self._queue_broadcast(channel, datarate, packet, repeat, priority, done=True)
+        assert job.done is not None
+        await job.done
+
+    def _queue_broadcast(
+        self,
+        channel: int,
+        datarate: DataRate,
+        packet: CrtpPacket,
+        repeat: int,
+        priority: Priority,
+        *,
+        done: bool,
+    ) -> Broadcast:
+        if self.error is not None:
+            raise self.error
+        if len(self._broadcasts) >= self.config.queue_size:
+            raise asyncio.QueueFull("broadcast queue full")
+        future = asyncio.get_running_loop().create_future() if done else None
+        target = RadioTarget.broadcast(channel, datarate)
+        job = Broadcast(target, packet.encode(), repeat, priority, self._clock(), future)
+        self._broadcasts.append(job)
+        self._wake_event.set()
+        return job
+
+    def close(self) -> None:
+        """Ask ``run()`` to return after the current transaction."""
+        self._closing = True
+        self._wake_event.set()
+
+    # -- the owner loop ----------------------------------------------------------------------
+
+    async def run(self) -> None:
+        """Serve the dongle until ``close()`` or until it is unplugged (then return normally).
+
+        Raises:
+            RadioError: when called while already running.
+        """
+        if self._running:
+            raise RadioError(f"Crazyradio {self.radio.info.index}: scheduler already running")
+        self._running, self._started_at = True, self._clock()
+        ending: SwarmctlError = RadioError(f"radio {self.radio.info.index}: scheduler closed")
+        try:
+            while not self._closing:
+                self._wake_event.clear()
+                now = self._clock()
+                stop = self._stop
+                if stop is not None:
+                    self._stop = None
+                    report = await self._send_stop(stop.repeats, stop.estop)
+                    if not stop.done.done():
+                        stop.done.set_result(report)
+                    continue
+                if not await self._step(now):
+                    await self._idle(now)
+        except RadioUnplugged as exc:
+            _log.error("radio %d: %s", self.radio.info.index, exc)
+            self.error = ending = exc
+        finally:
+            self._running = False
+            self._end(ending)
+
+    async def _step(self, now: float) -> bool:
+        """Put one thing on the air; False when nothing is due."""
+        broadcasts = self._broadcasts
+        chosen = self._service.choose(now, broadcasts[0] if broadcasts else None)
+        if chosen is None:
+            return False
+        self._service.served(chosen)
+        if isinstance(chosen, Broadcast):
+            await self._send_broadcast(chosen)
+            return True
+        engine = chosen.engine
+        job = engine.take_job(now)
+        wire = engine.wire(job)
+        start = self._clock()
+        ack: Ack | None
+        try:
+            ack = await self.radio.send(chosen.target, wire)
+        except RadioUnplugged:
+            raise
+        except (RadioError, DecodeError) as exc:  # a garbled IN transfer is a failure too
+            _log.debug("%s: transaction failed: %s", chosen.name, exc)
+            ack = None
+        end = self._clock()
+        self._busy_s += end - start
+        engine.settle(job, ack, end, end - start)
+        if job.kind is JobKind.SETPOINT:
+            self._check_degraded(end)
+        return True
+
+    async def _idle(self, now: float) -> None:
+        """Sleep until the next poll is due or new work arrives."""
+        deadline = min((link.engine.poll_due(now) for link in self._order), default=float("inf"))
+        delay = deadline - now
+        if delay == float("inf"):
+            await self._wake_event.wait()
+            return
+        try:
+            async with asyncio.timeout(max(delay, 0.0)):
+                await self._wake_event.wait()
+        except TimeoutError:
+            return
+
+    async def _send_broadcast(self, job: Broadcast) -> None:
+        self._broadcasts.popleft()
+        start = self._clock()
+        try:
+            await self.radio.send_no_ack(job.target, job.raw, repeat=job.repeat)
+        except RadioUnplugged as exc:
+            if job.done is not None and not job.done.done():
+                job.done.set_exception(exc)
+            raise
+        except RadioError as exc:
+            if job.done is not None and not job.done.done():
+                job.done.set_exception(exc)
+            return
+        finally:
+            self._busy_s += self._clock() - start
+        self._broadcast_count += 1
+        if job.done is not None and not job.done.done():
+            job.done.set_result(None)
+
+    def _check_degraded(self, now: float) -> None:
+        if now - self._warned_at < _DEGRADED_WARNING_EVERY_S:
+            return
+        for link in self._order:
+            counters = link.engine.counters
+            if counters.setpoints_superseded and counters.setpoints_sent > 100:
+                stats = link.statistics()
+                if stats.setpoint_rate_hz < 0.9 * stats.setpoint_submit_hz:
+                    self._warned_at = now
+                    _log.warning(
+                        "radio %d saturated: %s gets %.0f of %.0f setpoints/s",
+                        self.radio.info.index, link.name, stats.setpoint_rate_hz,
+                        stats.setpoint_submit_hz,
+                    )  # fmt: skip
+
+    def _end(self, error: SwarmctlError) -> None:
+        for link in self._order:
+            link.engine.close(error)
+        while self._broadcasts:
+            job = self._broadcasts.popleft()
+            if job.done is not None and not job.done.done():
+                job.done.set_exception(error)
+        stop, self._stop = self._stop, None
+        if stop is not None and not stop.done.done():
+            stop.done.set_result(StopReport.failed(tuple(self._links), 0.0, str(error)))
+
+    # -- the safety path ---------------------------------------------------------------------
+
+    async def stop_all(
+        self,
+        *,
+        repeats: int | None = None,
+        timeout: float | None = None,  # noqa: ASYNC109 - a bound that ends in a report
+        estop_broadcast: bool = True,
+    ) -> StopReport:
+        """Stop every vehicle now, bypassing every queue; bounded in time; never raises.
+
+        Each vehicle gets stop setpoints ``repeats`` times, then (``estop_broadcast``) the
+        emergency stops are broadcast — see ``swarmctl.radio.stopping``. Setpoints submitted
+        afterwards are ignored until ``resume_setpoints()``. Gives up after ``timeout``
+        (``stop_timeout_s``); problems are logged and listed in the report.
+        """
+        repeats = self.config.stop_repeats if repeats is None else repeats
+        timeout = self.config.stop_timeout_s if timeout is None else timeout
+        names = tuple(self._links)
+        for link in self._order:
+            link.engine.halt_setpoints(True)
+        started = self._clock()
+        future: asyncio.Future[StopReport] = asyncio.get_running_loop().create_future()
+        try:
+            async with asyncio.timeout(timeout):
+                if self.error is not None:
+                    return StopReport.failed(names, 0.0, str(self.error))
+                if not self._running:
+                    return await self._send_stop(repeats, estop_broadcast)
+                self._stop = _StopRequest(repeats, estop_broadcast, future)
+                self._wake_event.set()
+                return await asyncio.shield(future)
+        except TimeoutError:
+            _log.error("stop_all: not finished after %.2f s", timeout)
+            return StopReport.failed(names, self._clock() - started, "timed out")
+
+    def resume_setpoints(self) -> None:
+        """Accept setpoints again after ``stop_all``."""
+        for link in self._order:
+            link.engine.halt_setpoints(False)
+
+    async def _send_stop(self, repeats: int, estop: bool) -> StopReport:
+        start = self._clock()
+        try:
+            return await send_stop(
+                self.radio, self._order, repeats=repeats, estop_broadcast=estop, clock=self._clock
+            )
+        finally:
+            self._busy_s += self._clock() - start
+
+
+@asynccontextmanager
+async def open_scheduler(
+    radio: RadioLink,
+    vehicles: Mapping[str, RadioTarget],
+    *,
+    clock: Callable[[], float] | None = None,
+    config: LinkConfig | None = None,
+) -> AsyncIterator[RadioScheduler]:
+    """``async with open_scheduler(radio, {name: target}) as sched``: run a scheduler meanwhile.
+
+    The scheduler's ``run()`` is a child of a TaskGroup opened here (design.md lesson 8); on
+    exit it is closed and awaited. An exception from the body propagates unchanged.
+    """
+    scheduler = RadioScheduler(radio, vehicles, clock=clock, config=config)
+    failure: BaseException | None = None
+    async with asyncio.TaskGroup() as group:
+        group.create_task(scheduler.run())
+        try:
+            yield scheduler
+        except BaseException as exc:  # noqa: BLE001 - re-raised below, outside the TaskGroup
+            failure = exc
+        finally:
+            scheduler.close()
+    if failure is not None:
+        raise failure

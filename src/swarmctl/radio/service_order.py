@@ -1,0 +1,116 @@
+"""Which vehicle (or broadcast) a dongle serves next: the scheduler's policy, without the IO.
+
+The order (``swarmctl.radio.scheduler`` explains why): emergency → keep-alive overdue →
+setpoint-level work, oldest waiting first, ties to the vehicle served longest ago → param/log
+traffic and reply polls in one rotation, in bursts → idle polls when due. Pure: it reads the
+links' engines with a ``now`` argument and keeps only the rotation's cursor.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from swarmctl.radio.link_config import Priority
+
+if TYPE_CHECKING:
+    import asyncio
+    from collections.abc import Sequence
+
+    from swarmctl.radio.base import RadioTarget
+    from swarmctl.radio.link import VehicleLink
+
+__all__ = ["Broadcast", "ServiceOrder"]
+
+
+@dataclass(slots=True, eq=False)
+class Broadcast:
+    """A no-ack packet waiting for the air (``RadioScheduler.broadcast``)."""
+
+    target: RadioTarget
+    raw: bytes
+    repeat: int
+    priority: int
+    submitted: float
+    done: asyncio.Future[None] | None = None
+
+
+class ServiceOrder:
+    """Picks the next link or broadcast for one dongle (see the module docstring)."""
+
+    def __init__(self, links: Sequence[VehicleLink], burst: int) -> None:
+        """Serve ``links``; param/log turns last up to ``burst`` transactions."""
+        self._links = list(links)
+        self._burst = burst
+        self._cursor = 0
+        self._last: int | None = None
+        self._streak = 0
+
+    def served(self, chosen: VehicleLink | Broadcast) -> None:
+        """Note what went on the air; anything else than the burst's link ends the burst."""
+        last = self._last
+        if last is not None and self._links[last] is not chosen:
+            self._last = None
+
+    def choose(self, now: float, head: Broadcast | None) -> VehicleLink | Broadcast | None:
+        """The next link or broadcast (``head`` = the oldest waiting one), or None: idle."""
+        links = self._links
+        engines = [link.engine for link in links]
+        levels = [engine.level(now) for engine in engines]
+        if head is not None and head.priority == Priority.EMERGENCY:
+            return head
+        if Priority.EMERGENCY in levels:
+            return links[levels.index(Priority.EMERGENCY)]
+        overdue, overdue_at = None, now
+        for link, engine in zip(links, engines, strict=True):
+            due = engine.keepalive_due()
+            if due <= overdue_at:
+                overdue, overdue_at = link, due
+        if overdue is not None:
+            return overdue
+        best: VehicleLink | None = None
+        best_rank = (float("inf"), 0.0)
+        if Priority.SETPOINT in levels:
+            for link, engine, level in zip(links, engines, levels, strict=True):
+                if level == Priority.SETPOINT:
+                    rank = engine.setpoint_rank()
+                    if rank < best_rank:
+                        best, best_rank = link, rank
+        if head is not None and head.submitted < best_rank[0]:
+            return head
+        if best is not None:
+            return best
+        # Param/log traffic and the polls that fetch its replies share one rotation: a vehicle
+        # waiting for a reply must not starve behind another one's long queue.
+        busy = [
+            level == Priority.NORMAL or (link.ready and engine.hungry(now))
+            for link, engine, level in zip(links, engines, levels, strict=True)
+        ]
+        if any(busy):
+            return self._rotate(busy)
+        soonest, soonest_at = None, now
+        for link, engine in zip(links, engines, strict=True):
+            due = engine.poll_due(now)
+            if due <= soonest_at:
+                soonest, soonest_at = link, due
+        return soonest
+
+    def _rotate(self, eligible: list[bool]) -> VehicleLink | None:
+        """Rotate over eligible links, in bursts of up to ``burst`` transactions.
+
+        A burst saves the control transfers of an address/channel switch (≈1 ms each on a PA,
+        crtp.md §12) when a vehicle has several packets in a row to exchange (a TOC download);
+        setpoints, keep-alives and e-stops still preempt every single transaction.
+        """
+        count = len(eligible)
+        last = self._last
+        if last is not None and eligible[last] and self._streak < self._burst:
+            self._streak += 1
+            return self._links[last]
+        for step in range(count):
+            index = (self._cursor + step) % count
+            if eligible[index]:
+                self._cursor = (index + 1) % count
+                self._last, self._streak = index, 1
+                return self._links[index]
+        return None
