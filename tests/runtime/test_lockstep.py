@@ -4,6 +4,7 @@ loopback IO still flows between tasks."""
 from __future__ import annotations
 
 import asyncio
+import math
 import time
 
 from swarmctl.runtime import VirtualTimeLoop, run_lockstep
@@ -93,3 +94,41 @@ def test_idle_jumps_are_counted() -> None:
         assert loop.idle_jumps >= 1
     finally:
         loop.close()
+
+
+def test_a_timer_a_few_ulps_ahead_is_reached_not_spun_on() -> None:
+    """A deadline computed as ``t + period`` and waited for as ``deadline - now`` must be
+    reached: adding a sub-ulp timeout to the clock would leave it where it was forever."""
+
+    async def main() -> float:
+        loop = asyncio.get_running_loop()
+        await asyncio.sleep(0.5)
+        deadline = loop.time() + 1e-17  # less than one ulp of 0.5
+        deadline = max(deadline, math.nextafter(loop.time(), math.inf))
+        while loop.time() < deadline:  # noqa: ASYNC110 - the pattern under test
+            await asyncio.sleep(deadline - loop.time())
+        return loop.time()
+
+    assert run_lockstep(main()) >= 0.5
+
+
+def test_waiting_for_an_accumulated_deadline_with_wait_for_terminates() -> None:
+    """The pattern of a periodic flusher: deadlines accumulate float error, ``wait_for``
+    timeouts fire up to asyncio's clock resolution early, and the clock must still move."""
+
+    async def main() -> float:
+        loop = asyncio.get_running_loop()
+        queue: asyncio.Queue[int] = asyncio.Queue()
+        deadline = 0.0
+        for _ in range(400):
+            deadline += 0.01
+            while loop.time() < deadline:
+                try:
+                    await asyncio.wait_for(queue.get(), deadline - loop.time())
+                except TimeoutError:
+                    continue
+        return loop.time()
+
+    wall = time.perf_counter()
+    assert run_lockstep(main()) >= 3.99
+    assert time.perf_counter() - wall < 5.0

@@ -23,9 +23,11 @@ __all__ = ["add_common_options", "build_parser", "main"]
 
 #: Subcommand modules, in the order ``--help`` lists them.
 SUBCOMMAND_MODULES: tuple[str, ...] = (
+    "swarmctl.cli.fly_cmd",
     "swarmctl.cli.config_cmd",
     "swarmctl.cli.mocap_cmd",
     "swarmctl.cli.sim_cmd",
+    "swarmctl.cli.scan_cmd",
 )
 
 EXIT_OK = 0

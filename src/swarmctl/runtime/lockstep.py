@@ -17,6 +17,7 @@ wake it through the loop's self-pipe).
 from __future__ import annotations
 
 import asyncio
+import math
 import selectors
 from typing import TYPE_CHECKING, Any, TypeVar
 
@@ -57,8 +58,10 @@ class _VirtualTimeSelector(selectors.BaseSelector):
         if timeout is None:
             # Nothing is scheduled: only real IO (or a thread) can wake us, so wait for it.
             return self._real.select(None)
-        if timeout > 0:
-            self._advance(timeout)
+        # Advance even for a zero timeout: asyncio fires timers up to its clock resolution
+        # early, and code that then finds "not yet" and waits a few ulps again must see the
+        # clock move, or the loop spins on the same instant forever.
+        self._advance(max(timeout, 0.0))
         return []
 
     def close(self) -> None:
@@ -78,7 +81,10 @@ class VirtualTimeLoop(asyncio.SelectorEventLoop):
         super().__init__(selector=_VirtualTimeSelector(self._jump))
 
     def _jump(self, dt: float) -> None:
-        self._virtual_now += dt
+        # Always move forward by at least one representable step: a timer a few ulps ahead
+        # would otherwise be "due" for asyncio but never reached by the clock (a busy loop).
+        now = self._virtual_now
+        self._virtual_now = max(now + dt, math.nextafter(now, math.inf))
         self.idle_jumps += 1
 
     def time(self) -> float:

@@ -23,7 +23,6 @@ import array
 import errno
 import random
 import threading
-from contextlib import AbstractContextManager
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, NoReturn
 
@@ -49,6 +48,7 @@ from swarmctl.sim.usb_timing import DongleTiming, timing_for
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
+    from contextlib import AbstractContextManager
 
     from swarmctl.config.schema import StationConfig
     from swarmctl.sim.air import Air

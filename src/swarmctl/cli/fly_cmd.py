@@ -1,0 +1,177 @@
+"""``swarmctl fly CONFIG``: fly the configured swarm, on real hardware or fully simulated.
+
+With ``--sim`` the simulated dongles, Crazyflies and VRPN server are built from the same
+configuration and run in this process; the station reaches them through its real driver (over
+the simulated pyusb backend) and its real VRPN client (over loopback). ``--lockstep`` runs the
+same code on a virtual clock, as fast as the CPU allows (it implies ``--headless``).
+
+Exit codes: 0 after a normal quit, 1 for a one-line error, 130 after Ctrl-C, 143 after SIGTERM.
+Every one of them comes after the safety stop (stop setpoints and the emergency-stop broadcast
+to every vehicle).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+import os
+import signal
+import sys
+from contextlib import AsyncExitStack
+from datetime import datetime
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from swarmctl.cli import EXIT_OK, add_common_options
+
+if TYPE_CHECKING:
+    import argparse
+
+    from swarmctl.config.schema import StationConfig
+    from swarmctl.station import StationResult, UiRunner
+
+__all__ = ["register", "run_fly", "toc_cache_directory"]
+
+EXIT_TERMINATED = 143
+
+
+def toc_cache_directory() -> Path:
+    """Where TOCs are cached by CRC: ``$XDG_CACHE_HOME/swarmctl/toc`` (or ``~/.cache``)."""
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "swarmctl" / "toc"
+
+
+def _bodies(config: StationConfig) -> tuple[str, ...]:
+    bodies = [v.body for v in config.vehicles]
+    if config.flight.gesture is not None:
+        bodies.append(config.flight.gesture.body)
+    return tuple(bodies)
+
+
+async def _fly(args: argparse.Namespace, config: StationConfig) -> StationResult:
+    from swarmctl.mocap.client import open_vrpn
+    from swarmctl.radio.setup import open_schedulers
+    from swarmctl.recording.csv_sink import CsvSink
+    from swarmctl.station import Backends, Station
+    from swarmctl.vehicle.toc_cache import TocCache
+
+    loop = asyncio.get_running_loop()
+    task = asyncio.current_task()
+    if task is not None:
+        loop.add_signal_handler(signal.SIGTERM, task.cancel)
+    bodies = _bodies(config)
+    async with AsyncExitStack() as stack:
+        if args.sim:
+            from swarmctl.sim.world import open_sim_world
+
+            world = await stack.enter_async_context(open_sim_world(config, lockstep=args.lockstep))
+            mocap_config = world.mocap
+            radios = world.radios
+            backends = Backends(
+                open_mocap=lambda: open_vrpn(mocap_config, bodies=bodies),
+                open_radios=lambda: open_schedulers(
+                    config, backend=radios.backend, executor=radios.executor
+                ),
+            )
+        else:
+            backends = Backends(
+                open_mocap=lambda: open_vrpn(config.mocap, bodies=bodies),
+                open_radios=lambda: open_schedulers(config),
+            )
+        log_dir = args.log_dir or config.logging.directory
+        sink = CsvSink.create(log_dir, datetime.now())
+        stack.callback(sink.close)
+        print(f"flight log: {sink.tick_path} (events: {sink.event_path})", file=sys.stderr)
+        station = Station(
+            config,
+            backends,
+            toc_cache=TocCache(toc_cache_directory()),
+            sink=sink,
+            duration_s=args.duration,
+            ui=_ui(args, config),
+        )
+        return await station.run()
+
+
+def _ui(args: argparse.Namespace, config: StationConfig) -> UiRunner:
+    """The terminal UI, or plain log lines with ``--headless`` (or when not on a terminal)."""
+    from swarmctl.ui import ViewThresholds, run_headless, run_ui
+
+    thresholds = ViewThresholds.from_config(config)
+    if args.headless or args.lockstep or not sys.stdout.isatty():
+        return lambda snapshots, _commands, done: run_headless(
+            snapshots, sys.stdout, done=done, thresholds=thresholds
+        )
+    return lambda snapshots, commands, done: run_ui(
+        snapshots, commands, done=done, thresholds=thresholds
+    )
+
+
+def _summary(result: StationResult) -> None:
+    states = ", ".join(f"{name} {state}" for name, state in result.final_states.items())
+    timing = result.timing
+    print(
+        f"flight ended after {result.duration_s:.1f} s: {states or 'no ticks'}; "
+        f"tick period mean {timing.period_mean_ms:.2f} ms p99 {timing.period_p99_ms:.2f} ms, "
+        f"{timing.late_ticks} late",
+        file=sys.stderr,
+    )
+    for report in result.stop_reports:
+        unreached = f"; NOT reached: {', '.join(report.unreached)}" if report.unreached else ""
+        print(f"safety stop: reached {', '.join(report.reached)}{unreached}", file=sys.stderr)
+
+
+def run_fly(args: argparse.Namespace) -> int:
+    """Load the configuration and fly; the exit code tells how it ended.
+
+    Raises:
+        SwarmctlError: for an invalid configuration, a missing dongle, an unreachable mocap
+            server … (after the safety stop when anything was already running).
+    """
+    from swarmctl.config import load
+    from swarmctl.errors import ConfigError
+    from swarmctl.runtime import run_lockstep, run_realtime
+
+    if args.lockstep and not args.sim:
+        raise ConfigError("--lockstep needs --sim: real hardware cannot run on a virtual clock")
+    config = load(args.config)
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    try:
+        if args.lockstep:
+            result = run_lockstep(_fly(args, config))
+        else:
+            result = run_realtime(_fly(args, config))
+    except asyncio.CancelledError:
+        print("swarmctl: terminated; every vehicle was sent stop setpoints", file=sys.stderr)
+        return EXIT_TERMINATED
+    _summary(result)
+    return EXIT_OK
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add ``fly`` to the top-level parser."""
+    parser = subparsers.add_parser(
+        "fly",
+        help="fly the swarm of a configuration (real hardware, or --sim)",
+        description=(
+            "Connect to every vehicle and the mocap of CONFIG and fly them from the keyboard "
+            "(t take off, l land, space emergency stop, q quit). Every exit sends stop setpoints "
+            "and an emergency-stop broadcast to every vehicle."
+        ),
+    )
+    add_common_options(parser)
+    parser.add_argument("config", metavar="CONFIG", help="a station configuration (YAML)")
+    parser.add_argument(
+        "--sim", action="store_true", help="fly simulated dongles, vehicles and mocap"
+    )
+    parser.add_argument(
+        "--headless", action="store_true", help="no terminal UI: progress as log lines"
+    )
+    parser.add_argument("--duration", type=float, metavar="S", help="land and quit after S seconds")
+    parser.add_argument("--log-dir", metavar="DIR", help="where the CSV log goes")
+    parser.add_argument(
+        "--lockstep",
+        action="store_true",
+        help="with --sim: run on a virtual clock, as fast as the CPU allows",
+    )
+    parser.set_defaults(run=run_fly)

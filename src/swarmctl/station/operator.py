@@ -1,0 +1,122 @@
+"""The operator's commands → flight events, with the selection and the two-step quit.
+
+Pure: ``Operator.apply(command, now)`` returns what to do — events for some vehicles, alerts, a
+quit decision — and the station carries it out. Keys act on the selected vehicle, or on all of
+them when none is selected (``a``). ``q`` lands everything that flies and exits once all are on
+the floor; a second ``q`` stops the motors at once (the seed's zero-setpoint quit).
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+from swarmctl import commands as cmd
+from swarmctl.flight import states as ev
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from swarmctl.model import Vec3
+
+__all__ = ["Decision", "Operator", "QuitMode"]
+
+
+class QuitMode(enum.Enum):
+    """How far the operator has asked the station to go towards exiting."""
+
+    RUNNING = "running"
+    LANDING = "landing"
+    """Land everything, then exit."""
+    NOW = "now"
+    """Stop the motors now and exit."""
+
+
+@dataclass(frozen=True, slots=True)
+class Decision:
+    """What one command asks for."""
+
+    events: tuple[tuple[int, ev.FlightEvent], ...] = ()
+    """(vehicle index, event) pairs; applied one by one, rejections become alerts."""
+    broadcast: ev.FlightEvent | None = None
+    """An event for every vehicle that can take it (swarm-wide keys and gestures)."""
+    notes: tuple[str, ...] = field(default_factory=tuple)
+    """Messages for the operator (info level)."""
+
+
+class Operator:
+    """Selection, follow and quit state; turns commands into decisions."""
+
+    def __init__(self, names: Sequence[str]) -> None:
+        self.names = tuple(names)
+        self.selected: int | None = None
+        self.follow = False
+        self.quit = QuitMode.RUNNING
+
+    @property
+    def selected_name(self) -> str | None:
+        """The selected vehicle's name, or None when keys act on all."""
+        return None if self.selected is None else self.names[self.selected]
+
+    def _targets(self, vehicle: str | None) -> tuple[int, ...] | None:
+        """Indices a command acts on; None means "all" (a broadcast)."""
+        if vehicle is not None:
+            return (self.names.index(vehicle),) if vehicle in self.names else ()
+        if self.selected is not None:
+            return (self.selected,)
+        return None
+
+    def _decide(self, vehicle: str | None, event: ev.FlightEvent) -> Decision:
+        targets = self._targets(vehicle)
+        if targets is None:
+            return Decision(broadcast=event)
+        if not targets:
+            return Decision(notes=(f"no vehicle called {vehicle!r}",))
+        return Decision(events=tuple((i, event) for i in targets))
+
+    def apply(self, command: cmd.Command, leader: Vec3 | None) -> Decision:
+        """Decide what ``command`` does now; ``leader`` is the leader body's position."""
+        if isinstance(command, cmd.Takeoff):
+            return self._decide(command.vehicle, ev.Takeoff())
+        if isinstance(command, cmd.Land):
+            return self._decide(command.vehicle, ev.Land())
+        if isinstance(command, cmd.GoTo):
+            target = (command.x, command.y, command.z)
+            return self._decide(command.vehicle, ev.GoTo(target, command.yaw_deg))
+        if isinstance(command, cmd.Nudge):
+            return self._decide(command.vehicle, ev.Nudge(command.dx, command.dy, command.dz))
+        if isinstance(command, cmd.EmergencyStop):
+            return self._decide(command.vehicle, ev.EmergencyStop())
+        if isinstance(command, cmd.Select):
+            return self._select(command.index)
+        if isinstance(command, cmd.ToggleFollow):
+            return self._toggle_follow(leader)
+        return self._quit(command)
+
+    def _select(self, index: int | None) -> Decision:
+        if index is None:
+            self.selected = None
+            return Decision(notes=("keys act on all vehicles",))
+        if not 1 <= index <= len(self.names):
+            return Decision(notes=(f"there is no vehicle {index}",))
+        self.selected = index - 1
+        return Decision(notes=(f"keys act on {self.names[self.selected]}",))
+
+    def _toggle_follow(self, leader: Vec3 | None) -> Decision:
+        if self.follow:
+            self.follow = False
+            return Decision(broadcast=ev.FollowOff(), notes=("follow off",))
+        if leader is None:
+            return Decision(notes=("follow needs the leader body in view",))
+        self.follow = True
+        return Decision(broadcast=ev.FollowOn(leader), notes=("follow on",))
+
+    def _quit(self, command: cmd.Quit) -> Decision:
+        if command.immediate or self.quit is not QuitMode.RUNNING:
+            self.quit = QuitMode.NOW
+            return Decision(notes=("quit: stopping the motors now",))
+        self.quit = QuitMode.LANDING
+        return Decision(
+            broadcast=ev.Land(), notes=("quit: landing everything, press q again to stop now",)
+        )
