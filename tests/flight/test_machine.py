@@ -332,7 +332,9 @@ def test_alerts_name_the_vehicle() -> None:
     alert = next(a for a in actions if isinstance(a, Alert))
     assert alert.vehicle == "cf1"
     assert alert.t_s == 0.0
-    assert alert.text.startswith("cf1: ")
+    # The vehicle field names it; the text must not repeat it (views and the events CSV
+    # print the vehicle column beside the text).
+    assert not alert.text.startswith("cf1")
 
 
 def test_a_tiny_geofence_still_gives_a_setpoint_inside() -> None:

@@ -127,7 +127,7 @@ async def test_cancellation_restores_stdout(pipe: PipeInput) -> None:
     )
     pipe.send_text("t")
     assert await asyncio.wait_for(commands.get(), 10) == Takeoff()
-    assert sys.stdout is not stdout  # patched while the UI runs
+    assert sys.stdout is not stdout  # prints go to the log pane while the UI runs
     ui.cancel()
     with pytest.raises(asyncio.CancelledError):
         await ui
@@ -139,7 +139,7 @@ def screen() -> tuple[io.StringIO, Vt100_Output]:
     return buffer, Vt100_Output(buffer, lambda: Size(rows=40, columns=100), term="xterm")
 
 
-async def test_renders_the_view_and_prints_logs_above_it(pipe: PipeInput) -> None:
+async def test_renders_the_view_with_logs_and_prints_in_its_pane(pipe: PipeInput) -> None:
     buffer, output = screen()
     terminal = sys.stderr
     handler = logging.StreamHandler(terminal)
@@ -155,13 +155,12 @@ async def test_renders_the_view_and_prints_logs_above_it(pipe: PipeInput) -> Non
         )
         pipe.send_text("t")
         assert await asyncio.wait_for(commands.get(), 10) == Takeoff()
-        assert handler.stream is sys.stderr is not terminal  # the proxy, while the UI runs
+        assert handler not in root.handlers  # its lines go to the pane while the UI runs
         logging.getLogger("swarmctl.test").info("cf1 took off")
         print("a stray print")
         done.set()
         await asyncio.wait_for(ui, 10)
-        for _ in range(5):  # let the proxy's last write run on the loop
-            await asyncio.sleep(0)
+        assert handler in root.handlers  # given back to the root logger
     finally:
         root.removeHandler(handler)
         root.setLevel(root_level)

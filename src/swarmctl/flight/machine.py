@@ -233,7 +233,7 @@ class FlightMachine:
         return actions
 
     def _alert(self, now: float, level: str, text: str) -> Alert:
-        return Alert(t_s=now, level=level, text=f"{self.name}: {text}", vehicle=self.name)
+        return Alert(t_s=now, level=level, text=text, vehicle=self.name)
 
     def _entry(
         self, new: FlightState, event: FlightEvent, now: float

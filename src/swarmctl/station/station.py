@@ -278,12 +278,16 @@ class Station:
                 control.alert(now, "warning", f"not ready to fly: {reason}", vehicle.name)
                 return
         machine = control.pilot.machines[index]
-        if quiet and not machine.can_handle(event, now):
+        # A swarm-wide key skips the vehicles it does not concern (take off: those already in
+        # the air) without an alert each; a grounded vehicle that refuses says why.
+        concerned = machine.state is ev.FlightState.GROUNDED or not isinstance(event, ev.Takeoff)
+        if quiet and not concerned:
             return
         try:
             control.carry_out(now, index, control.pilot.handle(index, event, now))
         except IllegalTransition as exc:
-            control.alert(now, "warning", str(exc), vehicle.name)
+            text = str(exc).removeprefix(f"{vehicle.name}: ")
+            control.alert(now, "warning", text, vehicle.name)
 
     # -- snapshots --------------------------------------------------------------------------
 

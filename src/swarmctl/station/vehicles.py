@@ -125,18 +125,25 @@ class VehicleRuntime:
     # -- the task ---------------------------------------------------------------------------------
 
     async def run(self, cache: TocCache) -> None:
-        """Connect, start telemetry and keep it running; reconnect after a failure."""
+        """Connect, start telemetry and keep it running; reconnect after a failure.
+
+        Returns (without raising) once the link's scheduler has ended for good — its dongle
+        was unplugged: that vehicle cannot come back, but the vehicles on the other dongles
+        must keep flying, and an error escaping this task would end the whole flight.
+        """
         while True:
             try:
                 await self._session(cache)
+                await asyncio.sleep(RECONNECT_DELAY_S)
+                if self.link.state is not LinkState.READY:
+                    await self.link.wait_ready()
             except SwarmctlError as exc:
                 self.telemetry = None
-                text = f"{self.name}: {exc}"
-                _log.warning("%s", text)
-                self.problems.put_nowait(ConnectProblem(text))
-            await asyncio.sleep(RECONNECT_DELAY_S)
-            if self.link.state is not LinkState.READY:
-                await self.link.wait_ready()
+                _log.warning("%s: %s", self.name, exc)
+                self.problems.put_nowait(ConnectProblem(str(exc)))
+                if self.link.engine.closed is not None:
+                    return
+                await asyncio.sleep(RECONNECT_DELAY_S)
 
     async def _session(self, cache: TocCache) -> None:
         self.connection = VehicleConnection(self.link, cache)

@@ -1,15 +1,18 @@
 """The terminal UI: the one owner of the terminal (design.md lesson 13).
 
-A prompt_toolkit ``Application`` shows the live view (rich renderables from ``ui.views``,
-rendered to ANSI text) below the scrolling log, redraws about ``refresh_hz`` times a second
-from the newest snapshot (newest wins: a slow terminal skips snapshots, it never queues them),
-and turns single key presses into ``Command`` objects on a queue through the pure
-``commands.parse_key``. It never calls the station: the CLI hands it a snapshot source and a
-command queue, and an event that says when the station is done.
+A full-screen prompt_toolkit ``Application`` shows the live view (rich renderables from
+``ui.views``, rendered to ANSI text) with the newest log lines under it, redraws about
+``refresh_hz`` times a second from the newest snapshot (newest wins: a slow terminal skips
+snapshots, it never queues them), and turns single key presses into ``Command`` objects on a
+queue through the pure ``commands.parse_key``. It never calls the station: the CLI hands it a
+snapshot source and a command queue, and an event that says when the station is done.
 
-Log lines print above the view without tearing it: while the UI runs, ``sys.stdout`` and
-``sys.stderr`` are prompt_toolkit proxies (``patch_stdout``), and root-logger stream handlers
-that wrote to the terminal are pointed at the proxy, then restored.
+Log lines never tear the view: while the UI runs, root-logger stream handlers that wrote to the
+terminal are replaced by a handler that keeps the lines for the log pane, and ``sys.stdout`` /
+``sys.stderr`` write into the same pane; everything is restored on exit, and the last view and
+the newest log lines are printed to the terminal so the outcome stays on screen. (Printing
+above a non-full-screen view scrolled the terminal under prompt_toolkit's renderer and left
+stale fragments of earlier frames on screen.)
 """
 
 from __future__ import annotations
@@ -27,7 +30,6 @@ from prompt_toolkit.formatted_text import ANSI
 from prompt_toolkit.key_binding import KeyBindings
 from prompt_toolkit.layout import Layout, Window
 from prompt_toolkit.layout.controls import FormattedTextControl
-from prompt_toolkit.patch_stdout import patch_stdout
 from rich.console import Console
 
 from swarmctl.commands import parse_key
@@ -150,23 +152,90 @@ async def _exit_when_done(app: Application[None], done: asyncio.Event) -> None:
         app.exit()
 
 
+#: Log lines kept for the pane (the newest that fit are shown).
+_LOG_LINES = 200
+#: Log lines printed after the UI closes, under the final view.
+_LOG_LINES_AFTER_EXIT = 12
+
+
+class _LogPane(logging.Handler):
+    """Keeps the newest log lines (and stray prints) for the pane under the view."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.lines: deque[str] = deque(maxlen=_LOG_LINES)
+        self.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.add(self.format(record))
+
+    def add(self, text: str) -> None:
+        self.lines.extend(line for line in text.splitlines() if line.strip())
+
+    def tail(self, count: int) -> list[str]:
+        """The newest ``count`` lines, oldest first."""
+        if count <= 0:
+            return []
+        return list(self.lines)[-count:]
+
+
+class _PaneWriter(io.TextIOBase):
+    """A text stream whose complete lines go to the log pane (stands in for stdout/stderr)."""
+
+    def __init__(self, pane: _LogPane) -> None:
+        super().__init__()
+        self._pane = pane
+        self._partial = ""
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, text: str) -> int:
+        lines = (self._partial + text).split("\n")
+        self._partial = lines.pop()
+        for line in lines:
+            self._pane.add(line)
+        return len(text)
+
+    def flush(self) -> None:
+        if self._partial:
+            self._pane.add(self._partial)
+            self._partial = ""
+
+
 @contextmanager
-def _logs_above_the_view() -> Iterator[None]:
-    """Route prints and terminal log handlers through prompt_toolkit while the UI runs."""
+def _logs_in_the_pane(pane: _LogPane) -> Iterator[None]:
+    """Route terminal log handlers and prints into the pane while the UI runs."""
     terminal_streams = [sys.stdout, sys.stderr, sys.__stdout__, sys.__stderr__]
-    with patch_stdout(raw=True):
-        moved = [
-            (handler, handler.setStream(sys.stderr))
-            for handler in logging.getLogger().handlers
-            if isinstance(handler, logging.StreamHandler)
-            and any(handler.stream is stream for stream in terminal_streams)
-        ]
-        try:
-            yield
-        finally:
-            for handler, original in moved:
-                if original is not None:
-                    handler.setStream(original)
+    root = logging.getLogger()
+    moved = [
+        handler
+        for handler in root.handlers
+        if isinstance(handler, logging.StreamHandler)
+        and any(handler.stream is stream for stream in terminal_streams)
+    ]
+    for handler in moved:
+        root.removeHandler(handler)
+    root.addHandler(pane)
+    stdout, stderr = sys.stdout, sys.stderr
+    writer = _PaneWriter(pane)
+    sys.stdout = sys.stderr = writer
+    try:
+        yield
+    finally:
+        writer.flush()
+        sys.stdout, sys.stderr = stdout, stderr
+        root.removeHandler(pane)
+        for handler in moved:
+            root.addHandler(handler)
+
+
+def _screen_text(view: LiveView, pane: _LogPane, columns: int, rows: int) -> str:
+    """The view, then as many of the newest log lines as fit under it."""
+    text = view.text(columns)
+    room = rows - (text.count("\n") + 1) - 1
+    lines = [line[:columns] for line in pane.tail(room)]
+    return text + ("\n\n" + "\n".join(lines) if lines else "")
 
 
 async def run_ui(
@@ -197,15 +266,19 @@ async def run_ui(
     on screen above the shell prompt.
     """
     view = LiveView(snapshots, thresholds)
+    pane = _LogPane()
     forwarder = _CommandForwarder(commands)
-    control = FormattedTextControl(
-        lambda: ANSI(view.text(get_app().output.get_size().columns)), show_cursor=False
-    )
-    with create_app_session(input=terminal_input, output=terminal_output):
+
+    def screen() -> ANSI:
+        size = get_app().output.get_size()
+        return ANSI(_screen_text(view, pane, size.columns, size.rows))
+
+    control = FormattedTextControl(screen, show_cursor=False)
+    with create_app_session(input=terminal_input, output=terminal_output) as session:
         app: Application[None] = Application(
-            layout=Layout(Window(control, dont_extend_height=True, wrap_lines=False)),
+            layout=Layout(Window(control, wrap_lines=False)),
             key_bindings=_key_bindings(forwarder),
-            full_screen=False,
+            full_screen=True,
             refresh_interval=1.0 / refresh_hz,
         )
 
@@ -214,5 +287,13 @@ async def run_ui(
             if done is not None:
                 app.create_background_task(_exit_when_done(app, done))
 
-        with _logs_above_the_view():
-            await app.run_async(pre_run=watch_done)
+        try:
+            with _logs_in_the_pane(pane):
+                await app.run_async(pre_run=watch_done)
+        finally:
+            # The alternate screen is gone: leave the outcome on the terminal.
+            columns = session.output.get_size().columns
+            final = view.text(columns)
+            tail = "\n".join(pane.tail(_LOG_LINES_AFTER_EXIT))
+            session.output.write_raw(final + "\n" + (tail + "\n" if tail else ""))
+            session.output.flush()
