@@ -18,13 +18,14 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass, field, fields
+from operator import attrgetter
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any, Literal, TypeVar
 
 from swarmctl.errors import DecodeError
 
 if TYPE_CHECKING:
-    from collections.abc import Mapping
+    from collections.abc import Callable, Mapping
 
     from swarmctl.model import Alert
 
@@ -271,10 +272,47 @@ def _format_cell(value: object, column: Column) -> str:
     return str(value)
 
 
-def _to_row(record: object) -> tuple[str, ...]:
-    return tuple(
-        _format_cell(getattr(record, name), column) for name, column in _COLUMNS[type(record)]
+def _row_formatter(cls: type[TickRecord | EventRecord]) -> Callable[[object], tuple[str, ...]]:
+    """Build the row function of ``cls`` once: one attrgetter, one loop over the cells.
+
+    Formatting cells was the station's largest per-tick cost (~40 cells per vehicle per tick,
+    measured with ``tools/bench/bench_station.py``). The loop writes the same text as
+    ``_format_cell`` for every cell; plain ``float`` values in float columns (nearly all cells)
+    take an inlined ``format_float`` without a call per cell — nan/inf have no "." and come out
+    as ``str`` would write them.
+    """
+    specs = _COLUMNS[cls]
+    values_of = attrgetter(*(name for name, _ in specs))
+    plan = tuple(
+        (f".{column.decimals}f" if column.kind == "float" else None, column) for _, column in specs
     )
+    float_type = float
+
+    def row(record: object) -> tuple[str, ...]:
+        cells: list[str] = []
+        append = cells.append
+        for value, (spec, column) in zip(values_of(record), plan, strict=True):
+            if value is None:
+                append("")
+            elif spec is not None and value.__class__ is float_type:
+                text = format(value, spec)
+                if "." in text:
+                    text = text.rstrip("0").rstrip(".")
+                append("0" if text == "-0" else text)
+            else:
+                append(_format_cell(value, column))
+        return tuple(cells)
+
+    return row
+
+
+def _to_row(record: object) -> tuple[str, ...]:
+    return _ROW_FORMATTERS[type(record)](record)
+
+
+_ROW_FORMATTERS: Mapping[type, Callable[[object], tuple[str, ...]]] = MappingProxyType(
+    {TickRecord: _row_formatter(TickRecord), EventRecord: _row_formatter(EventRecord)}
+)
 
 
 def _parse_cell(text: str, name: str, column: Column) -> object:

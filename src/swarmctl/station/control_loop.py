@@ -38,11 +38,13 @@ if TYPE_CHECKING:
     from swarmctl.config.schema import StationConfig
     from swarmctl.flight.pilot import PilotTick
     from swarmctl.flight.states import Action
+    from swarmctl.mocap.bodies import BodyPose
     from swarmctl.mocap.client import VrpnClient
     from swarmctl.model import Vec3
     from swarmctl.radio.link_stats import LinkStatistics
     from swarmctl.recording.records import Record
     from swarmctl.station.vehicles import VehicleRuntime
+    from swarmctl.vehicle.telemetry import TelemetrySample
 
 __all__ = ["ControlLoop"]
 
@@ -75,6 +77,7 @@ class ControlLoop:
         self.gestures = GestureDetector(gesture) if gesture is not None else None
         self.last_tick: PilotTick | None = None
         self.last_tick_t = math.nan
+        self._bodies = tuple(v.config.body for v in self.vehicles)
         self._last_seq = [-1] * len(self.vehicles)
         self._misses = [0] * len(self.vehicles)
         self._link_stats: list[LinkStatistics | None] = [None] * len(self.vehicles)
@@ -125,48 +128,60 @@ class ControlLoop:
             lost_now = vehicle.link.state is LinkState.LOST
             self._misses[i] = lost if lost_now else stats.consecutive_failures
 
-    def _poses(self) -> list[PoseSample | None]:
-        poses: list[PoseSample | None] = []
-        for i, vehicle in enumerate(self.vehicles):
-            pose = self.mocap.latest(vehicle.config.body)
-            if pose is None or pose.sequence == self._last_seq[i]:
-                poses.append(None)
-                continue
-            self._last_seq[i] = pose.sequence
-            poses.append(PoseSample(pose.position, pose.yaw_rad, pose.received_at))
-        return poses
-
-    def _gesture(self, now: float, leader: Vec3 | None) -> None:
-        if self.gestures is None or self.leader_body is None:
+    def _gesture(self, now: float, leader_pose: BodyPose | None) -> None:
+        if self.gestures is None:
             return
-        body = self.mocap.latest(self.leader_body)
-        hand = None if body is None else HandPose(body.position, body.quaternion)
+        hand = (
+            None if leader_pose is None else HandPose(leader_pose.position, leader_pose.quaternion)
+        )
         gesture = self.gestures.update(hand)
-        if gesture is None or leader is None:
+        if gesture is None or leader_pose is None:
             return
         self.event(now, EventKind.COMMAND, f"gesture {gesture.name}")
-        event = gesture_event(gesture, leader)
+        event = gesture_event(gesture, leader_pose.position)
         for index, actions in self.pilot.broadcast(event, now).items():
             self.carry_out(now, index, actions)
 
     # -- the tick ---------------------------------------------------------------------------
 
     def tick(self, now: float, deadline: float) -> PilotTick:
-        """Run one control tick at ``now`` (aimed at ``deadline``) and send the setpoints."""
+        """Run one control tick at ``now`` (aimed at ``deadline``) and send the setpoints.
+
+        Each body's newest pose, each vehicle's telemetry sample and the controller's arrays
+        are read once per tick and reused for the setpoint, the yaw check and the record: the
+        tick runs 100 times a second for the whole swarm, and ``tools/bench/bench_station.py``
+        measured repeated look-ups and numpy scalar reads as most of its cost.
+        """
         started = time.perf_counter()
-        leader = self.leader()
-        self._gesture(now, leader)
-        vbat = [v.vbat_v for v in self.vehicles]
+        mocap_latest = self.mocap.latest
+        leader_pose = None if self.leader_body is None else mocap_latest(self.leader_body)
+        self._gesture(now, leader_pose)
+        poses = [mocap_latest(body) for body in self._bodies]
+        samples = [vehicle.sample for vehicle in self.vehicles]
+        vbat = [None if sample is None else sample.vbat_v for sample in samples]
         result = self.pilot.tick(
-            now, self._poses(), consecutive_misses=self._misses, vbat_v=vbat, leader=leader
+            now,
+            self._fresh_samples(poses),
+            consecutive_misses=self._misses,
+            vbat_v=vbat,
+            leader=None if leader_pose is None else leader_pose.position,
         )
         period = now - self.last_tick_t
+        commands = list(
+            zip(
+                result.roll.tolist(),
+                result.pitch.tolist(),
+                result.yawrate.tolist(),
+                result.thrust.tolist(),
+                strict=True,
+            )
+        )
         for i, vehicle in enumerate(self.vehicles):
             self.carry_out(now, i, result.actions[i])
-            self._yaw_check(now, i, result.states[i])
-            setpoint = result.setpoints[i]
-            if isinstance(setpoint, PositionSetpoint | LevelDescendSetpoint):
-                roll, pitch, yawrate, thrust = result.command(i)
+            pose = poses[i]
+            self._yaw_check(now, i, result.states[i], None if pose is None else pose.yaw_rad)
+            if isinstance(result.setpoints[i], PositionSetpoint | LevelDescendSetpoint):
+                roll, pitch, yawrate, thrust = commands[i]
                 packet = to_packet(Rpyt.from_host(roll, pitch, yawrate, thrust))
             else:
                 packet = _STOP_PACKET
@@ -174,15 +189,27 @@ class ControlLoop:
                 vehicle.link.set_setpoint(packet)
         compute_s = time.perf_counter() - started
         self.timer.record(now, deadline, now + compute_s)
-        self._record(now, result, period, compute_s)
+        self._record(now, result, period, compute_s, poses, samples, vbat, commands)
         self.last_tick, self.last_tick_t = result, now
         return result
 
-    def _yaw_check(self, now: float, index: int, state: FlightState) -> None:
+    def _fresh_samples(self, poses: Sequence[BodyPose | None]) -> list[PoseSample | None]:
+        """Poses not seen by an earlier tick, as the pilot's samples (None: nothing new)."""
+        samples: list[PoseSample | None] = []
+        last_seq = self._last_seq
+        for i, pose in enumerate(poses):
+            if pose is None or pose.sequence == last_seq[i]:
+                samples.append(None)
+                continue
+            last_seq[i] = pose.sequence
+            samples.append(PoseSample(pose.position, pose.yaw_rad, pose.received_at))
+        return samples
+
+    def _yaw_check(
+        self, now: float, index: int, state: FlightState, mocap_yaw_rad: float | None
+    ) -> None:
         vehicle = self.vehicles[index]
-        pose = self.mocap.latest(vehicle.config.body)
-        airborne = state in AIRBORNE
-        if vehicle.sync_yaw(now, None if pose is None else pose.yaw_rad, airborne):
+        if vehicle.sync_yaw(now, mocap_yaw_rad, state in AIRBORNE):
             self.alert(
                 now,
                 "error",
@@ -191,25 +218,47 @@ class ControlLoop:
             )
             self.carry_out(now, index, self.pilot.handle(index, EmergencyStop(), now))
 
-    def _record(self, now: float, result: PilotTick, period: float, compute_s: float) -> None:
+    def _record(
+        self,
+        now: float,
+        result: PilotTick,
+        period: float,
+        compute_s: float,
+        poses: Sequence[BodyPose | None],
+        samples: Sequence[TelemetrySample | None],
+        vbat: Sequence[float | None],
+        commands: Sequence[tuple[float, float, float, int]],
+    ) -> None:
         terms = result.control.terms
+        # One conversion per array per tick instead of twelve numpy scalar reads per vehicle.
+        p, i_terms, d = terms.p.tolist(), terms.i.tolist(), terms.d.tolist()
         per_vehicle_us = compute_s * 1e6 / max(1, len(self.vehicles))
+        period_ms = None if math.isnan(period) else period * 1e3
+        put = self.records.put_nowait
         for i, vehicle in enumerate(self.vehicles):
-            pose = self.mocap.latest(vehicle.config.body)
+            pose = poses[i]
             setpoint = result.setpoints[i]
             target = setpoint.target if isinstance(setpoint, PositionSetpoint) else None
-            sample = vehicle.sample
+            sample = samples[i]
             link = self._link_stats[i]
-            roll, pitch, yawrate, thrust = result.command(i)
-            self.records.put_nowait(
+            roll, pitch, yawrate, thrust = commands[i]
+            p_i, i_i, d_i = p[i], i_terms[i], d[i]
+            if pose is None:
+                x = y = z = yaw_deg = age_ms = seq = None
+            else:
+                x, y, z = pose.position
+                yaw_deg = math.degrees(pose.yaw_rad)
+                age_ms = (now - pose.received_at) * 1e3
+                seq = pose.sequence
+            put(
                 TickRecord(
                     t_s=now,
                     vehicle=vehicle.name,
                     state=result.states[i].name,
-                    x_m=None if pose is None else pose.position[0],
-                    y_m=None if pose is None else pose.position[1],
-                    z_m=None if pose is None else pose.position[2],
-                    yaw_deg=None if pose is None else math.degrees(pose.yaw_rad),
+                    x_m=x,
+                    y_m=y,
+                    z_m=z,
+                    yaw_deg=yaw_deg,
                     sp_x_m=None if target is None else target[0],
                     sp_y_m=None if target is None else target[1],
                     sp_z_m=None if target is None else target[2],
@@ -218,29 +267,29 @@ class ControlLoop:
                     pitch_cmd_deg=pitch,
                     yawrate_cmd_dps=yawrate,
                     thrust_cmd=thrust,
-                    vbat_V=vehicle.vbat_v,
+                    vbat_V=vbat[i],
                     ack_rate=None if link is None else link.ack_rate,
                     latency_ms=None if link is None else link.latency_p95_ms,
-                    mocap_age_ms=None if pose is None else (now - pose.received_at) * 1e3,
-                    x_p_deg=float(terms.p[i, 0]),
-                    x_i_deg=float(terms.i[i, 0]),
-                    x_d_deg=float(terms.d[i, 0]),
-                    y_p_deg=float(terms.p[i, 1]),
-                    y_i_deg=float(terms.i[i, 1]),
-                    y_d_deg=float(terms.d[i, 1]),
-                    z_p_counts=float(terms.p[i, 2]),
-                    z_i_counts=float(terms.i[i, 2]),
-                    z_d_counts=float(terms.d[i, 2]),
-                    yaw_p_dps=float(terms.p[i, 3]),
-                    yaw_i_dps=float(terms.i[i, 3]),
-                    yaw_d_dps=float(terms.d[i, 3]),
+                    mocap_age_ms=age_ms,
+                    x_p_deg=p_i[0],
+                    x_i_deg=i_i[0],
+                    x_d_deg=d_i[0],
+                    y_p_deg=p_i[1],
+                    y_i_deg=i_i[1],
+                    y_d_deg=d_i[1],
+                    z_p_counts=p_i[2],
+                    z_i_counts=i_i[2],
+                    z_d_counts=d_i[2],
+                    yaw_p_dps=p_i[3],
+                    yaw_i_dps=i_i[3],
+                    yaw_d_dps=d_i[3],
                     cf_roll_deg=None if sample is None else sample.roll_deg,
                     cf_pitch_deg=None if sample is None else sample.pitch_deg,
                     cf_yaw_deg=None if sample is None else sample.yaw_deg,
                     yaw_offset_deg=vehicle.yaw_offset_deg,
-                    tick_period_ms=None if math.isnan(period) else period * 1e3,
+                    tick_period_ms=period_ms,
                     compute_us=per_vehicle_us,
-                    mocap_seq=None if pose is None else pose.sequence,
+                    mocap_seq=seq,
                 )
             )
 

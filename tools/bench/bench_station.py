@@ -1,0 +1,325 @@
+"""Station performance: CPU per vehicle-tick, mocap-to-dongle latency, lockstep speed.
+
+Three measurements (run ``.venv/bin/python tools/bench/bench_station.py [--quick]``):
+
+(a) ``tick``: ``ControlLoop.tick`` for 4, 16 and 49 hovering vehicles, driven with fake links
+    and a fake mocap client (fresh noisy poses every tick), *plus* the recording work the tick
+    causes (every queued record formatted into a CSV row by a ``CsvSink`` over ``StringIO``).
+    That is the station's own CPU per 100 Hz tick, with no simulator. It is reported in µs per
+    vehicle-tick and as a ratio against the naive baseline of ``bench_control.py`` (the four
+    scalar PIDs of every vehicle in a plain Python loop — the seed's per-vehicle callback,
+    which does no flight logic and no logging at all). Target: ≤ 20 µs per vehicle-tick.
+(b) ``latency``: a real-time 4-vehicle flight against the simulated hardware (worker-thread
+    dongles, loopback VRPN), from the moment a mocap frame was received to the moment the
+    setpoint computed from it is handed to the dongle (``RadioLink.send`` called by the
+    scheduler), p50/p99. Target: p99 ≤ 2 ms.
+(c) ``lockstep``: a 4-vehicle lockstep flight (take off, hover, land) on the virtual-time loop;
+    simulated seconds per wall second, with startup (imports, numba cache) excluded.
+
+Process CPU time is used for (a), so other load on the machine disturbs it less.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import bisect
+import csv
+import io
+import sys
+import tempfile
+import time
+from contextlib import AsyncExitStack, asynccontextmanager
+from dataclasses import dataclass, replace
+from pathlib import Path
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from swarmctl import commands as cmd
+from swarmctl.config import load
+from swarmctl.flight import Takeoff, TakeoffDone
+from swarmctl.mocap.bodies import BodyPose
+from swarmctl.radio.link import LinkState
+from swarmctl.recording.csv_sink import CsvSink
+from swarmctl.recording.records import TickRecord
+from swarmctl.station.control_loop import ControlLoop
+from swarmctl.station.vehicles import VehicleRuntime
+from swarmctl.vehicle.telemetry import TelemetrySample
+
+if TYPE_CHECKING:
+    from collections.abc import AsyncIterator, Mapping
+
+    from swarmctl.config.schema import StationConfig
+    from swarmctl.protocol import CrtpPacket
+    from swarmctl.radio.scheduler import RadioScheduler
+
+sys.path.insert(0, str(Path(__file__).parent))
+from bench_control import PROFILE, ScalarPid, naive_tick
+
+CONFIG_PATH = Path(__file__).resolve().parents[2] / "configs" / "four.yaml"
+SIZES = (4, 16, 49)
+PERIOD_S = 0.01
+
+
+# -- (a) station CPU per vehicle-tick -----------------------------------------------------------
+
+
+class FakeLink:
+    """A ready link that encodes the setpoint (as ``VehicleLink`` does) and keeps it."""
+
+    state = LinkState.READY
+    lost_reason = None
+
+    def __init__(self) -> None:
+        self.last: bytes = b""
+
+    def set_setpoint(self, packet: CrtpPacket) -> None:
+        self.last = packet.encode()
+
+
+class FakeTelemetry:
+    """Holds one telemetry sample, as a running ``Telemetry`` would."""
+
+    def __init__(self, yaw_deg: float) -> None:
+        values = MappingProxyType(
+            {
+                "stabilizer.roll": 0.1,
+                "stabilizer.pitch": -0.2,
+                "stabilizer.yaw": yaw_deg,
+                "pm.vbat": 3.9,
+            }
+        )
+        self.latest = TelemetrySample(vehicle_time_ms=0, received_at=0.0, values=values)
+
+
+class FakeMocap:
+    """The two things ``ControlLoop`` reads from a ``VrpnClient``: newest pose and statistics."""
+
+    def __init__(self) -> None:
+        self.poses: dict[str, BodyPose] = {}
+
+    def latest(self, body: str) -> BodyPose | None:
+        return self.poses.get(body)
+
+    def snapshot(self, now: float) -> tuple[()]:
+        return ()
+
+
+def swarm_config(n: int) -> StationConfig:
+    """``configs/four.yaml`` grown (or cut) to ``n`` vehicles on a 0.4 m grid, no gestures."""
+    base = load(CONFIG_PATH)
+    template = base.vehicles[0]
+    vehicles = []
+    for i in range(n):
+        uri = replace(template.uri, address=0xE7E7E7E700 + i)
+        start = (0.4 * (i % 7), 0.4 * (i // 7), 0.0)
+        vehicles.append(replace(template, name=f"cf{i}", body=f"cf{i}", uri=uri, start=start))
+    flight = replace(base.flight, gesture=None)
+    return replace(base, vehicles=tuple(vehicles), flight=flight)
+
+
+def _pose(name: str, position: tuple[float, float, float], now: float, seq: int) -> BodyPose:
+    return BodyPose(name, position, (0.0, 0.0, 0.0, 1.0), 0.0, now, now, seq)
+
+
+def bench_tick(n: int, ticks: int, rng: np.random.Generator) -> float:
+    """µs per vehicle-tick of ``ControlLoop.tick`` plus formatting its records."""
+    config = swarm_config(n)
+    mocap = FakeMocap()
+    records: asyncio.Queue[Any] = asyncio.Queue()
+    links = [FakeLink() for _ in config.vehicles]
+    vehicles = [VehicleRuntime(i, v, links[i]) for i, v in enumerate(config.vehicles)]  # type: ignore[arg-type]
+    for vehicle in vehicles:
+        vehicle.telemetry = FakeTelemetry(0.0)  # type: ignore[assignment]
+    loop = ControlLoop(config, vehicles, mocap, records)  # type: ignore[arg-type]
+    sink = CsvSink(io.StringIO(), io.StringIO(), flush_period_s=1e9)
+    hover = [(v.start[0], v.start[1], 0.5) for v in config.vehicles]
+    noise = rng.normal(0.0, 0.0005, size=(ticks + 1, n, 3))
+    hover_array = np.array(hover)
+    frames = [[tuple(row) for row in (hover_array + noise[k]).tolist()] for k in range(ticks + 1)]
+    for v in config.vehicles:
+        mocap.poses[v.body] = _pose(v.body, (v.start[0], v.start[1], 0.02), 0.0, 1)
+    loop.tick(0.0, 0.0)  # grounded: yaw sync happens
+    loop.pilot.broadcast(Takeoff(), 0.0)
+    loop.pilot.broadcast(TakeoffDone(), 0.0)
+    total = 0.0
+    bodies = [v.body for v in config.vehicles]
+    for k in range(1, ticks + 1):
+        now = k * PERIOD_S
+        frame = frames[k]
+        mocap.poses = {b: _pose(b, frame[i], now, k + 1) for i, b in enumerate(bodies)}
+        start = time.process_time()
+        loop.tick(now, now)
+        while not records.empty():
+            sink.write(records.get_nowait())
+        total += time.process_time() - start
+        sink.flush()  # not timed: the OS write is the file's business
+    return total / ticks / n * 1e6
+
+
+def bench_naive(n: int, ticks: int, rng: np.random.Generator) -> float:
+    """µs per vehicle-tick of the naive per-vehicle PID loop (``bench_control.naive_tick``)."""
+    pids = [
+        [ScalarPid(PROFILE.xy), ScalarPid(PROFILE.xy), ScalarPid(PROFILE.z), ScalarPid(PROFILE.yaw)]
+        for _ in range(n)
+    ]
+    sp = np.zeros((n, 3))
+    positions = rng.normal(0.0, 0.0005, size=(ticks, n, 3))
+    yaws = np.zeros(n)
+    start = time.process_time()
+    for k in range(ticks):
+        naive_tick(pids, positions[k], yaws, sp)
+    return (time.process_time() - start) / ticks / n * 1e6
+
+
+def report_ticks(ticks: int) -> None:
+    rng = np.random.default_rng(0)
+    print(f"(a) station CPU per vehicle-tick, tick + records ({ticks} ticks, best of 3)")
+    print(f"{'N':>4} {'station µs':>11} {'naive µs':>9} {'ratio':>7} {'per tick':>10}")
+    for n in SIZES:
+        station = min(bench_tick(n, ticks, rng) for _ in range(3))
+        naive = min(bench_naive(n, ticks, rng) for _ in range(3))
+        print(
+            f"{n:>4} {station:>11.1f} {naive:>9.1f} {station / naive:>6.1f}x"
+            f" {station * n / 1000:>8.3f}ms"
+        )
+
+
+# -- (b) mocap frame → setpoint handed to the dongle --------------------------------------------
+
+
+@dataclass(slots=True)
+class SendLog:
+    """Times at which setpoint packets were handed to a dongle, per vehicle address."""
+
+    sends: dict[int, list[float]]
+
+
+class RecordingRadio:
+    """Wraps a scheduler's ``RadioLink``; notes when each setpoint (port 3) goes to the dongle."""
+
+    def __init__(self, inner: Any, log: SendLog, clock: Any) -> None:
+        self._inner = inner
+        self._log = log
+        self._clock = clock
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._inner, name)
+
+    async def send(self, target: Any, payload: bytes) -> Any:
+        if len(payload) == 15 and payload[0] >> 4 == 3:  # commander RPYT (crtp.md §4.1)
+            self._log.sends.setdefault(target.address, []).append(self._clock())
+        return await self._inner.send(target, payload)
+
+
+async def _fly(config: StationConfig, *, lockstep: bool, hover_s: float, log: SendLog | None,
+               ticks_csv: io.StringIO) -> float:  # fmt: skip
+    """Fly take off → hover → land with the station; return the simulated flight duration."""
+    from swarmctl.mocap.client import open_vrpn
+    from swarmctl.radio.setup import open_schedulers
+    from swarmctl.sim.world import open_sim_world
+    from swarmctl.station import Backends, Station
+    from swarmctl.vehicle.toc_cache import TocCache
+
+    loop = asyncio.get_running_loop()
+
+    async def script(station: Station) -> None:
+        while True:
+            snap = station.snapshot()
+            if snap and all(v.progress == "" for v in snap.vehicles):
+                break
+            await asyncio.sleep(0.1)
+        await station.commands.put(cmd.Takeoff())
+        await asyncio.sleep(hover_s)
+        await station.commands.put(cmd.Land())
+        await asyncio.sleep(6.0)
+        await station.commands.put(cmd.Quit())
+
+    async with AsyncExitStack() as stack:
+        world = await stack.enter_async_context(open_sim_world(config, lockstep=lockstep))
+        bodies = tuple(v.body for v in config.vehicles)
+
+        @asynccontextmanager
+        async def radios() -> AsyncIterator[Mapping[int, RadioScheduler]]:
+            opened = open_schedulers(
+                config, backend=world.radios.backend, executor=world.radios.executor
+            )
+            async with opened as schedulers:
+                if log is not None:
+                    for scheduler in schedulers.values():
+                        recording = RecordingRadio(scheduler.radio, log, loop.time)
+                        scheduler.radio = recording  # type: ignore[assignment]
+                yield schedulers
+
+        backends = Backends(lambda: open_vrpn(world.mocap, bodies=bodies), radios)
+        sink = CsvSink(ticks_csv, io.StringIO(), flush_period_s=0.5)
+        cache = TocCache(tempfile.mkdtemp(prefix="swarmctl-bench-toc-"))
+        result = await Station(config, backends, toc_cache=cache, sink=sink, extras=[script]).run()
+        return result.duration_s
+
+
+def report_latency(hover_s: float) -> None:
+    config = load(CONFIG_PATH)
+    log = SendLog({})
+    ticks_csv = io.StringIO()
+    asyncio.run(_fly(config, lockstep=False, hover_s=hover_s, log=log, ticks_csv=ticks_csv))
+    ticks_csv.seek(0)
+    rows = [TickRecord.from_row(row) for row in csv.DictReader(ticks_csv)]
+    addresses = {v.name: v.uri.address for v in config.vehicles}
+    latencies: list[float] = []
+    for name, address in addresses.items():
+        # Each tick's pose arrival time (tick time minus the pose's age); a setpoint sent at T
+        # carries the newest tick at or before T (ticks are synchronous, so it was submitted).
+        own = [r for r in rows if r.vehicle == name and r.mocap_age_ms is not None]
+        tick_t = [r.t_s for r in own]
+        received = [r.t_s - (r.mocap_age_ms or 0.0) / 1e3 for r in own]
+        for sent in log.sends.get(address, []):
+            k = bisect.bisect_right(tick_t, sent) - 1
+            if k >= 0:
+                latencies.append(sent - received[k])
+    values = np.array(latencies) * 1e3
+    print(f"(b) mocap frame received → setpoint handed to the dongle, real time, 4 vehicles,"
+          f" {len(values)} setpoints")  # fmt: skip
+    print(f"    p50 {np.percentile(values, 50):.3f} ms, p99 {np.percentile(values, 99):.3f} ms,"
+          f" max {values.max():.3f} ms")  # fmt: skip
+
+
+# -- (c) lockstep speed ---------------------------------------------------------------------
+
+
+def report_lockstep(hover_s: float) -> None:
+    from swarmctl.runtime import run_lockstep
+    from swarmctl.sim import world  # noqa: F401  (imports and numba cache load not timed)
+
+    config = load(CONFIG_PATH)
+    start, cpu = time.perf_counter(), time.process_time()
+    sim_s = run_lockstep(
+        _fly(config, lockstep=True, hover_s=hover_s, log=None, ticks_csv=io.StringIO())
+    )
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+    print(f"(c) lockstep 4-vehicle flight: {sim_s:.1f} s simulated in {wall:.2f} s wall"
+          f" ({cpu:.2f} s CPU): {sim_s / wall:.1f}x real time,"
+          f" {sim_s / cpu:.1f}x per CPU second")  # fmt: skip
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the three measurements (or the ones named) and print them."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
+    parser.add_argument("parts", nargs="*", choices=["tick", "latency", "lockstep", []],
+                        help="which measurements (default: all)")  # fmt: skip
+    parser.add_argument("--quick", action="store_true", help="fewer ticks, shorter flights")
+    args = parser.parse_args(argv)
+    parts = args.parts or ["tick", "latency", "lockstep"]
+    if "tick" in parts:
+        report_ticks(300 if args.quick else 2000)
+    if "latency" in parts:
+        report_latency(2.0 if args.quick else 5.0)
+    if "lockstep" in parts:
+        report_lockstep(4.0 if args.quick else 10.0)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
