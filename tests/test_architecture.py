@@ -72,6 +72,12 @@ PURE_PREFIXES = (
     "swarmctl.sim.fleet",
     "swarmctl.model",
     "swarmctl.errors",
+    # scripted flights and flight reports (engineer M): arithmetic over records and times
+    "swarmctl.scripts.schema",
+    "swarmctl.scripts.hand",
+    "swarmctl.scripts.expectations",
+    "swarmctl.report.metrics",
+    "swarmctl.report.analysis",
 )
 BANNED_IN_PURE = (
     "asyncio",

@@ -28,6 +28,7 @@ SUBCOMMAND_MODULES: tuple[str, ...] = (
     "swarmctl.cli.mocap_cmd",
     "swarmctl.cli.sim_cmd",
     "swarmctl.cli.scan_cmd",
+    "swarmctl.cli.report_cmd",
 )
 
 EXIT_OK = 0

@@ -20,15 +20,18 @@ import sys
 from contextlib import AsyncExitStack
 from datetime import datetime
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
-from swarmctl.cli import EXIT_OK, add_common_options
+from swarmctl.cli import EXIT_ERROR, EXIT_OK, add_common_options
 
 if TYPE_CHECKING:
     import argparse
+    from collections.abc import Callable, Coroutine
 
     from swarmctl.config.schema import StationConfig
-    from swarmctl.station import StationResult, UiRunner
+    from swarmctl.scripts import Script
+    from swarmctl.sim.vrpn_reports import PoseSource
+    from swarmctl.station import Station, StationResult, UiRunner
 
 __all__ = ["register", "run_fly", "toc_cache_directory"]
 
@@ -48,7 +51,22 @@ def _bodies(config: StationConfig) -> tuple[str, ...]:
     return tuple(bodies)
 
 
-async def _fly(args: argparse.Namespace, config: StationConfig) -> StationResult:
+def _hand_poses(script: Script | None, config: StationConfig, origin: float) -> PoseSource | None:
+    """The scripted gesture body as an extra VRPN pose source (docs/scripts.md ``hand``)."""
+    gesture = config.flight.gesture
+    if script is None or not script.hand or gesture is None:
+        return None
+    from swarmctl.scripts import HandTrajectory
+
+    rest = next((b.position for b in config.sim.bodies if b.name == gesture.body), (0.0, 0.0, 0.0))
+    hand = HandTrajectory(gesture.body, rest, script.hand)
+    return lambda now: [hand.pose(now - origin)]
+
+
+async def _fly(
+    args: argparse.Namespace, config: StationConfig, script: Script | None = None
+) -> tuple[StationResult, Path | None, float]:
+    """Fly; return how it ended, the tick log's path and the script's time origin."""
     from swarmctl.mocap.client import open_vrpn
     from swarmctl.radio.setup import open_schedulers
     from swarmctl.recording.csv_sink import CsvSink
@@ -59,12 +77,26 @@ async def _fly(args: argparse.Namespace, config: StationConfig) -> StationResult
     task = asyncio.current_task()
     if task is not None:
         loop.add_signal_handler(signal.SIGTERM, task.cancel)
+    origin = loop.time()
+    extras: list[Callable[[Station], Coroutine[Any, Any, None]]] = []
+    if script is not None:
+        from swarmctl.scripts import bind_script
+
+        config = bind_script(script, config, origin)
     bodies = _bodies(config)
     async with AsyncExitStack() as stack:
         if args.sim:
             from swarmctl.sim.world import open_sim_world
 
-            world = await stack.enter_async_context(open_sim_world(config, lockstep=args.lockstep))
+            hand = _hand_poses(script, config, origin)
+            world = await stack.enter_async_context(
+                open_sim_world(config, lockstep=args.lockstep, extra_poses=hand)
+            )
+            if script is not None:
+                from swarmctl.scripts import play_script
+
+                played = script
+                extras.append(lambda st: play_script(st, played, origin=origin, world=world))
             mocap_config = world.mocap
             radios = world.radios
             backends = Backends(
@@ -87,10 +119,11 @@ async def _fly(args: argparse.Namespace, config: StationConfig) -> StationResult
             backends,
             toc_cache=TocCache(toc_cache_directory()),
             sink=sink,
-            duration_s=args.duration,
+            duration_s=args.duration if script is None else None,
             ui=_ui(args, config),
+            extras=extras,
         )
-        return await station.run()
+        return await station.run(), sink.tick_path, origin
 
 
 def _ui(args: argparse.Namespace, config: StationConfig) -> UiRunner:
@@ -134,18 +167,49 @@ def run_fly(args: argparse.Namespace) -> int:
 
     if args.lockstep and not args.sim:
         raise ConfigError("--lockstep needs --sim: real hardware cannot run on a virtual clock")
-    config = load(args.config)
+    script = None
+    if args.script is not None:
+        from swarmctl.scripts import load_script
+
+        if not args.sim:
+            raise ConfigError("--script needs --sim: scripts inject simulated faults")
+        script = load_script(args.script)
+    config_path = args.config or (script.config if script is not None else None)
+    if config_path is None:
+        raise ConfigError("give a CONFIG, or a --script whose 'config:' names one")
+    config = load(config_path)
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     try:
         if args.lockstep:
-            result = run_lockstep(_fly(args, config))
+            result, tick_path, origin = run_lockstep(_fly(args, config, script))
         else:
-            result = run_realtime(_fly(args, config))
+            result, tick_path, origin = run_realtime(_fly(args, config, script))
     except asyncio.CancelledError:
         print("swarmctl: terminated; every vehicle was sent stop setpoints", file=sys.stderr)
         return EXIT_TERMINATED
     _summary(result)
+    if script is not None:
+        return _judge(script, tick_path, origin)
     return EXIT_OK
+
+
+def _judge(script: Script, tick_path: Path | None, origin: float) -> int:
+    """Check the script's expectations against the flight's log and print the verdicts.
+
+    Raises:
+        ScriptError: when the flight left no log to judge.
+    """
+    from swarmctl.errors import ScriptError
+    from swarmctl.report import load_flight_log
+
+    if tick_path is None:
+        raise ScriptError(f"{script.path}: the flight wrote no log, nothing to judge")
+    from swarmctl.scripts import check_expectations
+    from swarmctl.ui import print_expectations
+
+    results = check_expectations(script.expectations, load_flight_log(tick_path), origin)
+    print_expectations(results, sys.stdout)
+    return EXIT_OK if all(result.passed for result in results) else EXIT_ERROR
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -160,7 +224,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         ),
     )
     add_common_options(parser)
-    parser.add_argument("config", metavar="CONFIG", help="a station configuration (YAML)")
+    parser.add_argument(
+        "config",
+        metavar="CONFIG",
+        nargs="?",
+        help="a station configuration (YAML); optional with a --script that names one",
+    )
     parser.add_argument(
         "--sim", action="store_true", help="fly simulated dongles, vehicles and mocap"
     )
@@ -173,5 +242,11 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "--lockstep",
         action="store_true",
         help="with --sim: run on a virtual clock, as fast as the CPU allows",
+    )
+    parser.add_argument(
+        "--script",
+        metavar="FILE",
+        help="with --sim: play a scripted flight (docs/scripts.md); exit 0 only if every "
+        "expectation holds",
     )
     parser.set_defaults(run=run_fly)

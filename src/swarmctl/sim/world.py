@@ -28,6 +28,7 @@ if TYPE_CHECKING:
 
     from swarmctl.config.schema import MocapConfig, StationConfig
     from swarmctl.model import Vec3
+    from swarmctl.sim.vrpn_reports import PoseSource
 
 __all__ = ["SimWorld", "open_sim_world"]
 
@@ -47,9 +48,16 @@ class SimWorld:
 
 @asynccontextmanager
 async def open_sim_world(
-    config: StationConfig, *, lockstep: bool, compiled: bool = True
+    config: StationConfig,
+    *,
+    lockstep: bool,
+    compiled: bool = True,
+    extra_poses: PoseSource | None = None,
 ) -> AsyncIterator[SimWorld]:
     """Build and run the simulated hardware of ``config`` until the block exits.
+
+    ``extra_poses`` adds bodies to what the VRPN server streams (a scripted hand); a body it
+    names replaces the static ``sim.bodies`` entry of the same name.
 
     Raises:
         ConfigError: for a ``sim`` section the simulator cannot build.
@@ -59,7 +67,12 @@ async def open_sim_world(
 
     def poses(now: float) -> Iterable[tuple[str, Vec3, Quat]]:
         with lock:
-            return fleet.body_poses(now)
+            served = fleet.body_poses(now)
+        if extra_poses is None:
+            return served
+        extra = list(extra_poses(now))
+        names = {body for body, _position, _quat in extra}
+        return [pose for pose in served if pose[0] not in names] + extra
 
     async with open_sim_vrpn_server(
         poses,

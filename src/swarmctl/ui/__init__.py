@@ -8,6 +8,12 @@ from swarmctl.ui.app import LiveView, run_ui
 from swarmctl.ui.config_view import BudgetRow, config_summary, print_config_summary
 from swarmctl.ui.headless import HeadlessLog, format_status, run_headless
 from swarmctl.ui.mocap_view import BodyRow, MocapLive, PoseRow, mocap_table, print_mocap_table
+from swarmctl.ui.report_view import (
+    expectation_table,
+    print_expectations,
+    print_report,
+    report_table,
+)
 from swarmctl.ui.scan_view import DongleRow, FoundRow, ScanProgressBar, print_scan, scan_view
 from swarmctl.ui.views import SnapshotSource, ViewThresholds, swarm_view, vehicle_table
 
@@ -24,11 +30,15 @@ __all__ = [
     "SnapshotSource",
     "ViewThresholds",
     "config_summary",
+    "expectation_table",
     "format_status",
     "mocap_table",
     "print_config_summary",
+    "print_expectations",
     "print_mocap_table",
+    "print_report",
     "print_scan",
+    "report_table",
     "run_headless",
     "run_ui",
     "scan_view",

@@ -1,0 +1,152 @@
+"""Judge a scripted flight: each expectation of the script against the flight's log (pure).
+
+The checks read only the typed rows of the tick and events files (docs/csv-format.md), so a
+flight can be judged again later from its log. Script times are converted to station time with
+``origin`` (the station time at which script time 0 was, see scripts/runner.py).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from swarmctl.recording.records import EventKind
+from swarmctl.report.analysis import TRACKING_STATES, analyze_vehicle, tracking_errors
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
+    from swarmctl.recording.records import EventRecord, TickRecord
+    from swarmctl.report.log import FlightLog
+    from swarmctl.scripts.schema import Expectation
+
+__all__ = ["ExpectationResult", "check_expectation", "check_expectations"]
+
+#: A step counts as "the step after t" when it starts no earlier than this before t (the
+#: command goes through the station's queue before the setpoint moves).
+_STEP_SLACK_S = 0.05
+_STEP_METRICS = {
+    "rise_time_below": ("rise_time_s", "s"),
+    "settling_time_below": ("settling_time_s", "s"),
+    "overshoot_below": ("overshoot_m", "m"),
+}
+
+
+@dataclass(frozen=True, slots=True)
+class ExpectationResult:
+    """The verdict on one expectation, with what was measured (in words, with units)."""
+
+    expectation: Expectation
+    passed: bool
+    measured: str
+
+    @property
+    def description(self) -> str:
+        """What was expected, in words."""
+        return self.expectation.describe()
+
+
+def _per_vehicle(
+    names: Sequence[str], measure: Callable[[str], tuple[bool, str]]
+) -> tuple[bool, str]:
+    verdicts = [(name, *measure(name)) for name in names]
+    if not verdicts:
+        return False, "no vehicles in the log"
+    passed = all(ok for _name, ok, _text in verdicts)
+    return passed, "; ".join(f"{name} {text}" for name, _ok, text in verdicts)
+
+
+def _step_metric(
+    expectation: Expectation, ticks: list[TickRecord], origin: float
+) -> tuple[bool, str]:
+    metric, unit = _STEP_METRICS[expectation.kind]
+    report = analyze_vehicle("", ticks, band_m=expectation.band_m)
+    start = origin + expectation.after - _STEP_SLACK_S
+    step = next((s for s in report.steps if s.step.start_s >= start), None)
+    if step is None:
+        return False, f"no setpoint step after {expectation.after:g} s"
+    value = step.worst(metric)
+    if value is None:
+        return False, f"{metric} not reached"
+    return value < float(expectation.value), f"{value:.3f} {unit}"
+
+
+def _states_after(events: Sequence[EventRecord], vehicle: str) -> list[tuple[float, str]]:
+    """(time, new state) of every state change event of ``vehicle``."""
+    changes = []
+    for event in events:
+        if event.kind is EventKind.STATE and event.vehicle == vehicle and " -> " in event.text:
+            new = event.text.split(" -> ", 1)[1].split(" ", 1)[0]
+            changes.append((event.t_s, new))
+    return changes
+
+
+def _stop_reached(events: Sequence[EventRecord]) -> set[str]:
+    """Vehicles the safety stop reached, from its ``stopped a, b in … s`` notes."""
+    reached: set[str] = set()
+    for event in events:
+        if (
+            event.kind is EventKind.NOTE
+            and event.text.startswith("stopped ")
+            and " in " in event.text
+        ):
+            names = event.text[len("stopped ") : event.text.index(" in ")]
+            reached.update(name for name in names.split(", ") if name != "none")
+    return reached
+
+
+def check_expectation(
+    expectation: Expectation, log: FlightLog, origin: float = 0.0
+) -> ExpectationResult:
+    """Check one expectation against ``log``."""
+    names = expectation.vehicles or log.vehicles
+    ticks = {name: log.ticks_of(name) for name in names}
+    kind, value = expectation.kind, expectation.value
+    start, end = (-math.inf, math.inf)
+    if expectation.window is not None:
+        start, end = origin + expectation.window[0], origin + expectation.window[1]
+
+    def measure(name: str) -> tuple[bool, str]:
+        rows = ticks[name]
+        if not rows:
+            return False, "has no rows"
+        if kind in _STEP_METRICS:
+            return _step_metric(expectation, rows, origin)
+        if kind == "max_tracking_error_below":
+            errors = tracking_errors(rows, TRACKING_STATES, start, end)
+            if not errors:
+                return False, "never tracked a setpoint in the window"
+            worst = max(errors)
+            return worst < float(value), f"{worst:.3f} m"
+        if kind in ("all_landed", "final_state"):
+            wanted = "GROUNDED" if kind == "all_landed" else str(value)
+            return rows[-1].state == wanted, rows[-1].state
+        if kind == "no_crash":
+            crashed = [r.t_s for r in rows if r.state == "EMERGENCY"]
+            return not crashed, "ok" if not crashed else f"EMERGENCY at {crashed[0] - origin:.2f} s"
+        if kind == "state_change":
+            times = [t for t, new in _states_after(log.events, name) if new == value]
+            inside = [t for t in times if start <= t <= end]
+            if inside:
+                return True, f"{value} at {inside[0] - origin:.2f} s"
+            seen = f"{value} at {times[0] - origin:.2f} s" if times else f"never {value}"
+            return False, seen
+        if kind == "no_stale_data":
+            ages = [r.mocap_age_ms for r in rows if r.state in TRACKING_STATES and r.mocap_age_ms]
+            worst_age = max(ages, default=0.0)
+            return worst_age < float(value), f"max {worst_age:.1f} ms"
+        reached = name in _stop_reached(log.events)
+        motors_off = rows[-1].thrust_cmd == 0
+        text = f"{'reached' if reached else 'NOT reached'}, last thrust {rows[-1].thrust_cmd}"
+        return reached and motors_off, text
+
+    passed, measured = _per_vehicle(list(names), measure)
+    return ExpectationResult(expectation, passed, measured)
+
+
+def check_expectations(
+    expectations: Sequence[Expectation], log: FlightLog, origin: float = 0.0
+) -> list[ExpectationResult]:
+    """Check every expectation, in the script's order."""
+    return [check_expectation(expectation, log, origin) for expectation in expectations]

@@ -1,0 +1,119 @@
+"""Script parsing, validation messages and binding to a configuration."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from swarmctl import commands as cmd
+from swarmctl.config import load
+from swarmctl.errors import ScriptError
+from swarmctl.scripts import (
+    CommandStep,
+    FaultStep,
+    MocapFaultStep,
+    bind_script,
+    load_script,
+    loads_script,
+)
+
+ROOT = Path(__file__).resolve().parents[2]
+FOUR = str(ROOT / "configs" / "four.yaml")
+
+SCRIPT = f"""
+config: {FOUR}
+duration_s: 10
+seed: 9
+steps:
+  - {{at: 1, takeoff: all}}
+  - {{at: 2, goto: [0.1, 0.2, 0.8], vehicle: cf1, yaw_deg: -30}}
+  - {{at: 3, key: q}}
+  - {{at: 4, mocap_dropout: cf2, duration_s: 2}}
+  - {{at: 4.5, server_stop: 0.5}}
+  - {{at: 5, radio_loss: cf3, percent: 30}}
+  - {{at: 5, unplug: 1}}
+  - {{at: 6, wind: [0.01, 0, 0]}}
+  - {{at: 7, follow: on}}
+  - at: 1
+    hand:
+      - {{after: 0, position: [0, -1.5, 1.0]}}
+      - {{after: 1, position: [0, -1.5, 1.8], tilt_toward_deg: 10}}
+expect:
+  - {{settling_time_below: 3, vehicle: cf1, after: 2, band_m: 0.02}}
+  - {{state_change: failsafe, vehicles: [cf2], from: 4, until: 4.3}}
+  - {{all_landed: true}}
+"""
+
+
+def test_parses_every_step_kind() -> None:
+    script = loads_script(SCRIPT, "x.yaml")
+    kinds = [type(step) for step in script.steps]
+    assert kinds.count(CommandStep) == 4
+    assert kinds.count(MocapFaultStep) == 2
+    assert kinds.count(FaultStep) == 3
+    goto = next(s for s in script.steps if isinstance(s, CommandStep) and s.at == 2)
+    assert goto.command == cmd.GoTo(0.1, 0.2, 0.8, "cf1", -30.0)
+    assert script.hand[1].at == 2.0
+    assert script.hand[1].tilt_toward_deg == 10
+    assert script.expectations[1].value == "FAILSAFE"
+    assert script.expectations[1].window == (4.0, 4.3)
+    assert script.expectations[0].band_m == 0.02
+
+
+def test_bind_merges_faults_and_seed() -> None:
+    script = loads_script(SCRIPT, "x.yaml")
+    assert script.config is not None
+    config = bind_script(script, load(script.config), origin=100.0)
+    assert config.sim.seed == 9
+    kinds = {(f.kind, f.at_s) for f in config.sim.faults}
+    assert {("uplink_loss", 105.0), ("unplug", 105.0), ("wind", 106.0)} <= kinds
+
+
+@pytest.mark.parametrize(
+    ("body", "message"),
+    [
+        ("steps: [{at: 1, takeof: all}]", "steps[0]: expected exactly one action"),
+        ("steps: [{at: -1, land: all}]", "steps[0].at: expected a number >= 0"),
+        ("steps: [{at: 99, land: all}]", "steps[0]: at 99 s is after duration_s"),
+        ("steps: [{at: 1, key: z}]", "steps[0].key: 'z' is not a key"),
+        ("steps: [{at: 1, goto: [1, 2]}]", "steps[0].goto: expected [x, y, z]"),
+        ("steps: [{at: 1, mocap_dropout: cf1}]", "steps[0]: mocap_dropout needs duration_s"),
+        ("steps: [{at: 1, radio_loss: cf1, percent: 130}]", "steps[0].percent: 130 %"),
+        ("expect: [{all_landed: false}]", "expect[0].all_landed: expected true"),
+        ("expect: [{state_change: HOVER, from: 5, until: 2}]", "expect[0]: until 2 is before"),
+        ("bogus: 1", "unknown key 'bogus'"),
+    ],
+)
+def test_errors_name_the_file_and_step(body: str, message: str) -> None:
+    with pytest.raises(ScriptError) as caught:
+        loads_script(f"duration_s: 10\n{body}\n", "f.yaml")
+    text = str(caught.value)
+    assert text.startswith("f.yaml: ")
+    assert message in text
+    assert "\n" not in text
+
+
+def test_bind_rejects_unknown_names() -> None:
+    config = load(FOUR)
+    for body, message in [
+        ("steps: [{at: 1, land: cf9}]", "steps[0]: unknown vehicle 'cf9'"),
+        ("steps: [{at: 1, mocap_dropout: nose, duration_s: 1}]", "steps[0]: unknown body"),
+        ("steps: [{at: 1, unplug: 7}]", "steps[0]: radio 7 is not declared"),
+        ("expect: [{no_crash: true, vehicle: cf7}]", "expect[0]: unknown vehicle 'cf7'"),
+    ]:
+        with pytest.raises(ScriptError, match=message.replace("[", r"\[").replace("]", r"\]")):
+            bind_script(loads_script(f"duration_s: 10\n{body}\n", "s.yaml"), config)
+
+
+def test_every_shipped_flight_loads_and_binds() -> None:
+    for path in sorted((ROOT / "configs" / "flights").glob("*.yaml")):
+        script = load_script(path)
+        assert script.config is not None
+        assert script.expectations
+        bind_script(script, load(script.config))
+
+
+def test_unreadable_file(tmp_path: Path) -> None:
+    with pytest.raises(ScriptError, match="cannot read"):
+        load_script(tmp_path / "missing.yaml")
