@@ -1,0 +1,113 @@
+"""The readiness rule and the safety stop after a failing station task, in lockstep."""
+
+from __future__ import annotations
+
+import asyncio
+from typing import TYPE_CHECKING
+
+from swarmctl import commands as cmd
+from swarmctl.cli import main
+from swarmctl.errors import SwarmctlError
+from swarmctl.station import Station
+from tests.station.flying import (
+    ONE,
+    fly,
+    in_state,
+    now,
+    two_config,
+    until,
+    until_ready,
+)
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    import pytest
+
+    from swarmctl.sim.world import SimWorld
+
+
+def test_takeoff_before_ready_is_refused_naming_what_it_waits_for(tmp_path: Path) -> None:
+    async def script(station: Station, _world: SimWorld, marks: dict[str, float]) -> None:
+        await until(station, lambda s: True, "a first snapshot")
+        marks["early"] = now()
+        await station.commands.put(cmd.Takeoff())
+        await asyncio.sleep(1.0)
+        await until_ready(station)
+        await asyncio.sleep(4.0 - now())  # cf1's body drops out from 3.5 s
+        marks["blind"] = now()
+        await station.commands.put(cmd.Takeoff())
+        await until(station, in_state("HOVER", vehicles=["cf2"]), "cf2 hovering")
+        await station.commands.put(cmd.Quit())
+        await station.commands.put(cmd.Quit())
+
+    flight = fly(
+        two_config("[{kind: mocap_dropout, body: cf1, at_s: 3.5, duration_s: 5}]"),
+        tmp_path,
+        script,
+    )
+    assert flight.error is None
+    refusals = [
+        (float(e["t_s"]), e["vehicle"], e["text"])
+        for e in flight.events
+        if "not ready to fly" in e["text"]
+    ]
+    early = [r for r in refusals if r[0] < flight.marks["early"] + 0.5]
+    assert {vehicle for _t, vehicle, _text in early} == {"cf1", "cf2"}
+    for _t, _vehicle, text in early:
+        assert text.startswith("warning: not ready to fly: ")
+        assert text.removeprefix("warning: not ready to fly: ")  # names what it waits for
+    blind = [r for r in refusals if r[0] >= flight.marks["blind"]]
+    assert blind == [
+        (blind[0][0], "cf1", "warning: not ready to fly: mocap body 'cf1' is not fresh")
+    ]
+    assert flight.states("cf1") == ["GROUNDED"]
+    assert flight.states("cf2")[:3] == ["GROUNDED", "TAKEOFF", "HOVER"]
+
+
+class InjectedError(SwarmctlError):
+    """The fault this test puts into a station task."""
+
+
+def test_a_failing_station_task_still_stops_every_vehicle(tmp_path: Path) -> None:
+    async def fail_while_hovering(
+        station: Station, _world: SimWorld, marks: dict[str, float]
+    ) -> None:
+        await until_ready(station)
+        await station.commands.put(cmd.Takeoff())
+        await until(station, in_state("HOVER"), "all hovering")
+        marks["raised"] = now()
+        raise InjectedError("injected fault in a station task")
+
+    flight = fly(two_config(), tmp_path, fail_while_hovering)
+    assert isinstance(flight.error, InjectedError)
+    notes = flight.event_texts("note")
+    assert "safety stop: stop setpoints + e-stop to all" in notes
+    assert "stopped cf1 in" in " ".join(notes)
+    assert "stopped cf2 in" in " ".join(notes)
+    assert not any("NOT reached" in n for n in notes)
+    assert any(r["state"] == "HOVER" for r in flight.ticks)
+
+
+def test_a_failing_station_task_is_one_line_from_the_cli(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    original = Station.__init__
+
+    async def fail_soon(station: Station) -> None:
+        await asyncio.sleep(1.0)
+        raise InjectedError("injected fault\nwith a second line")
+
+    def with_failure(self: Station, *args: object, **kwargs: object) -> None:
+        kwargs["extras"] = [*kwargs.get("extras", ()), fail_soon]  # type: ignore[misc]
+        original(self, *args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(Station, "__init__", with_failure)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    code = main(["fly", str(ONE), "--sim", "--lockstep", "--log-dir", str(tmp_path)])
+    assert code == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1] == "swarmctl: error: injected fault"
+    events = next(tmp_path.glob("*.events.csv")).read_text()
+    assert "safety stop: stop setpoints + e-stop to all" in events
+    assert "stopped cf1 in" in events
