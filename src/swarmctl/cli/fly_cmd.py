@@ -13,6 +13,7 @@ to every vehicle).
 from __future__ import annotations
 
 import asyncio
+import gc
 import logging
 import os
 import signal
@@ -123,6 +124,11 @@ async def _fly(
             ui=_ui(args, config),
             extras=extras,
         )
+        # Everything imported and built so far (numba, numpy, the simulator) lives for the
+        # whole flight: keep it out of the cyclic collector, whose full passes over it stalled
+        # the event loop for 50-75 ms, close to the 100 ms mocap-stale failsafe.
+        gc.collect()
+        gc.freeze()
         return await station.run(), sink.tick_path, origin
 
 

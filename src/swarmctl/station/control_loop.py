@@ -19,6 +19,7 @@ from swarmctl.flight.machine import AIRBORNE
 from swarmctl.flight.pilot import SwarmPilot
 from swarmctl.flight.states import (
     EmergencyStop,
+    FlightEvent,
     FlightState,
     LevelDescendSetpoint,
     PoseSample,
@@ -75,6 +76,7 @@ class ControlLoop:
         gesture = config.flight.gesture
         self.leader_body = gesture.body if gesture is not None else None
         self.gestures = GestureDetector(gesture) if gesture is not None else None
+        self.gesture_events: list[FlightEvent] = []
         self.last_tick: PilotTick | None = None
         self.last_tick_t = math.nan
         self._bodies = tuple(v.config.body for v in self.vehicles)
@@ -138,9 +140,14 @@ class ControlLoop:
         if gesture is None or leader_pose is None:
             return
         self.event(now, EventKind.COMMAND, f"gesture {gesture.name}")
-        event = gesture_event(gesture, leader_pose.position)
-        for index, actions in self.pilot.broadcast(event, now).items():
-            self.carry_out(now, index, actions)
+        # The station applies it like a swarm-wide key: the readiness rule and the follow
+        # toggle must see gestures too.
+        self.gesture_events.append(gesture_event(gesture, leader_pose.position))
+
+    def take_gesture_events(self) -> list[FlightEvent]:
+        """The swarm-wide events the leader's gestures asked for since the last call."""
+        events, self.gesture_events = self.gesture_events, []
+        return events
 
     # -- the tick ---------------------------------------------------------------------------
 

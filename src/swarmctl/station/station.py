@@ -239,6 +239,8 @@ class Station:
                 now = loop.time()
             result = control.tick(now, deadline=last + period)
             last = now
+            for event in control.take_gesture_events():
+                self._swarm_event(control, event, now)
             quit_mode = self.operator.quit
             settled = all(state in _SETTLED for state in result.states)
             if quit_mode is QuitMode.NOW or (quit_mode is QuitMode.LANDING and settled):
@@ -255,18 +257,27 @@ class Station:
             decision = self.operator.apply(command, control.leader())
             for note in decision.notes:
                 control.alert(now, "info", note)
-            targets = list(decision.events)
             if decision.broadcast is not None:
-                event = decision.broadcast
-                if isinstance(event, ev.Takeoff):
-                    targets += [(i, event) for i in range(len(control.vehicles))]
-                else:
-                    for index, actions in control.pilot.broadcast(event, now).items():
-                        control.carry_out(now, index, actions)
-            for index, event in targets:
-                self._give(control, index, event, now, quiet=decision.broadcast is not None)
+                self._swarm_event(control, decision.broadcast, now)
+            for index, event in decision.events:
+                self._give(control, index, event, now, quiet=False)
             if self.operator.quit is QuitMode.NOW:
                 self.done.set()
+
+    def _swarm_event(self, control: ControlLoop, event: ev.FlightEvent, now: float) -> None:
+        """An event for every vehicle that can take it (a swarm-wide key or a gesture).
+
+        Take-off goes vehicle by vehicle through the readiness rule; follow on/off also sets
+        the operator's follow state, so ``f`` afterwards toggles from what is really flying.
+        """
+        if isinstance(event, ev.FollowOn | ev.FollowOff):
+            self.operator.follow = isinstance(event, ev.FollowOn)
+        if isinstance(event, ev.Takeoff):
+            for index in range(len(control.vehicles)):
+                self._give(control, index, event, now, quiet=True)
+            return
+        for index, actions in control.pilot.broadcast(event, now).items():
+            control.carry_out(now, index, actions)
 
     def _give(
         self, control: ControlLoop, index: int, event: ev.FlightEvent, now: float, quiet: bool
