@@ -78,6 +78,8 @@ PURE_PREFIXES = (
     "swarmctl.scripts.expectations",
     "swarmctl.report.metrics",
     "swarmctl.report.analysis",
+    # classroom exercises (engineer N): numpy maths, randomness from an injected Generator
+    "swarmctl.lab",
 )
 BANNED_IN_PURE = (
     "asyncio",
