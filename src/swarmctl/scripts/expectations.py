@@ -135,7 +135,8 @@ def check_expectation(
         if kind == "no_stale_data":
             ages = [r.mocap_age_ms for r in rows if r.state in TRACKING_STATES and r.mocap_age_ms]
             worst_age = max(ages, default=0.0)
-            return worst_age < float(value), f"max {worst_age:.1f} ms"
+            # Stale means older than the threshold (the failsafe fires at "> 100 ms").
+            return worst_age <= float(value), f"max {worst_age:.1f} ms"
         reached = name in _stop_reached(log.events)
         motors_off = rows[-1].thrust_cmd == 0
         text = f"{'reached' if reached else 'NOT reached'}, last thrust {rows[-1].thrust_cmd}"

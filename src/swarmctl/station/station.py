@@ -46,6 +46,8 @@ __all__ = ["Backends", "Station", "StationResult", "UiRunner"]
 _log = logging.getLogger("swarmctl.station")
 
 SNAPSHOT_PERIOD_S = 0.1
+#: A mocap frame triggers a tick only this many control periods after the previous one.
+MIN_TICK_SPACING = 0.8
 #: After a graceful quit (``q``, end of ``--duration``), stop the motors anyway after this long.
 QUIT_LANDING_TIMEOUT_S = 20.0
 _SETTLED = frozenset({ev.FlightState.GROUNDED, ev.FlightState.EMERGENCY})
@@ -227,16 +229,20 @@ class Station:
         period = 1.0 / self.config.mocap.rate_hz
         last = loop.time()
         while True:
+            # Tick as soon as a frame arrives, so the pose used is as fresh as it gets. A frame
+            # that comes much sooner than the control period (a 240 Hz mocap, or the first
+            # frame after start-up) is skipped rather than waited out: waiting would lock the
+            # tick into a phase several milliseconds behind every later frame.
             try:
                 async with asyncio.timeout_at(last + 1.5 * period):
-                    await frames.wait()
+                    while True:
+                        await frames.wait()
+                        frames.clear()
+                        if loop.time() - last >= MIN_TICK_SPACING * period:
+                            break
             except TimeoutError:
                 pass
-            frames.clear()
             now = loop.time()
-            if now < last + 0.5 * period:  # mocap faster than the control rate: keep the rate
-                await asyncio.sleep(last + period - now)
-                now = loop.time()
             result = control.tick(now, deadline=last + period)
             last = now
             for event in control.take_gesture_events():
