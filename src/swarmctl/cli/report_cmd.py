@@ -3,7 +3,9 @@
 Per vehicle: rise time, settling time (``--band``, default 5 cm), overshoot and steady-state
 error of every setpoint step (the seed's Fig. 6.3 figures, seed.md), RMS tracking error, tick
 period mean/p99, ack rate and mocap age. ``--plot FILE.png`` also draws position against
-setpoint per axis (Fig. 6.3 / 5.1) and the tick-period histogram.
+setpoint per axis (Fig. 6.3 / 5.1) and the tick-period histogram. ``--compare OTHER.csv``
+(repeatable) reports further logs too and draws them on the same plot, e.g. the same scripted
+step flown with two gain profiles (docs/seed-gains.md).
 """
 
 from __future__ import annotations
@@ -31,15 +33,21 @@ def run_report(args: argparse.Namespace) -> int:
 
     if not args.band > 0:
         raise ConfigError(f"--band must be positive, got {args.band:g}")
-    log = load_flight_log(args.log)
-    if not log.ticks:
-        raise ConfigError(f"{args.log}: the flight log has no tick rows")
-    reports = [analyze_vehicle(v, log.ticks_of(v), band_m=args.band) for v in log.vehicles]
-    print_report(reports, args.band, sys.stdout)
+    logs = []
+    for path in [args.log, *args.compare]:
+        log = load_flight_log(path)
+        if not log.ticks:
+            raise ConfigError(f"{path}: the flight log has no tick rows")
+        logs.append(log)
+    for log in logs:
+        if args.compare:
+            print(log.path)
+        reports = [analyze_vehicle(v, log.ticks_of(v), band_m=args.band) for v in log.vehicles]
+        print_report(reports, args.band, sys.stdout)
     if args.plot:
         from swarmctl.report.plots import plot_flight
 
-        plot_flight(log, args.plot)
+        plot_flight(logs[0], args.plot, compare=logs[1:])
         print(f"plot: {args.plot}", file=sys.stderr)
     return EXIT_OK
 
@@ -58,6 +66,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     add_common_options(parser)
     parser.add_argument("log", metavar="LOG.csv", help="a flight log (tick file)")
     parser.add_argument("--plot", metavar="FILE.png", help="also write plots to this PNG")
+    parser.add_argument(
+        "--compare",
+        action="append",
+        default=[],
+        metavar="OTHER.csv",
+        help="another flight log to report and draw on the same plot (repeatable)",
+    )
     parser.add_argument(
         "--band",
         type=float,
