@@ -106,3 +106,13 @@ def test_report_command_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str
     assert main(["report", str(tmp_path / "none.csv")]) == 1
     assert "cannot read" in capsys.readouterr().err
     assert main(["report", str(_write_log(tmp_path)), "--band", "0"]) == 1
+
+
+def test_ack_rate_falls_back_to_the_station_ack_rate_column() -> None:
+    from swarmctl.recording.records import TickRecord
+
+    ticks = [
+        TickRecord(t_s=k * 0.01, vehicle="cf1", state="HOVER", ack_rate=rate)
+        for k, rate in enumerate([1.0, 0.5, None, 0.75])
+    ]
+    assert analyze_vehicle("cf1", ticks).ack_rate == pytest.approx(0.75)

@@ -135,6 +135,8 @@ def analyze_vehicle(
     steps = find_steps(times, [setpoint_of(tick) for tick in ticks], min_step_m)
     errors = tracking_errors(ticks)
     acked = [tick.link_acked for tick in ticks if tick.link_acked is not None]
+    # Per-tick ack flags when the log has them, else the station's windowed ack rate column.
+    rates = [tick.ack_rate for tick in ticks if tick.ack_rate is not None]
     states: list[str] = []
     for tick in ticks:
         if not states or states[-1] != tick.state:
@@ -145,7 +147,9 @@ def analyze_vehicle(
         rms_tracking_error_m=rms(errors),
         max_tracking_error_m=max(errors, default=None),
         tick_period_ms=summarize([tick.tick_period_ms for tick in ticks]),
-        ack_rate=sum(acked) / len(acked) if acked else None,
+        ack_rate=(
+            sum(acked) / len(acked) if acked else (sum(rates) / len(rates) if rates else None)
+        ),
         mocap_age_ms=summarize([tick.mocap_age_ms for tick in ticks]),
         states=tuple(states),
     )
