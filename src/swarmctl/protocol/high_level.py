@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, Self
 
 from swarmctl.errors import DecodeError
 from swarmctl.protocol._wire import expect_byte, pack, to_enum, unpack
@@ -82,96 +82,67 @@ class HlStop:
         return cls(group_mask)
 
 
-def _encode_vertical(command: HighLevelCommand, record: HlTakeoff | HlLand, what: str) -> bytes:
-    return pack(
-        _TAKEOFF_LAND,
-        command,
-        record.group_mask,
-        record.height,
-        record.yaw,
-        int(record.use_current_yaw),
-        record.duration,
-        what=what,
-    )
+@dataclass(frozen=True, slots=True)
+class _VerticalCommand:
+    """takeoff_2 and land_2 share one 15-byte layout; only the command byte differs (§6)."""
 
+    PORT: ClassVar[Port] = Port.HIGH_LEVEL
+    CHANNEL: ClassVar[int] = HighLevelChannel.COMMAND
+    COMMAND: ClassVar[HighLevelCommand]
+    WHAT: ClassVar[str]
 
-def _decode_vertical(
-    data: bytes, command: HighLevelCommand, what: str
-) -> tuple[float, float, bool, float, int]:
-    expect_byte(data, 0, command, what)
-    _, group_mask, height, yaw, use_current, duration = unpack(_TAKEOFF_LAND, data, what)
-    return height, yaw, bool(use_current), duration, group_mask
+    height: float
+    duration: float
+    yaw: float = 0.0
+    use_current_yaw: bool = False
+    group_mask: int = ALL_GROUPS
+
+    def encode(self) -> bytes:
+        """Pack the 15-byte command.
+
+        Raises:
+            EncodeError: when a value does not fit its wire type.
+        """
+        return pack(
+            _TAKEOFF_LAND,
+            self.COMMAND,
+            self.group_mask,
+            self.height,
+            self.yaw,
+            int(self.use_current_yaw),
+            self.duration,
+            what=self.WHAT,
+        )
+
+    @classmethod
+    def decode(cls, data: bytes) -> Self:
+        """Parse the 15-byte command.
+
+        Raises:
+            DecodeError: for another length or command.
+        """
+        expect_byte(data, 0, cls.COMMAND, cls.WHAT)
+        _, mask, height, yaw, current, duration = unpack(_TAKEOFF_LAND, data, cls.WHAT)
+        return cls(height, duration, yaw, bool(current), mask)
 
 
 @dataclass(frozen=True, slots=True)
-class HlTakeoff:
+class HlTakeoff(_VerticalCommand):
     """``07``: rise vertically to the absolute ``height`` (m) in ``duration`` (s), §6.
 
     cflib passes ``yaw=None`` as ``use_current_yaw=True`` (keep the current heading).
     """
 
-    PORT: ClassVar[Port] = Port.HIGH_LEVEL
-    CHANNEL: ClassVar[int] = HighLevelChannel.COMMAND
-
-    height: float
-    duration: float
-    yaw: float = 0.0
-    use_current_yaw: bool = False
-    group_mask: int = ALL_GROUPS
-
-    def encode(self) -> bytes:
-        """Pack the 15-byte command.
-
-        Raises:
-            EncodeError: when a value does not fit its wire type.
-        """
-        return _encode_vertical(HighLevelCommand.TAKEOFF_2, self, "HL takeoff")
-
-    @classmethod
-    def decode(cls, data: bytes) -> HlTakeoff:
-        """Parse the 15-byte command.
-
-        Raises:
-            DecodeError: for another length or command.
-        """
-        height, yaw, current, duration, mask = _decode_vertical(
-            data, HighLevelCommand.TAKEOFF_2, "HL takeoff"
-        )
-        return cls(height, duration, yaw, current, mask)
+    COMMAND: ClassVar[HighLevelCommand] = HighLevelCommand.TAKEOFF_2
+    WHAT: ClassVar[str] = "HL takeoff"
 
 
 @dataclass(frozen=True, slots=True)
-class HlLand:
+class HlLand(_VerticalCommand):
     """``08``: descend vertically to the absolute ``height`` (m) in ``duration`` (s), §6."""
 
-    PORT: ClassVar[Port] = Port.HIGH_LEVEL
-    CHANNEL: ClassVar[int] = HighLevelChannel.COMMAND
-
-    height: float
-    duration: float
-    yaw: float = 0.0
-    use_current_yaw: bool = False
-    group_mask: int = ALL_GROUPS
-
-    def encode(self) -> bytes:
-        """Pack the 15-byte command.
-
-        Raises:
-            EncodeError: when a value does not fit its wire type.
-        """
-        return _encode_vertical(HighLevelCommand.LAND_2, self, "HL land")
-
-    @classmethod
-    def decode(cls, data: bytes) -> HlLand:
-        """Parse the 15-byte command.
-
-        Raises:
-            DecodeError: for another length or command.
-        """
-        height, yaw, current, duration, mask = _decode_vertical(
-            data, HighLevelCommand.LAND_2, "HL land"
-        )
-        return cls(height, duration, yaw, current, mask)
+    COMMAND: ClassVar[HighLevelCommand] = HighLevelCommand.LAND_2
+    WHAT: ClassVar[str] = "HL land"
 
 
 @dataclass(frozen=True, slots=True)

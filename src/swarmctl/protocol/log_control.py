@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar
+from typing import TYPE_CHECKING, ClassVar, Self
 
 from swarmctl.errors import DecodeError, EncodeError
 from swarmctl.protocol._wire import expect_byte, expect_length, pack, to_enum, unpack
@@ -73,11 +73,13 @@ def _decode_entries(
 
 
 @dataclass(frozen=True, slots=True)
-class CreateBlock:
-    """``06 block entries…``: CREATE_BLOCK_V2 with up to 9 entries (crtp.md §7)."""
+class _BlockEntries:
+    """CREATE_BLOCK_V2 and APPEND_BLOCK_V2 share one layout: command, block id, ≤9 entries."""
 
     PORT: ClassVar[Port] = Port.LOG
     CHANNEL: ClassVar[int] = LogChannel.CONTROL
+    COMMAND: ClassVar[LogControlCommand]
+    WHAT: ClassVar[str]
 
     block_id: int
     entries: tuple[LogBlockEntry, ...]
@@ -88,48 +90,33 @@ class CreateBlock:
         Raises:
             EncodeError: for more than 9 entries or an out-of-range id.
         """
-        command = LogControlCommand.CREATE_BLOCK_V2
-        return _encode_entries(command, self.block_id, self.entries, "create block")
+        return _encode_entries(self.COMMAND, self.block_id, self.entries, f"{self.WHAT} block")
 
     @classmethod
-    def decode(cls, data: bytes) -> CreateBlock:
+    def decode(cls, data: bytes) -> Self:
         """Parse the request.
 
         Raises:
             DecodeError: for a wrong command, a partial entry or an unknown type code.
         """
-        block_id, entries = _decode_entries(data, LogControlCommand.CREATE_BLOCK_V2, "create")
+        block_id, entries = _decode_entries(data, cls.COMMAND, cls.WHAT)
         return cls(block_id, entries)
 
 
 @dataclass(frozen=True, slots=True)
-class AppendBlock:
+class CreateBlock(_BlockEntries):
+    """``06 block entries…``: CREATE_BLOCK_V2 with up to 9 entries (crtp.md §7)."""
+
+    COMMAND: ClassVar[LogControlCommand] = LogControlCommand.CREATE_BLOCK_V2
+    WHAT: ClassVar[str] = "create"
+
+
+@dataclass(frozen=True, slots=True)
+class AppendBlock(_BlockEntries):
     """``07 block entries…``: APPEND_BLOCK_V2, more entries for an existing block (§7)."""
 
-    PORT: ClassVar[Port] = Port.LOG
-    CHANNEL: ClassVar[int] = LogChannel.CONTROL
-
-    block_id: int
-    entries: tuple[LogBlockEntry, ...]
-
-    def encode(self) -> bytes:
-        """Command, block id, entries.
-
-        Raises:
-            EncodeError: for more than 9 entries or an out-of-range id.
-        """
-        command = LogControlCommand.APPEND_BLOCK_V2
-        return _encode_entries(command, self.block_id, self.entries, "append block")
-
-    @classmethod
-    def decode(cls, data: bytes) -> AppendBlock:
-        """Parse the request.
-
-        Raises:
-            DecodeError: for a wrong command, a partial entry or an unknown type code.
-        """
-        block_id, entries = _decode_entries(data, LogControlCommand.APPEND_BLOCK_V2, "append")
-        return cls(block_id, entries)
+    COMMAND: ClassVar[LogControlCommand] = LogControlCommand.APPEND_BLOCK_V2
+    WHAT: ClassVar[str] = "append"
 
 
 def block_packets(
