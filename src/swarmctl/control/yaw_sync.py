@@ -85,6 +85,11 @@ class YawDisagreement:
     hold_s: float = 0.5
     _since: float | None = None
 
+    def resync(self, offset_deg: float) -> None:
+        """Take a new synced offset (on the ground) and forget any disagreement seen so far."""
+        self.offset_deg = offset_deg
+        self._since = None
+
     def update(self, now: float, reported_yaw_deg: float, mocap_yaw_rad: float) -> bool:
         """Feed one pair of readings taken at ``now``; True while the disagreement is confirmed."""
         error = abs(yaw_disagreement_deg(reported_yaw_deg, mocap_yaw_rad, self.offset_deg))

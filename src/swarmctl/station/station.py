@@ -19,9 +19,10 @@ import logging
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, TypeAlias
 
+from swarmctl.commands import Quit
 from swarmctl.errors import IllegalTransition, SwarmctlError
 from swarmctl.flight import states as ev
-from swarmctl.model import SwarmSnapshot
+from swarmctl.model import LoopTiming, SwarmSnapshot
 from swarmctl.recording.csv_sink import run_sink
 from swarmctl.recording.records import EventKind
 from swarmctl.station.control_loop import ControlLoop
@@ -35,7 +36,7 @@ if TYPE_CHECKING:
     from swarmctl.commands import Command
     from swarmctl.config.schema import StationConfig
     from swarmctl.mocap.client import VrpnClient
-    from swarmctl.model import Alert, LoopTiming
+    from swarmctl.model import Alert
     from swarmctl.radio.scheduler import RadioScheduler, StopReport
     from swarmctl.recording.csv_sink import CsvSink
     from swarmctl.recording.records import Record
@@ -143,7 +144,7 @@ class Station:
             else {v.name: control.last_tick.states[i].name for i, v in enumerate(control.vehicles)},
             stop_reports=tuple(reports),
             alerts=() if control is None else tuple(control.alerts),
-            timing=control.timer.snapshot() if control is not None else _empty_timing(),
+            timing=control.timer.snapshot() if control is not None else LoopTiming(),
         )
 
     async def _consume(self, records: asyncio.Queue[Record | None]) -> None:
@@ -209,8 +210,6 @@ class Station:
         raise _Finished
 
     async def _end_after(self, duration_s: float) -> None:
-        from swarmctl.commands import Quit
-
         await asyncio.sleep(duration_s)
         await self.commands.put(Quit())
         await asyncio.sleep(QUIT_LANDING_TIMEOUT_S)
@@ -220,7 +219,7 @@ class Station:
         loop = asyncio.get_running_loop()
         while True:
             problem = await vehicle.problems.get()
-            control.alert(loop.time(), "warning", problem.text, vehicle.name)
+            control.alert(loop.time(), "warning", problem, vehicle.name)
 
     # -- the 100 Hz tick --------------------------------------------------------------------
 
@@ -345,9 +344,3 @@ def _first(group: BaseExceptionGroup[SwarmctlError]) -> SwarmctlError:
     while isinstance(first, BaseExceptionGroup):
         first = first.exceptions[0]
     return first
-
-
-def _empty_timing() -> LoopTiming:
-    from swarmctl.model import LoopTiming
-
-    return LoopTiming()

@@ -13,7 +13,6 @@ from __future__ import annotations
 import asyncio
 import logging
 import math
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from swarmctl.control.yaw_sync import YawDisagreement, yaw_offset_deg
@@ -38,13 +37,6 @@ TELEMETRY_PERIOD_MS = 100
 RECONNECT_DELAY_S = 1.0
 
 
-@dataclass(frozen=True, slots=True)
-class ConnectProblem:
-    """Why the last connect attempt failed (shown once as an alert)."""
-
-    text: str
-
-
 class VehicleRuntime:
     """One vehicle's connection state as the station sees it."""
 
@@ -57,7 +49,8 @@ class VehicleRuntime:
         self.telemetry: Telemetry | None = None
         self.yaw_offset_deg: float | None = None
         self.yaw_check: YawDisagreement | None = None
-        self.problems: asyncio.Queue[ConnectProblem] = asyncio.Queue()
+        self.problems: asyncio.Queue[str] = asyncio.Queue()
+        """Why connect attempts failed, one line each, for the operator's alerts."""
 
     # -- what the control loop reads ----------------------------------------------------------
 
@@ -115,8 +108,12 @@ class VehicleRuntime:
         if not math.isfinite(sample.yaw_deg):
             return False
         if not airborne:
+            # Re-synced every grounded tick: update the one check rather than rebuild it.
             self.yaw_offset_deg = yaw_offset_deg(sample.yaw_deg, mocap_yaw_rad)
-            self.yaw_check = YawDisagreement(offset_deg=self.yaw_offset_deg)
+            if self.yaw_check is None:
+                self.yaw_check = YawDisagreement(offset_deg=self.yaw_offset_deg)
+            else:
+                self.yaw_check.resync(self.yaw_offset_deg)
             return False
         if self.yaw_check is None:
             return False
@@ -140,7 +137,7 @@ class VehicleRuntime:
             except SwarmctlError as exc:
                 self.telemetry = None
                 _log.warning("%s: %s", self.name, exc)
-                self.problems.put_nowait(ConnectProblem(str(exc)))
+                self.problems.put_nowait(str(exc))
                 if self.link.engine.closed is not None:
                     return
                 await asyncio.sleep(RECONNECT_DELAY_S)
