@@ -185,17 +185,47 @@ def test_follow_is_kept_inside_the_geofence() -> None:
     assert machine.target_at(20.0)[2] == pytest.approx(FLIGHT.geofence.max[2] - 0.2)
 
 
-def test_stale_mocap_goes_failsafe_then_lands_when_it_returns() -> None:
+def test_stale_mocap_goes_failsafe_then_flies_back_when_it_returns() -> None:
     machine = machine_in(S.HOVER, now=0.0)
+    hold = machine.target_at(0.0)
     tick = machine.update(0.05, None)
     assert machine.state is S.HOVER  # 50 ms old: still fine
     tick = machine.update(0.11, None)
     assert machine.state is S.FAILSAFE
     assert tick.setpoint == LevelDescendSetpoint(round(HOVER_THRUST * FAILSAFE_THRUST_FACTOR))
     assert any(isinstance(a, Alert) and a.level == "warning" for a in tick.actions)
+    sagged = (hold[0], hold[1], hold[2] - 0.1)
+    tick = machine.update(0.5, pose(0.5, sagged))
+    assert machine.state is S.GOTO
+    assert StateChanged(S.FAILSAFE, S.GOTO, "MocapResumed") in tick.actions
+    assert any(isinstance(a, Alert) and "flying back" in a.text for a in tick.actions)
+    # The setpoint starts where the vehicle is (no jump) and climbs back to the old hold point.
+    assert tick.setpoint == PositionSetpoint(sagged, 0.0)
+    ticks = fly_perfectly(machine, 0.51, 3.0)
+    assert states_of(ticks) == [S.HOVER]
+    assert machine.target_at(3.5) == pytest.approx(hold)
+
+
+def test_mocap_back_during_a_takeoff_flies_on_to_the_takeoff_height() -> None:
+    machine = machine_in(S.TAKEOFF, now=0.0)
+    top = machine.target_at(100.0)
+    machine.update(0.3, None)
+    assert machine.state is S.FAILSAFE
+    machine.update(0.4, pose(0.4, (GROUND[0], GROUND[1], 0.1)))
+    assert machine.state is S.GOTO
+    fly_perfectly(machine, 0.41, 4.0)
+    assert machine.state is S.HOVER
+    assert machine.target_at(5.0) == pytest.approx(top)
+
+
+def test_mocap_back_while_landing_finishes_the_landing() -> None:
+    machine = machine_in(S.LANDING, now=0.0)
+    machine.update(0.2, None)
+    assert machine.state is S.FAILSAFE
     tick = machine.update(0.5, pose(0.5, (0.3, -0.2, 0.4)))
     assert machine.state is S.LANDING
     assert tick.setpoint == PositionSetpoint((0.3, -0.2, 0.4), 0.0)
+    assert any(isinstance(a, Alert) and a.text == "mocap back: landing" for a in tick.actions)
 
 
 def test_mocap_lost_for_long_stops_the_motors() -> None:

@@ -10,7 +10,7 @@ import pytest
 from swarmctl.errors import RadioNotFound
 from swarmctl.model import DataRate
 from swarmctl.radio.crazyradio import AsyncCrazyradio, open_crazyradio
-from swarmctl.runtime import run_lockstep
+from swarmctl.runtime import VirtualTimeLoop, run_lockstep
 from swarmctl.sim.air import Air
 from swarmctl.sim.clock import ManualClock
 from swarmctl.sim.usb import SimUsbBackend
@@ -112,3 +112,27 @@ def test_inline_mode_runs_on_the_virtual_loop_and_spends_device_time() -> None:
     assert elapsed == pytest.approx(250 * 0.002, rel=0.02)  # loop time followed the dongle
     assert new_threads == 0
     assert len(ticks) >= 99  # the other task kept running in between transfers
+
+
+def test_inline_mode_alone_on_the_loop_jumps_to_the_device_time_without_sleeping() -> None:
+    """With nothing else due before a transfer ends, the loop's clock jumps there at once
+    (``VirtualTimeLoop.advance_to``): the same time is charged, in no loop iterations."""
+
+    async def main() -> tuple[float, int, int]:
+        loop = asyncio.get_running_loop()
+        assert isinstance(loop, VirtualTimeLoop)
+        air = Air()
+        air.add(LinkPeer())
+        clock = ManualClock(floor=loop.time)
+        backend = SimUsbBackend(air, clock)
+        async with open_crazyradio(backend=backend, inline=True, device_time=clock.now) as radio:
+            await radio.configure(80, DataRate.RATE_2M, 0xE7E7E7E7E7)
+            start, jumps, shortcuts = loop.time(), loop.idle_jumps, loop.shortcuts
+            for _ in range(250):
+                assert (await radio.send(b"\xff")).ack
+            return loop.time() - start, loop.idle_jumps - jumps, loop.shortcuts - shortcuts
+
+    elapsed, idle_jumps, shortcuts = run_lockstep(main())
+    assert elapsed == pytest.approx(250 * 0.002, rel=0.02)
+    assert shortcuts == 250
+    assert idle_jumps == 0

@@ -17,6 +17,7 @@ from swarmctl.radio.base import RadioTarget, open_radio, radio_backend
 from swarmctl.radio.crazyradio_link import open_crazyradio_link
 from swarmctl.radio.executors import LoopClock
 from swarmctl.radio.link import LinkConfig, reply_to
+from swarmctl.radio.link_stats import LinkCounters
 from swarmctl.radio.scheduler import open_scheduler
 from swarmctl.runtime import run_lockstep
 from swarmctl.sim.air import Air
@@ -235,3 +236,17 @@ def test_an_error_in_the_scheduler_block_propagates_unchanged() -> None:
 
     with pytest.raises(KeyError, match="from the body"):
         run_lockstep(main())
+
+
+def test_setpoint_rates_are_the_snapshots_rates() -> None:
+    counters = LinkCounters(rate_window_s=1.0)
+    for k in range(300):
+        now = k * 0.01
+        counters.setpoint_submitted(now, superseded=k % 3 == 0)
+        if k % 3:
+            counters.setpoint_sent(now + 0.002)
+    for now in (2.0, 2.995, 3.5):
+        stats = counters.snapshot(now, "ready", None)
+        assert counters.setpoint_rates(now) == (stats.setpoint_rate_hz, stats.setpoint_submit_hz)
+    # 2.5 s .. 3.0 s: 50 submissions, 34 of them delivered (every k with k % 3 != 0).
+    assert counters.setpoint_rates(3.5) == (34.0, 50.0)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import asyncio
 import csv
+import dataclasses
 import io
 from datetime import datetime
 from typing import TYPE_CHECKING
@@ -20,6 +21,7 @@ from swarmctl.recording import (
     EventRecord,
     Record,
     TickRecord,
+    TickRows,
     run_sink,
 )
 from swarmctl.runtime import run_lockstep
@@ -53,13 +55,13 @@ def test_rows_wait_for_the_flush_period_then_read_back() -> None:
     sink.write(tick(0.01, x_m=0.5))
     sink.write(EventRecord(0.01, "cf1", EventKind.STATE, "TAKEOFF -> HOVER"))
     assert not sink.flush_if_due(10.4)
-    assert [r["x_m"] for r in rows(ticks)] == ["0.25"]
+    assert [r["x_m"] for r in rows(ticks)] == ["0.250000"]
     assert rows(events) == []
     assert sink.next_flush_deadline() == pytest.approx(10.5)
     assert sink.flush_if_due(10.5)
-    assert [r["x_m"] for r in rows(ticks)] == ["0.25", "0.5"]
+    assert [r["x_m"] for r in rows(ticks)] == ["0.250000", "0.500000"]
     assert rows(events) == [
-        {"t_s": "0.01", "vehicle": "cf1", "kind": "state", "text": "TAKEOFF -> HOVER"}
+        {"t_s": "0.010000", "vehicle": "cf1", "kind": "state", "text": "TAKEOFF -> HOVER"}
     ]
     assert sink.next_flush_deadline() is None
 
@@ -78,7 +80,7 @@ def test_text_with_commas_quotes_and_newlines_is_rfc4180() -> None:
     nasty = 'said "hi", then\nleft'
     with CsvSink(ticks, events) as sink:
         sink.write(EventRecord(2.0, "cf,1", EventKind.NOTE, nasty))
-    assert events.getvalue().endswith('2,"cf,1",note,"said ""hi"", then\nleft"\r\n')
+    assert events.getvalue().endswith('2.000000,"cf,1",note,"said ""hi"", then\nleft"\r\n')
     (row,) = rows(events)
     assert EventRecord.from_row(row) == EventRecord(2.0, "cf,1", EventKind.NOTE, nasty)
 
@@ -93,6 +95,15 @@ def test_a_full_row_reads_back_through_dictreader() -> None:
     (row,) = rows(ticks)
     assert list(row) == list(TICK_COLUMNS)
     assert TickRecord.from_row(row) == record
+
+
+def test_tick_rows_of_one_tick_become_one_line_per_vehicle() -> None:
+    ticks, events = io.StringIO(), io.StringIO()
+    records = (tick(0.5, "cf1", x_m=0.25), tick(0.5, "cf2", z_m=1.0, link_retries=3))
+    with CsvSink(ticks, events) as sink:
+        sink.write(TickRows(tuple(dataclasses.astuple(r) for r in records)))
+        assert sink.statistics().buffered_rows == 2
+    assert tuple(TickRecord.from_row(row) for row in rows(ticks)) == records
 
 
 def test_many_rows_flush_without_waiting_for_the_clock() -> None:
@@ -141,10 +152,10 @@ def test_create_names_files_by_start_time(tmp_path: Path) -> None:
     sink.close()
     with sink.tick_path.open(newline="", encoding="utf-8") as f:
         (row,) = list(csv.DictReader(f))
-    assert row["x_m"] == "1"
+    assert row["x_m"] == "1.000000"
     with sink.event_path.open(newline="", encoding="utf-8") as f:
         (event,) = list(csv.DictReader(f))
-    assert event == {"t_s": "0.5", "vehicle": "", "kind": "note", "text": "flight start"}
+    assert event == {"t_s": "0.500000", "vehicle": "", "kind": "note", "text": "flight start"}
 
 
 def test_header_reaches_the_disk_before_any_flush(tmp_path: Path) -> None:

@@ -21,6 +21,7 @@ from swarmctl.recording import (
     EventKind,
     EventRecord,
     TickRecord,
+    TickRows,
     format_float,
 )
 
@@ -85,14 +86,16 @@ def test_docs_list_every_column_with_a_unit_row() -> None:
 @pytest.mark.parametrize(
     ("value", "decimals", "text"),
     [
-        (0.5, 6, "0.5"),
-        (2.0, 6, "2"),
-        (-1.25, 3, "-1.25"),
+        (0.5, 6, "0.500000"),
+        (2.0, 6, "2.000000"),
+        (-1.25, 3, "-1.250"),
         (0.1234567, 6, "0.123457"),
         (1234.5678919, 6, "1234.567892"),
-        (-0.0000001, 6, "0"),
-        (-0.0, 3, "0"),
-        (38000.04, 1, "38000"),
+        (-0.0000001, 6, "0.000000"),
+        (-0.0, 3, "0.000"),
+        (-0.0004, 3, "0.000"),
+        (-0.0005001, 3, "-0.001"),
+        (38000.04, 1, "38000.0"),
         (math.nan, 3, "nan"),
         (math.inf, 3, "inf"),
         (-math.inf, 3, "-inf"),
@@ -131,13 +134,14 @@ def test_cells_use_the_documented_resolution() -> None:
         thrust_cmd=38123,
     )
     row = dict(zip(TICK_COLUMNS, record.to_row(), strict=True))
-    assert row["t_s"] == "12"
+    assert row["t_s"] == "12.000000"
     assert row["x_m"] == "-0.475123"
     assert row["yaw_deg"] == "12.346"
     assert row["vbat_V"] == "3.912"
     assert row["ack_rate"] == "0.9877"
     assert row["z_p_counts"] == "1234.6"
     assert row["compute_us"] == "812.3"
+    assert row["roll_cmd_deg"] == "0.000"
     assert row["link_acked"] == "0"
     assert row["link_retries"] == "2"
     assert row["thrust_cmd"] == "38123"
@@ -193,7 +197,7 @@ def test_event_from_alert() -> None:
         Alert(t_s=3.25, level="warning", text="battery low", vehicle="cf2")
     )
     assert event == EventRecord(3.25, "cf2", EventKind.ALERT, "warning: battery low")
-    assert event.to_row() == ("3.25", "cf2", "alert", "warning: battery low")
+    assert event.to_row() == ("3.250000", "cf2", "alert", "warning: battery low")
 
 
 def test_station_wide_event_has_an_empty_vehicle_cell() -> None:
@@ -232,3 +236,80 @@ def test_from_row_bad_cell_says_expected_and_actual(column: str, cell: str, mess
 def test_event_from_row_rejects_unknown_kind() -> None:
     with pytest.raises(DecodeError, match="column kind: expected a kind, got 'weird'"):
         EventRecord.from_row({"t_s": "1", "vehicle": "", "kind": "weird", "text": "x"})
+
+
+def _documented_cell(value: object, column: Column) -> str:
+    """docs/csv-format.md "Cells", one cell at a time: the rule the compiled rows must follow."""
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "1" if value else "0"
+    if column.kind == "float" and isinstance(value, int | float):
+        return format_float(float(value), column.decimals)
+    return str(value)
+
+
+_any_cell = st.one_of(
+    st.none(),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.sampled_from([-0.0, 0.0, -1e-7, -0.0004, -0.00049, 0.5, 2.0]),
+    st.integers(min_value=-(10**6), max_value=10**6),
+    st.booleans(),
+)
+
+
+@given(st.data())
+def test_compiled_rows_match_the_cell_rule_for_any_mix_of_cell_types(data: st.DataObject) -> None:
+    kwargs: dict[str, Any] = {}
+    for f in dataclasses.fields(TickRecord):
+        column: Column = f.metadata["column"]
+        if column.kind == "text":
+            kwargs[f.name] = data.draw(st.text(alphabet='ab,-0."\n', min_size=1, max_size=6))
+        else:
+            kwargs[f.name] = data.draw(_any_cell)
+    record = TickRecord(**kwargs)
+    expected = tuple(
+        _documented_cell(getattr(record, f.name), f.metadata["column"])
+        for f in dataclasses.fields(TickRecord)
+    )
+    assert record.to_row() == expected
+    assert record.to_row() == expected  # the second row of a pattern uses the cached plan
+
+
+def test_minus_zero_cells_lose_their_sign_but_small_negatives_keep_it() -> None:
+    row = dict(
+        zip(
+            TICK_COLUMNS,
+            TickRecord(
+                t_s=-0.0, vehicle="cf1", state="HOVER", x_m=-1e-7, y_m=-2e-6, yaw_deg=-0.0004
+            ).to_row(),
+            strict=True,
+        )
+    )
+    assert (row["t_s"], row["x_m"], row["y_m"], row["yaw_deg"]) == (
+        "0.000000",
+        "0.000000",
+        "-0.000002",
+        "0.000",
+    )
+
+
+def test_tick_rows_write_exactly_what_their_records_write() -> None:
+    hover = TickRecord(t_s=1.0, vehicle="cf1", state="HOVER", x_m=-0.25, thrust_cmd=38000)
+    records = (  # one pattern of cell types, another, then the first again
+        hover,
+        dataclasses.replace(hover, vehicle="cf2", x_m=-0.0000001),
+        TickRecord(t_s=1.0, vehicle="cf,3", state="GROUNDED", vbat_V=3.9, link_acked=True),
+        dataclasses.replace(hover, vehicle="cf4", yaw_deg=-0.0),
+        dataclasses.replace(hover, vehicle="cf5"),
+    )
+    rows = TickRows(tuple(dataclasses.astuple(r) for r in records))
+    assert rows.records() == records
+    assert rows.to_rows() == [r.to_row() for r in records]
+    x_cells = [row[3] for row in rows.to_rows()]
+    assert x_cells == ["-0.250000", "0.000000", "", "-0.250000", "-0.250000"]
+
+
+def test_tick_rows_reject_a_row_of_the_wrong_width() -> None:
+    with pytest.raises(ValueError, match=f"a tick row has {len(TICK_COLUMNS)} values, got 3"):
+        TickRows(((1.0, "cf1", "HOVER"),))

@@ -7,6 +7,8 @@ import asyncio
 import math
 import time
 
+import pytest
+
 from swarmctl.runtime import VirtualTimeLoop, run_lockstep
 
 
@@ -132,3 +134,97 @@ def test_waiting_for_an_accumulated_deadline_with_wait_for_terminates() -> None:
     wall = time.perf_counter()
     assert run_lockstep(main()) >= 3.99
     assert time.perf_counter() - wall < 5.0
+
+
+def test_advance_to_jumps_at_once_when_nothing_else_could_run_first() -> None:
+    async def main() -> tuple[bool, float, int, int]:
+        loop = asyncio.get_running_loop()
+        assert isinstance(loop, VirtualTimeLoop)
+        jumps = loop.idle_jumps
+        jumped = loop.advance_to(loop.time() + 0.25)
+        return jumped, loop.time(), loop.shortcuts, loop.idle_jumps - jumps
+
+    jumped, now, shortcuts, idle_jumps = run_lockstep(main(), start=1.0)
+    assert jumped
+    assert now == pytest.approx(1.25, abs=1e-12)
+    assert shortcuts == 1
+    assert idle_jumps == 0  # no loop iteration was needed
+
+
+def test_advance_to_declines_past_an_earlier_timer_and_the_timer_still_fires_first() -> None:
+    async def main() -> list[tuple[str, float]]:
+        loop = asyncio.get_running_loop()
+        assert isinstance(loop, VirtualTimeLoop)
+        seen: list[tuple[str, float]] = []
+        loop.call_later(0.1, lambda: seen.append(("timer", loop.time())))
+        if not loop.advance_to(loop.time() + 0.2):
+            seen.append(("declined", loop.time()))
+            await asyncio.sleep(0.2)
+        seen.append(("after", loop.time()))
+        return seen
+
+    seen = run_lockstep(main())
+    assert [name for name, _ in seen] == ["declined", "timer", "after"]
+    assert seen[0][1] == pytest.approx(0.0, abs=1e-12)
+    assert seen[1][1] == pytest.approx(0.1, abs=1e-12)
+
+
+def test_advance_to_declines_while_another_task_is_ready() -> None:
+    async def main() -> tuple[bool, float, float]:
+        loop = asyncio.get_running_loop()
+        assert isinstance(loop, VirtualTimeLoop)
+        ran_at: list[float] = []
+
+        async def other() -> None:
+            ran_at.append(loop.time())
+
+        task = asyncio.ensure_future(other())  # ready to run, not yet run
+        jumped = loop.advance_to(1.0)
+        await task
+        return jumped, ran_at[0], loop.time()
+
+    jumped, other_ran_at, now = run_lockstep(main())
+    assert not jumped
+    assert other_ran_at == pytest.approx(0.0, abs=1e-12)  # when it became ready, not later
+    assert now == pytest.approx(0.0, abs=1e-12)
+
+
+def test_advance_to_declines_while_real_io_is_waiting() -> None:
+    async def main() -> tuple[bool, bool]:
+        loop = asyncio.get_running_loop()
+        assert isinstance(loop, VirtualTimeLoop)
+        server_side: list[asyncio.StreamWriter] = []
+        accepted = asyncio.Event()
+
+        async def handle(reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+            server_side.append(writer)
+            accepted.set()
+
+        server = await asyncio.start_server(handle, "127.0.0.1", 0)
+        port = server.sockets[0].getsockname()[1]
+        reader, writer = await asyncio.open_connection("127.0.0.1", port)
+        await accepted.wait()
+        server_side[0].write(b"x")  # sent: the client's socket is readable at once
+        with_io = loop.advance_to(loop.time() + 1.0)
+        assert await reader.read(1) == b"x"
+        without_io = loop.advance_to(loop.time() + 1.0)
+        for w in (writer, server_side[0]):
+            w.close()
+            await w.wait_closed()
+        server.close()
+        await server.wait_closed()
+        return with_io, without_io
+
+    assert run_lockstep(main()) == (False, True)
+
+
+def test_advance_to_drops_cancelled_timers_instead_of_waiting_for_them() -> None:
+    async def main() -> tuple[bool, float]:
+        loop = asyncio.get_running_loop()
+        assert isinstance(loop, VirtualTimeLoop)
+        loop.call_later(0.1, lambda: None).cancel()
+        return loop.advance_to(0.5), loop.time()
+
+    jumped, now = run_lockstep(main())
+    assert jumped
+    assert now == 0.5

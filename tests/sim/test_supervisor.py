@@ -192,3 +192,23 @@ def test_log_values_cover_the_firmware_names() -> None:
         swarm.log_value(0, "nope.nothing")
     with pytest.raises(SwarmctlError, match="vehicle index"):
         swarm.log_value(3, "pm.vbat")
+
+
+@pytest.mark.parametrize("tumbled", [0.0, 1.0])
+def test_the_one_vehicle_bitfield_table_agrees_with_the_array_version(tumbled: float) -> None:
+    for state in range(len(sv.STATE_NAMES)):
+        expected = int(sv.supervisor_bits(np.array([float(state)]), np.array([tumbled]))[0])
+        assert sv.supervisor_bits_one(float(state), tumbled) == expected
+    # A value no state has still gets an answer (computed, not looked up).
+    assert sv.supervisor_bits_one(42.0, tumbled) == int(
+        sv.supervisor_bits(np.array([42.0]), np.array([tumbled]))[0]
+    )
+
+
+def test_a_swarm_reads_one_vehicles_bitfield_as_the_array_has_it() -> None:
+    swarm = SimSwarm(PARAMS, [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    swarm.advance(0.05)
+    swarm.emergency_stop(1)
+    swarm.advance(0.1)
+    assert [swarm.supervisor_bits_of(i) for i in range(2)] == swarm.supervisor_bits.tolist()
+    assert swarm.supervisor_bits_of(1) & sv.BIT_LOCKED

@@ -3,8 +3,9 @@
 Measures, for 4, 16 and 49 hovering vehicles (fresh noisy poses every tick):
 
 - ``pilot``: ``SwarmPilot.tick`` — every flight machine's guards and progress checks plus the
-  vectorised ``CascadeController`` — what the station pays per 100 Hz tick;
-- ``controller``: ``CascadeController.step`` alone;
+  ``CascadeController`` — what the station pays per 100 Hz tick;
+- ``controller``: ``CascadeController.step`` alone (one compiled numba call for the swarm,
+  compiled or loaded from its cache by the pilot's untimed first tick);
 - ``naive``: the same four PIDs (X, Y, Z, yaw with the heading rotation) written as a plain
   per-vehicle Python loop over scalar PID objects, the in-process baseline (how the seed's C++
   callback was structured, one vehicle after the other).

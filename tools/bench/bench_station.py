@@ -14,7 +14,9 @@ Three measurements (run ``.venv/bin/python tools/bench/bench_station.py [--quick
     setpoint computed from it is handed to the dongle (``RadioLink.send`` called by the
     scheduler), p50/p99. Target: p99 ≤ 2 ms.
 (c) ``lockstep``: a 4-vehicle lockstep flight (take off, hover, land) on the virtual-time loop;
-    simulated seconds per wall second, with startup (imports, numba cache) excluded.
+    simulated seconds per wall second, with startup (imports, numba cache) excluded: a short
+    warm-up flight runs first, then the best of ``--repeat`` flights (by CPU time) is reported.
+    Target (issue #7): ≥ 50× real time.
 
 Process CPU time is used for (a), so other load on the machine disturbs it less.
 """
@@ -108,13 +110,18 @@ class FakeMocap:
 
 
 def swarm_config(n: int) -> StationConfig:
-    """``configs/four.yaml`` grown (or cut) to ``n`` vehicles on a 0.4 m grid, no gestures."""
+    """``configs/four.yaml`` grown (or cut) to ``n`` vehicles on a 0.4 m grid, no gestures.
+
+    The grid (7 × 7 at most, 2.4 m across) is centred on the origin so that every vehicle
+    starts inside the ±2 m geofence and really hovers: a vehicle outside it is refused take-off
+    and would be timed grounded, which costs less.
+    """
     base = load(CONFIG_PATH)
     template = base.vehicles[0]
     vehicles = []
     for i in range(n):
         uri = replace(template.uri, address=0xE7E7E7E700 + i)
-        start = (0.4 * (i % 7), 0.4 * (i // 7), 0.0)
+        start = (0.4 * (i % 7) - 1.2, 0.4 * (i // 7) - 1.2, 0.0)
         vehicles.append(replace(template, name=f"cf{i}", body=f"cf{i}", uri=uri, start=start))
     flight = replace(base.flight, gesture=None)
     return replace(base, vehicles=tuple(vehicles), flight=flight)
@@ -156,6 +163,10 @@ def bench_tick(n: int, ticks: int, rng: np.random.Generator) -> float:
             sink.write(records.get_nowait())
         total += time.process_time() - start
         sink.flush()  # not timed: the OS write is the file's business
+    assert loop.last_tick is not None
+    states = {state.name for state in loop.last_tick.states}
+    if states != {"HOVER"}:
+        raise RuntimeError(f"the benchmark swarm should hover, but its states are {states}")
     return total / ticks / n * 1e6
 
 
@@ -289,19 +300,42 @@ def report_latency(hover_s: float) -> None:
 # -- (c) lockstep speed ---------------------------------------------------------------------
 
 
-def report_lockstep(hover_s: float) -> None:
-    from swarmctl.runtime import run_lockstep
-    from swarmctl.sim import world  # noqa: F401  (imports and numba cache load not timed)
+@dataclass(frozen=True, slots=True)
+class LockstepRun:
+    """One lockstep flight: simulated and spent seconds, and how the virtual clock moved."""
 
-    config = load(CONFIG_PATH)
+    sim_s: float
+    wall_s: float
+    cpu_s: float
+    idle_jumps: int
+    shortcuts: int
+
+
+def lockstep_flight(config: StationConfig, hover_s: float) -> LockstepRun:
+    """Fly once on a fresh ``VirtualTimeLoop``; time it (wall and process CPU)."""
+    from swarmctl.runtime import VirtualTimeLoop
+
+    loop = VirtualTimeLoop()
     start, cpu = time.perf_counter(), time.process_time()
-    sim_s = run_lockstep(
-        _fly(config, lockstep=True, hover_s=hover_s, log=None, ticks_csv=io.StringIO())
-    )
+    with asyncio.Runner(loop_factory=lambda: loop) as runner:
+        sim_s = runner.run(
+            _fly(config, lockstep=True, hover_s=hover_s, log=None, ticks_csv=io.StringIO())
+        )
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
-    print(f"(c) lockstep 4-vehicle flight: {sim_s:.1f} s simulated in {wall:.2f} s wall"
-          f" ({cpu:.2f} s CPU): {sim_s / wall:.1f}x real time,"
-          f" {sim_s / cpu:.1f}x per CPU second")  # fmt: skip
+    return LockstepRun(sim_s, wall, cpu, loop.idle_jumps, loop.shortcuts)
+
+
+def report_lockstep(hover_s: float, repeat: int) -> None:
+    config = load(CONFIG_PATH)
+    lockstep_flight(config, 1.0)  # imports, numba cache load, first-call costs: not timed
+    runs = [lockstep_flight(config, hover_s) for _ in range(repeat)]
+    best = min(runs, key=lambda run: run.cpu_s)
+    ticks = best.sim_s / PERIOD_S
+    print(f"(c) lockstep 4-vehicle flight, best of {repeat}: {best.sim_s:.1f} s simulated in"
+          f" {best.wall_s:.2f} s wall ({best.cpu_s:.2f} s CPU): {best.sim_s / best.wall_s:.1f}x"
+          f" real time, {best.sim_s / best.cpu_s:.1f}x per CPU second;"
+          f" {best.cpu_s / ticks * 1e6:.0f} µs CPU per 10 ms tick, clock jumps"
+          f" {best.idle_jumps / ticks:.1f}/tick, sleeps skipped {best.shortcuts}")  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -310,6 +344,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("parts", nargs="*", choices=["tick", "latency", "lockstep", []],
                         help="which measurements (default: all)")  # fmt: skip
     parser.add_argument("--quick", action="store_true", help="fewer ticks, shorter flights")
+    parser.add_argument("--repeat", type=int, default=3, help="lockstep flights (best is kept)")
     args = parser.parse_args(argv)
     parts = args.parts or ["tick", "latency", "lockstep"]
     if "tick" in parts:
@@ -317,7 +352,7 @@ def main(argv: list[str] | None = None) -> int:
     if "latency" in parts:
         report_latency(2.0 if args.quick else 5.0)
     if "lockstep" in parts:
-        report_lockstep(4.0 if args.quick else 10.0)
+        report_lockstep(4.0 if args.quick else 10.0, max(1, args.repeat))
     return 0
 
 

@@ -1,7 +1,9 @@
 """Ground-side control, pure: vectorised PIDs, the cascaded position loop, yaw sync, shaping.
 
 Nothing here reads a clock or does IO; time arrives as ``now``/``dt`` arguments (design.md
-lessons 1 and 4). The station calls ``CascadeController.step`` once per 100 Hz tick.
+lessons 1 and 4). The station calls ``CascadeController.step`` once per 100 Hz tick; it runs
+the whole swarm's cascade in one numba-compiled call (``kernel``), with ``VectorPid`` as the
+NumPy statement of the same PID arithmetic (and the reference its tests check it against).
 """
 
 from swarmctl.control.controller import (

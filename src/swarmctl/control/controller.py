@@ -23,7 +23,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
-from swarmctl.control.pid import FloatArray, PidTerms, VectorPid
+from swarmctl.control import kernel
+from swarmctl.control.pid import FloatArray, PidTerms
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -38,8 +39,6 @@ __all__ = [
     "CascadeController",
     "ControlOutput",
 ]
-
-_DEG = 180.0 / np.pi
 
 #: PID channel order per vehicle in ``ControlOutput.terms`` (columns of the (N, 4) arrays).
 AXES: tuple[str, str, str, str] = ("x", "y", "z", "yaw")
@@ -75,45 +74,70 @@ class ControlOutput:
 class CascadeController:
     """X/Y/Z/yaw ground PIDs for N vehicles, each with the gains of its own ``GainProfile``.
 
-    All four loops of all vehicles live in one ``VectorPid`` of shape (N, 4), so one tick costs
-    the same number of numpy operations for 1 vehicle or 49.
+    All four loops of all vehicles run in one compiled call (``kernel.cascade_step``) on
+    arrays built here once, so a tick costs a few microseconds of call overhead plus well under
+    a microsecond per vehicle. The PID arithmetic is ``VectorPid``'s (``pid.py``), channel by
+    channel.
     """
 
     def __init__(self, profiles: Sequence[GainProfile]) -> None:
         if not profiles:
             raise ValueError("a CascadeController needs at least one vehicle")
-        self.n = len(profiles)
-        self._pid = VectorPid(
-            [[p.xy, p.xy, p.z, p.yaw] for p in profiles], wrap=[0.0, 0.0, 0.0, 360.0]
-        )
-        self._hover = np.array([float(p.hover_thrust) for p in profiles])
-        self._tilt_limit = np.array(
-            [p.xy.out_limit if p.xy.out_limit > 0 else DEFAULT_TILT_LIMIT_DEG for p in profiles]
-        )
-        self._yawrate_limit = np.array(
-            [
-                p.yaw.out_limit if p.yaw.out_limit > 0 else DEFAULT_YAWRATE_LIMIT_DPS
-                for p in profiles
-            ]
-        )
-        self._neg_tilt_limit = -self._tilt_limit
-        self._neg_yawrate_limit = -self._yawrate_limit
-        self._was_active = np.zeros(self.n, dtype=bool)
+        self.n = n = len(profiles)
+        grid = [[p.xy, p.xy, p.z, p.yaw] for p in profiles]
+        gains = np.zeros((kernel.GAIN_ROWS, n, 4))
+        for v, row in enumerate(grid):
+            for c, g in enumerate(row):
+                if g.i_limit < 0 or g.out_limit < 0 or g.d_filter_hz < 0:
+                    raise ValueError("i_limit, out_limit and d_filter_hz must not be negative")
+                gains[kernel.KP, v, c] = g.kp
+                gains[kernel.KI, v, c] = g.ki
+                gains[kernel.KD, v, c] = g.kd
+                gains[kernel.I_LIMIT, v, c] = g.i_limit
+                # 0 means "no clamp".
+                gains[kernel.OUT_LIMIT, v, c] = g.out_limit if g.out_limit > 0 else np.inf
+                # RC time constant of the derivative filter; 0 makes the filter a pass-through.
+                cutoff = g.d_filter_hz
+                gains[kernel.D_TAU, v, c] = 1.0 / (2.0 * np.pi * cutoff) if cutoff > 0 else 0.0
+            gains[kernel.WRAP_PERIOD, v, 3] = 360.0  # yaw errors live on a circle
+            gains[kernel.WRAP_INVERSE, v, 3] = 1.0 / 360.0
+        self._gains = gains
+        limits = np.zeros((kernel.LIMIT_ROWS, n))
+        for v, p in enumerate(profiles):
+            limits[kernel.HOVER, v] = float(p.hover_thrust)
+            tilt = p.xy.out_limit if p.xy.out_limit > 0 else DEFAULT_TILT_LIMIT_DEG
+            rate = p.yaw.out_limit if p.yaw.out_limit > 0 else DEFAULT_YAWRATE_LIMIT_DPS
+            limits[kernel.TILT_LIMIT, v] = tilt
+            limits[kernel.YAWRATE_LIMIT, v] = rate
+        self._limits = limits
+        self._state = np.zeros((kernel.STATE_ROWS, n, 4))
+        self._held = np.zeros((kernel.HELD_ROWS, n, 4))
+        self._was_active = np.zeros(n, dtype=np.bool_)
 
     @property
     def hover_thrust(self) -> FloatArray:
         """The configured hover base per vehicle (a copy)."""
-        return self._hover.copy()
+        hover: FloatArray = self._limits[kernel.HOVER].copy()
+        return hover
 
     @property
     def z_trim(self) -> FloatArray:
         """The Z loop's integral term per vehicle: how far the learned hover is from the base."""
-        return self._pid.terms.i[:, 2].copy()
+        return self._held[kernel.HELD_I, :, 2].copy()
 
     def reset(self, mask: npt.ArrayLike | None = None) -> None:
-        """Forget the PID state of the vehicles where ``mask`` is true (all when None)."""
-        selected = None if mask is None else np.asarray(mask, dtype=bool)[:, None]
-        self._pid.reset(selected)
+        """Forget the PID state of the vehicles where ``mask`` is true (all when None).
+
+        A reset vehicle starts again with zero integrals and derivatives, and its next step
+        does not differentiate against the errors from before the reset.
+        """
+        if mask is None:
+            self._state[:] = 0.0
+            self._held[:] = 0.0
+            return
+        selected = np.asarray(mask, dtype=bool).reshape(self.n)
+        self._state[:, selected] = 0.0
+        self._held[:, selected] = 0.0
 
     def step(
         self,
@@ -140,51 +164,37 @@ class CascadeController:
             The commands and PID terms of this tick.
         """
         n = self.n
-        # Hot path (every tick, whole swarm): few numpy calls, no np.clip / np.broadcast_to.
-        yaw = np.asarray(yaws_rad, dtype=np.float64).reshape(n)
-        error = np.empty((n, 4))
-        error[:, :3] = np.asarray(setpoints, dtype=np.float64).reshape(n, 3)
-        error[:, :3] -= np.asarray(positions, dtype=np.float64).reshape(n, 3)
-        yaw_error = np.asarray(setpoint_yaws_deg, dtype=np.float64).reshape(n) - yaw * _DEG
-        error[:, 3] = (yaw_error + 180.0) % 360.0 - 180.0
-        on = np.asarray(active, dtype=bool).reshape(n) & np.isfinite(error.sum(axis=1))
-        all_on = bool(on.all())
+        # One dtype and layout per argument, so numba compiles (and caches) one version.
         step_dt = np.asarray(dt, dtype=np.float64)
-        if all_on:
-            if step_dt.ndim == 1:
-                step_dt = step_dt[:, None]
-        else:
-            newly_off = self._was_active & ~on
-            if newly_off.any():
-                self._pid.reset(newly_off[:, None])
-            error[~on] = 0.0
-            yaw = np.where(on, yaw, 0.0)
-            step_dt = np.where(on, step_dt, 0.0)[:, None]
-        self._was_active = on
-        out = self._pid.step(error, step_dt)
+        step_dt = np.full(n, float(step_dt)) if step_dt.ndim == 0 else _vector(step_dt, n)
+        commands = np.empty((3, n))
+        thrust = np.empty(n, dtype=np.int64)
+        terms = np.empty((kernel.HELD_ROWS, n, 4))
+        kernel.cascade_step(
+            self._gains,
+            self._limits,
+            self._state,
+            self._held,
+            self._was_active,
+            np.ascontiguousarray(positions, dtype=np.float64).reshape(n, 3),
+            _vector(yaws_rad, n),
+            np.ascontiguousarray(setpoints, dtype=np.float64).reshape(n, 3),
+            _vector(setpoint_yaws_deg, n),
+            np.ascontiguousarray(active, dtype=np.bool_).reshape(n),
+            step_dt,
+            commands,
+            thrust,
+            terms,
+        )
+        return ControlOutput(
+            roll=commands[0],
+            pitch=commands[1],
+            yawrate=commands[2],
+            thrust=thrust,
+            terms=PidTerms(p=terms[0], i=terms[1], d=terms[2], output=terms[3]),
+        )
 
-        cos_yaw = np.cos(yaw)
-        sin_yaw = np.sin(yaw)
-        toward_x, toward_y = out[:, 0], out[:, 1]
-        tilt, neg_tilt = self._tilt_limit, self._neg_tilt_limit
-        pitch = np.minimum(np.maximum(toward_x * cos_yaw + toward_y * sin_yaw, neg_tilt), tilt)
-        roll = np.minimum(np.maximum(toward_x * sin_yaw - toward_y * cos_yaw, neg_tilt), tilt)
-        # A CCW (positive) yaw error needs a CCW turn, which is a negative yawrate (sim.md §2.1).
-        yawrate = np.minimum(np.maximum(-out[:, 3], self._neg_yawrate_limit), self._yawrate_limit)
-        thrust = np.rint(self._hover + out[:, 2])
-        thrust = np.minimum(np.maximum(thrust, 0.0), float(THRUST_MAX)).astype(np.int64)
 
-        terms = self._pid.terms
-        if not all_on:
-            mask = on[:, None]
-            terms = PidTerms(
-                p=np.where(mask, terms.p, 0.0),
-                i=np.where(mask, terms.i, 0.0),
-                d=np.where(mask, terms.d, 0.0),
-                output=np.where(mask, terms.output, 0.0),
-            )
-            roll = np.where(on, roll, 0.0)
-            pitch = np.where(on, pitch, 0.0)
-            yawrate = np.where(on, yawrate, 0.0)
-            thrust = np.where(on, thrust, 0)
-        return ControlOutput(roll=roll, pitch=pitch, yawrate=yawrate, thrust=thrust, terms=terms)
+def _vector(values: npt.ArrayLike, n: int) -> FloatArray:
+    """``values`` as a contiguous float64 (N,) array (no copy when it already is one)."""
+    return np.ascontiguousarray(values, dtype=np.float64).reshape(n)

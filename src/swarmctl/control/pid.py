@@ -4,6 +4,11 @@ Every channel (one vehicle's one axis) has its own gains and its own state array
 first multi-radio bug — two controllers sharing one ``PidObject`` struct (seed.md, §4.5.2) — is
 impossible by construction: there is no shared struct, only rows of arrays.
 
+``CascadeController`` runs this same arithmetic compiled, channel by channel (``kernel.py``): at
+about a microsecond per NumPy call the array form cost most of a small swarm's tick. This class
+stays the plain statement of the PID, and ``tests/control/test_kernel.py`` checks the kernel
+against it.
+
 Per channel and step (seed.md "PID form"):
 
 - ``e = desired − measured`` (the caller forms the error, so yaw can wrap it first);

@@ -92,7 +92,9 @@ class YawDisagreement:
 
     def update(self, now: float, reported_yaw_deg: float, mocap_yaw_rad: float) -> bool:
         """Feed one pair of readings taken at ``now``; True while the disagreement is confirmed."""
-        error = abs(yaw_disagreement_deg(reported_yaw_deg, mocap_yaw_rad, self.offset_deg))
+        # yaw_disagreement_deg, inlined: this runs for every airborne vehicle every tick.
+        offset = self.offset_deg - reported_yaw_deg
+        error = abs((math.degrees(mocap_yaw_rad) - offset + 180.0) % 360.0 - 180.0)
         if error <= self.limit_deg:
             self._since = None
             return False

@@ -23,6 +23,7 @@ from swarmctl.flight.states import (
     LowBattery,
     MocapFresh,
     MocapLost,
+    MocapResumed,
     MocapStale,
     TrackingErrorTooLarge,
 )
@@ -35,6 +36,7 @@ GUARD_EVENTS: tuple[type[FlightEvent], ...] = (
     GeofenceBreach,
     TrackingErrorTooLarge,
     MocapFresh,
+    MocapResumed,
     MocapStale,
     MocapLost,
     LowBattery,
@@ -82,9 +84,15 @@ _GUARD_WHY = {
         "is refused until poses are fresh."
     ),
     MocapFresh: (
-        "poses are fresh again. Only FAILSAFE cares: it does not resume the interrupted task, "
-        "it lands from where the vehicle is (LANDING): the operator is told and can take off "
-        "again."
+        "poses are fresh again. Only FAILSAFE cares, and only for a vehicle that went blind "
+        "while landing: it finishes the landing from where it is (LANDING)."
+    ),
+    MocapResumed: (
+        "poses are fresh again for a vehicle that went blind while flying (the machine raises "
+        "it instead of MocapFresh). A gap shorter than `mocap_land_after_s` — an occlusion, a "
+        "stalled mocap PC — must not end the flight, so the vehicle flies back, at "
+        "`goto_max_speed_mps`, to the point it was holding or heading for (GOTO, then HOVER "
+        "on arrival; a follow ends there). The operator is told; a longer gap is MocapLost."
     ),
     MocapLost: (
         "no pose for `mocap_land_after_s` while in FAILSAFE. Descending blind any longer "

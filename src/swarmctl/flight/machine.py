@@ -50,6 +50,7 @@ from swarmctl.flight.states import (
     LowBattery,
     MocapFresh,
     MocapLost,
+    MocapResumed,
     MocapStale,
     Nudge,
     OffSetpoint,
@@ -103,6 +104,7 @@ TRANSITIONS: dict[tuple[FlightState, type[FlightEvent]], FlightState] = {
     # guards
     **{(state, MocapStale): S.FAILSAFE for state in AIRBORNE},
     (S.FAILSAFE, MocapFresh): S.LANDING,
+    (S.FAILSAFE, MocapResumed): S.GOTO,
     (S.FAILSAFE, MocapLost): S.EMERGENCY,
     **{(state, LinkLost): S.EMERGENCY for state in (*AIRBORNE, S.FAILSAFE)},
     **{(state, GeofenceBreach): S.EMERGENCY for state in AIRBORNE},
@@ -123,6 +125,7 @@ ARRIVE_TOLERANCE_M = 0.1
 FLOOR_TIMEOUT_S = 3.0
 
 _OFF = OffSetpoint()
+_NOWHERE = (math.nan, math.nan, math.nan)
 
 _EMERGENCY_REASONS: dict[type[FlightEvent], str] = {
     EmergencyStop: "emergency stop",
@@ -165,6 +168,12 @@ class FlightMachine:
         self._pose: PoseSample | None = None
         self._misses = 0
         self._battery_low = False
+        # Where a vehicle that went FAILSAFE while flying (not landing) returns to once poses
+        # are fresh again; None while not in FAILSAFE or when it was landing.
+        self._resume_target: Vec3 | None = None
+        # The last position setpoint, handed out again while target and yaw stay the same (a
+        # hover): setpoints are frozen values, and one less object per vehicle per tick counts.
+        self._last_setpoint = PositionSetpoint(_NOWHERE, math.nan)
 
     @property
     def state(self) -> FlightState:
@@ -253,8 +262,16 @@ class FlightMachine:
                 return NoPlan(), yaw, [self._alert(now, "info", "emergency lock released")]
             return NoPlan(), yaw, [SendStop("landed")]
         if new is S.FAILSAFE:
+            self._resume_target = self._resume_point(now)
             text = "mocap stale: holding level and descending"
             return NoPlan(), yaw, [self._alert(now, "warning", text)]
+        if isinstance(event, MocapResumed):
+            assert pose is not None
+            self._resume_target = None
+            target = clamp_into(flight.geofence, event.target)
+            move = StraightMove(pose.position, target, now, flight.goto_max_speed_mps)
+            text = f"mocap back: flying back to {_fmt(target)}"
+            return MovePlan(move), yaw, [self._alert(now, "info", text)]
         if new is S.TAKEOFF:
             assert isinstance(event, Takeoff)
             assert pose is not None
@@ -266,6 +283,7 @@ class FlightMachine:
             ramp = TakeoffRamp(start[2], top, now, flight.takeoff_duration_s)
             return RampPlan(start[0], start[1], ramp), yaw, []
         if new is S.LANDING:
+            self._resume_target = None
             actions: list[Action] = []
             if isinstance(event, MocapFresh) or here is None:
                 assert pose is not None
@@ -304,6 +322,20 @@ class FlightMachine:
             return HoldPlan((ramp_plan.x, ramp_plan.y, ramp_plan.ramp.target_z)), yaw, []
         return HoldPlan(here), yaw, []
 
+    def _resume_point(self, now: float) -> Vec3 | None:
+        """Where the vehicle was going when mocap went stale: a take-off's top, a goto's end.
+
+        None when it was landing: then fresh poses finish the landing instead.
+        """
+        plan = self._plan
+        if self._state is S.LANDING:
+            return None
+        if isinstance(plan, RampPlan):
+            return (plan.x, plan.y, plan.ramp.target_z)
+        if isinstance(plan, MovePlan):
+            return plan.move.target
+        return plan.target_at(now)
+
     # --- ticks -------------------------------------------------------------------------
 
     def update(
@@ -330,7 +362,13 @@ class FlightMachine:
         self._misses = consecutive_misses
         actions: list[Action] = []
         target = self._plan.target_at(now)
-        for event in self._guards.evaluate(now, self._pose, target, consecutive_misses, vbat_v):
+        for guard_event in self._guards.evaluate(
+            now, self._pose, target, consecutive_misses, vbat_v
+        ):
+            event = guard_event
+            resume = self._resume_target
+            if isinstance(event, MocapFresh) and self._state is S.FAILSAFE and resume is not None:
+                event = MocapResumed(resume)
             if isinstance(event, LowBattery):
                 self._battery_low = True
             if (self._state, type(event)) in TRANSITIONS:
@@ -368,7 +406,11 @@ class FlightMachine:
         target = self._plan.target_at(now)
         if target is None:
             return _OFF
-        return PositionSetpoint(target, self._yaw_deg)
+        last = self._last_setpoint
+        if last.target == target and last.yaw_deg == self._yaw_deg:
+            return last
+        self._last_setpoint = last = PositionSetpoint(target, self._yaw_deg)
+        return last
 
     def next_deadline(self) -> float | None:
         """The earliest time at which ``update`` would act without new input, or None.

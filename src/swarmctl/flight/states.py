@@ -35,6 +35,7 @@ __all__ = [
     "LowBattery",
     "MocapFresh",
     "MocapLost",
+    "MocapResumed",
     "MocapStale",
     "Nudge",
     "OffSetpoint",
@@ -172,6 +173,17 @@ class MocapStale(FlightEvent):
 @dataclass(frozen=True, slots=True)
 class MocapFresh(FlightEvent):
     """Poses are arriving again."""
+
+
+@dataclass(frozen=True, slots=True)
+class MocapResumed(FlightEvent):
+    """Poses are fresh again while a vehicle that was flying (not landing) is in FAILSAFE.
+
+    The machine raises it in place of ``MocapFresh`` so that one table entry can send the
+    vehicle back to where it was: a short mocap gap must not end a flight.
+    """
+
+    target: Vec3 = (0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True, slots=True)

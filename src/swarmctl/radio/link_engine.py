@@ -36,6 +36,11 @@ __all__ = ["Job", "LinkEngine", "Waiter"]
 
 _log = logging.getLogger("swarmctl.radio")
 _INF = float("inf")
+_EMERGENCY, _SETPOINT, _NORMAL = (
+    int(Priority.EMERGENCY),
+    int(Priority.SETPOINT),
+    int(Priority.NORMAL),
+)
 #: A vehicle whose last setpoint went out this recently counts as streaming (2.5 ticks at 100 Hz).
 _STREAMING_S = 0.025
 
@@ -150,13 +155,14 @@ class LinkEngine:
             return None
         if state is LinkState.CONNECTING:
             return Priority.NORMAL
+        # Asked for every link before every transaction: plain-int indices and comparisons.
         queues = self.queues
-        if queues[Priority.EMERGENCY]:
+        if queues[_EMERGENCY]:
             return Priority.EMERGENCY
         best = self.current.priority if self.current is not None else POLL_LEVEL + 1
-        if best > Priority.SETPOINT and (self.setpoint is not None or queues[Priority.SETPOINT]):
+        if best > _SETPOINT and (self.setpoint is not None or queues[_SETPOINT]):
             return Priority.SETPOINT
-        if best > Priority.NORMAL and queues[Priority.NORMAL]:
+        if best > _NORMAL and queues[_NORMAL]:
             return Priority.NORMAL
         return best if best < POLL_LEVEL else None
 

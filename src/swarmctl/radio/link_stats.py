@@ -59,12 +59,13 @@ class LinkStatistics:
     lost_reason: str | None
 
 
-def _percentile_ms(values: deque[float], fraction: float) -> float | None:
+def _percentiles_ms(values: deque[float], *fractions: float) -> tuple[float | None, ...]:
+    """Each ``fraction``'s percentile of ``values`` in ms, from one sort of the window."""
     if not values:
-        return None
+        return (None,) * len(fractions)
     ordered = sorted(values)
-    index = min(len(ordered) - 1, round(fraction * (len(ordered) - 1)))
-    return ordered[index] * 1000.0
+    last = len(ordered) - 1
+    return tuple(ordered[min(last, round(fraction * last))] * 1000.0 for fraction in fractions)
 
 
 def _rate(times: deque[float], now: float, window_s: float) -> float:
@@ -154,10 +155,22 @@ class LinkCounters:
         self.setpoint_submit_times.append(now)
         self._trim(self.setpoint_submit_times, now)
 
+    def setpoint_rates(self, now: float) -> tuple[float, float]:
+        """(delivered, submitted) setpoints per second at ``now``, as ``snapshot`` has them.
+
+        The scheduler's saturation check reads these after every setpoint; a whole snapshot
+        (three sorted latency windows) for that would cost more than the transaction itself.
+        """
+        window = self.rate_window_s
+        sent = _rate(self.setpoint_times, now, window)
+        return sent, _rate(self.setpoint_submit_times, now, window)
+
     def snapshot(self, now: float, state: str, lost_reason: str | None) -> LinkStatistics:
         """The frozen statistics at ``now``."""
         window = self.rate_window_s
         outcomes = self.outcomes
+        p50, p95 = _percentiles_ms(self.latencies, 0.50, 0.95)
+        (request_p95,) = _percentiles_ms(self.request_latencies, 0.95)
         return LinkStatistics(
             state=state,
             transactions=self.transactions,
@@ -166,9 +179,9 @@ class LinkCounters:
             radio_retries=self.radio_retries,
             resends=self.resends,
             consecutive_failures=self.consecutive_failures,
-            latency_p50_ms=_percentile_ms(self.latencies, 0.50),
-            latency_p95_ms=_percentile_ms(self.latencies, 0.95),
-            request_p95_ms=_percentile_ms(self.request_latencies, 0.95),
+            latency_p50_ms=p50,
+            latency_p95_ms=p95,
+            request_p95_ms=request_p95,
             up_pps=_rate(self.up_times, now, window),
             down_pps=_rate(self.down_times, now, window),
             setpoint_rate_hz=_rate(self.setpoint_times, now, window),

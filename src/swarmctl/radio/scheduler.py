@@ -272,11 +272,13 @@ class RadioScheduler:
         if delay == float("inf"):
             await self._wake_event.wait()
             return
+        # A timer that raises the wake flag itself: the same wake-up as ``asyncio.timeout``
+        # without a cancellation and a TimeoutError on every idle poll.
+        timer = asyncio.get_running_loop().call_later(max(delay, 0.0), self._wake_event.set)
         try:
-            async with asyncio.timeout(max(delay, 0.0)):
-                await self._wake_event.wait()
-        except TimeoutError:
-            return
+            await self._wake_event.wait()
+        finally:
+            timer.cancel()
 
     async def _send_broadcast(self, job: Broadcast) -> None:
         self._broadcasts.popleft()
@@ -303,13 +305,12 @@ class RadioScheduler:
         for link in self._order:
             counters = link.engine.counters
             if counters.setpoints_superseded and counters.setpoints_sent > 100:
-                stats = link.statistics()
-                if stats.setpoint_rate_hz < 0.9 * stats.setpoint_submit_hz:
+                rate_hz, submit_hz = counters.setpoint_rates(self._clock())
+                if rate_hz < 0.9 * submit_hz:
                     self._warned_at = now
                     _log.warning(
                         "radio %d saturated: %s gets %.0f of %.0f setpoints/s",
-                        self.radio.info.index, link.name, stats.setpoint_rate_hz,
-                        stats.setpoint_submit_hz,
+                        self.radio.info.index, link.name, rate_hz, submit_hz,
                     )  # fmt: skip
 
     def _end(self, error: SwarmctlError) -> None:

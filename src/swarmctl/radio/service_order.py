@@ -22,6 +22,14 @@ if TYPE_CHECKING:
 
 __all__ = ["Broadcast", "ServiceOrder"]
 
+# Plain ints: compared several times per transaction (an IntEnum attribute costs a lookup).
+_EMERGENCY, _SETPOINT, _NORMAL = (
+    int(Priority.EMERGENCY),
+    int(Priority.SETPOINT),
+    int(Priority.NORMAL),
+)
+_INF = float("inf")
+
 
 @dataclass(slots=True, eq=False)
 class Broadcast:
@@ -54,26 +62,33 @@ class ServiceOrder:
 
     def choose(self, now: float, head: Broadcast | None) -> VehicleLink | Broadcast | None:
         """The next link or broadcast (``head`` = the oldest waiting one), or None: idle."""
-        links = self._links
-        engines = [link.engine for link in links]
-        levels = [engine.level(now) for engine in engines]
-        if head is not None and head.priority == Priority.EMERGENCY:
+        if head is not None and head.priority == _EMERGENCY:
             return head
-        if Priority.EMERGENCY in levels:
-            return links[levels.index(Priority.EMERGENCY)]
+        # One pass for the levels, the first emergency and the most overdue keep-alive: this
+        # runs before every transaction, so it avoids the intermediate lists.
+        links = self._links
+        levels: list[int | None] = []
+        emergency: VehicleLink | None = None
         overdue, overdue_at = None, now
-        for link, engine in zip(links, engines, strict=True):
+        for link in links:
+            engine = link.engine
+            level = engine.level(now)
+            levels.append(level)
+            if level == _EMERGENCY and emergency is None:
+                emergency = link
             due = engine.keepalive_due()
             if due <= overdue_at:
                 overdue, overdue_at = link, due
+        if emergency is not None:
+            return emergency
         if overdue is not None:
             return overdue
         best: VehicleLink | None = None
-        best_rank = (float("inf"), 0.0)
-        if Priority.SETPOINT in levels:
-            for link, engine, level in zip(links, engines, levels, strict=True):
-                if level == Priority.SETPOINT:
-                    rank = engine.setpoint_rank()
+        best_rank = (_INF, 0.0)
+        if _SETPOINT in levels:
+            for link, level in zip(links, levels, strict=True):
+                if level == _SETPOINT:
+                    rank = link.engine.setpoint_rank()
                     if rank < best_rank:
                         best, best_rank = link, rank
         if head is not None and head.submitted < best_rank[0]:
@@ -83,14 +98,14 @@ class ServiceOrder:
         # Param/log traffic and the polls that fetch its replies share one rotation: a vehicle
         # waiting for a reply must not starve behind another one's long queue.
         busy = [
-            level == Priority.NORMAL or (link.ready and engine.hungry(now))
-            for link, engine, level in zip(links, engines, levels, strict=True)
+            level == _NORMAL or (link.ready and link.engine.hungry(now))
+            for link, level in zip(links, levels, strict=True)
         ]
         if any(busy):
             return self._rotate(busy)
         soonest, soonest_at = None, now
-        for link, engine in zip(links, engines, strict=True):
-            due = engine.poll_due(now)
+        for link in links:
+            due = link.engine.poll_due(now)
             if due <= soonest_at:
                 soonest, soonest_at = link, due
         return soonest

@@ -20,6 +20,7 @@ from swarmctl.recording.records import (
     EventRecord,
     Record,
     TickRecord,
+    TickRows,
     format_float,
 )
 
@@ -34,6 +35,7 @@ __all__ = [
     "Record",
     "SinkStatistics",
     "TickRecord",
+    "TickRows",
     "flight_file_stem",
     "format_float",
     "run_sink",

@@ -19,7 +19,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING, TextIO
 
 from swarmctl.errors import ConfigError
-from swarmctl.recording.records import EVENT_COLUMNS, TICK_COLUMNS, EventRecord, Record
+from swarmctl.recording.records import (
+    EVENT_COLUMNS,
+    TICK_COLUMNS,
+    EventRecord,
+    Record,
+    TickRows,
+)
 
 if TYPE_CHECKING:
     import os
@@ -151,7 +157,9 @@ class CsvSink:
         if self._closed or self._error is not None:
             self._dropped += 1
             return
-        if isinstance(record, EventRecord):
+        if isinstance(record, TickRows):
+            self._tick_rows.extend(record.to_rows())
+        elif isinstance(record, EventRecord):
             self._event_rows.append(record.to_row())
         else:
             self._tick_rows.append(record.to_row())

@@ -8,24 +8,26 @@ two in step.
 
 Floats are written with a fixed resolution per unit rather than a fixed number of significant
 digits, because a flight log mixes small and large magnitudes (a 1234.5 s timestamp must keep
-its microseconds). Trailing zeros are dropped (``0.5`` not ``0.500000``), missing values are
-empty cells, and NaN/inf are written as ``nan``/``inf``/``-inf`` (read back by both
-``float()`` and pandas).
+its microseconds). Every float cell has exactly its column's decimals (``0.500000``, not
+``0.5``): trailing zeros are kept because stripping them cell by cell cost more than the rest
+of the row (``tools/bench/bench_station.py``). Missing values are empty cells, and NaN/inf are
+written as ``nan``/``inf``/``-inf`` (read back by both ``float()`` and pandas).
 """
 
 from __future__ import annotations
 
 import enum
-import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, fields
 from operator import attrgetter
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Any, Literal, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from swarmctl.errors import DecodeError
+from swarmctl.recording.cells import Column, ColumnKind, RowsCells, cells_formatter, format_float
 
 if TYPE_CHECKING:
-    from collections.abc import Callable, Mapping
+    from collections.abc import Mapping
 
     from swarmctl.model import Alert
 
@@ -37,23 +39,9 @@ __all__ = [
     "EventRecord",
     "Record",
     "TickRecord",
+    "TickRows",
     "format_float",
 ]
-
-ColumnKind = Literal["float", "int", "bool", "text", "kind"]
-
-
-@dataclass(frozen=True, slots=True)
-class Column:
-    """How one record field is written: its unit, its resolution and what it means."""
-
-    kind: ColumnKind
-    unit: str
-    meaning: str
-    decimals: int = 0
-    """Digits after the decimal point for floats (6 for metres → 1 µm resolution)."""
-    optional: bool = True
-    """Whether the cell may be empty (the value was not known at that tick)."""
 
 
 def _column(
@@ -229,25 +217,43 @@ class EventRecord:
         return _from_row(cls, row)
 
 
-Record = TickRecord | EventRecord
+@dataclass(frozen=True, slots=True, eq=False)
+class TickRows:
+    """The tick rows of every vehicle at one control tick: cell values in ``TICK_COLUMNS`` order.
+
+    The station sends one of these per tick rather than one :class:`TickRecord` per vehicle:
+    building a 41-field frozen dataclass cost about 6 µs per vehicle per tick — as much as
+    formatting its row — only for the sink to read every field back out
+    (``tools/bench/bench_station.py``). The rows are written exactly as the equivalent
+    records would be; :meth:`records` gives those records.
+
+    Raises:
+        ValueError: when a row does not have one value per tick column.
+    """
+
+    rows: tuple[tuple[Any, ...], ...]
+
+    def __post_init__(self) -> None:
+        width = len(TICK_COLUMNS)
+        for row in self.rows:
+            if len(row) != width:
+                raise ValueError(f"a tick row has {width} values, got {len(row)}")
+
+    def records(self) -> tuple[TickRecord, ...]:
+        """The rows as typed records (for tests and tools; the sink does not need them)."""
+        return tuple(TickRecord(*row) for row in self.rows)
+
+    def to_rows(self) -> list[tuple[str, ...]]:
+        """The CSV cells of every row, as ``TickRecord.to_row`` writes them."""
+        return _TICK_CELLS(self.rows)
+
+
+Record = TickRecord | TickRows | EventRecord
 
 #: The tick file's header, exactly ``dataclasses.fields(TickRecord)``.
 TICK_COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(TickRecord))
 #: The events file's header.
 EVENT_COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(EventRecord))
-
-
-def format_float(value: float, decimals: int) -> str:
-    """Write ``value`` with ``decimals`` digits after the point, trailing zeros dropped.
-
-    ``-0`` becomes ``0`` so that a sign flip in the noise does not look like data.
-    """
-    if not math.isfinite(value):
-        return str(value)
-    text = f"{value:.{decimals}f}"
-    if "." in text:
-        text = text.rstrip("0").rstrip(".")
-    return "0" if text == "-0" else text
 
 
 def _specs(cls: type[TickRecord | EventRecord]) -> tuple[tuple[str, Column], ...]:
@@ -260,58 +266,23 @@ _COLUMNS: Mapping[type, tuple[tuple[str, Column], ...]] = MappingProxyType(
 )
 
 
-def _format_cell(value: object, column: Column) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "1" if value else "0"
-    if column.kind == "float" and isinstance(value, int | float):
-        return format_float(float(value), column.decimals)
-    if isinstance(value, enum.Enum):
-        return str(value.value)
-    return str(value)
-
-
-def _row_formatter(cls: type[TickRecord | EventRecord]) -> Callable[[object], tuple[str, ...]]:
-    """Build the row function of ``cls`` once: one attrgetter, one loop over the cells.
-
-    Formatting cells was the station's largest per-tick cost (~40 cells per vehicle per tick,
-    measured with ``tools/bench/bench_station.py``). The loop writes the same text as
-    ``_format_cell`` for every cell; plain ``float`` values in float columns (nearly all cells)
-    take an inlined ``format_float`` without a call per cell — nan/inf have no "." and come out
-    as ``str`` would write them.
-    """
-    specs = _COLUMNS[cls]
-    values_of = attrgetter(*(name for name, _ in specs))
-    plan = tuple(
-        (f".{column.decimals}f" if column.kind == "float" else None, column) for _, column in specs
-    )
-    float_type = float
-
-    def row(record: object) -> tuple[str, ...]:
-        cells: list[str] = []
-        append = cells.append
-        for value, (spec, column) in zip(values_of(record), plan, strict=True):
-            if value is None:
-                append("")
-            elif spec is not None and value.__class__ is float_type:
-                text = format(value, spec)
-                if "." in text:
-                    text = text.rstrip("0").rstrip(".")
-                append("0" if text == "-0" else text)
-            else:
-                append(_format_cell(value, column))
-        return tuple(cells)
-
-    return row
+def _row_formatter(cls: type[TickRecord | EventRecord], cells: RowsCells) -> RecordCells:
+    """The row function of ``cls``: one attrgetter for every field, then its cells."""
+    values_of = attrgetter(*(name for name, _ in _COLUMNS[cls]))
+    return lambda record: cells((values_of(record),))[0]
 
 
 def _to_row(record: object) -> tuple[str, ...]:
     return _ROW_FORMATTERS[type(record)](record)
 
 
-_ROW_FORMATTERS: Mapping[type, Callable[[object], tuple[str, ...]]] = MappingProxyType(
-    {TickRecord: _row_formatter(TickRecord), EventRecord: _row_formatter(EventRecord)}
+RecordCells = Callable[[object], tuple[str, ...]]
+_TICK_CELLS = cells_formatter(_COLUMNS[TickRecord])
+_ROW_FORMATTERS: Mapping[type, RecordCells] = MappingProxyType(
+    {
+        TickRecord: _row_formatter(TickRecord, _TICK_CELLS),
+        EventRecord: _row_formatter(EventRecord, cells_formatter(_COLUMNS[EventRecord])),
+    }
 )
 
 

@@ -12,11 +12,19 @@ Work handed to threads would make virtual time race ahead of the thread, so lock
 the simulated dongle's blocking calls inline (see ``swarmctl.radio`` executors). When nothing at
 all is scheduled, the loop blocks on real IO exactly like a normal loop (a thread may still
 wake it through the loop's self-pipe).
+
+``advance_to(deadline)`` is the shortcut for code that would otherwise ``sleep`` until
+``deadline`` (the inline dongle catching up with its simulated transfer time): when no callback
+is ready, no real IO is waiting and no timer falls before the deadline, that sleep could only
+end in a clock jump, so the clock jumps at once and the caller goes on without the two loop
+iterations, the timer and the IO poll a sleep costs. Anything that could run first makes it
+decline, and the caller then sleeps as before.
 """
 
 from __future__ import annotations
 
 import asyncio
+import heapq
 import math
 import selectors
 from typing import TYPE_CHECKING, Any, TypeVar
@@ -64,6 +72,10 @@ class _VirtualTimeSelector(selectors.BaseSelector):
         self._advance(max(timeout, 0.0))
         return []
 
+    def io_pending(self) -> bool:
+        """Whether real IO is ready now (the events stay queued: asyncio's epoll is level)."""
+        return bool(self._real.select(0))
+
     def close(self) -> None:
         self._real.close()
 
@@ -78,7 +90,10 @@ class VirtualTimeLoop(asyncio.SelectorEventLoop):
         self._virtual_now = float(start)
         self.idle_jumps = 0
         """How many times the clock jumped instead of sleeping (a measure of lockstep work)."""
-        super().__init__(selector=_VirtualTimeSelector(self._jump))
+        self.shortcuts = 0
+        """How many sleeps ``advance_to`` replaced by an immediate jump."""
+        self._virtual_selector = _VirtualTimeSelector(self._jump)
+        super().__init__(selector=self._virtual_selector)
 
     def _jump(self, dt: float) -> None:
         # Always move forward by at least one representable step: a timer a few ulps ahead
@@ -90,6 +105,32 @@ class VirtualTimeLoop(asyncio.SelectorEventLoop):
     def time(self) -> float:
         """The virtual monotonic time in seconds."""
         return self._virtual_now
+
+    def advance_to(self, deadline: float) -> bool:
+        """Jump the clock to ``deadline`` now if a sleep until then could do nothing else.
+
+        That holds when no callback is ready, the loop is not stopping, no timer is due before
+        ``deadline`` (or within the loop's clock resolution after it, as asyncio would fire it
+        in the same iteration) and no real IO is waiting. Returns False, changing nothing,
+        otherwise — the caller then sleeps as usual. A deadline in the past is True at once.
+        """
+        if deadline <= self._virtual_now:
+            return True
+        base: Any = self  # asyncio's own queues: private, untyped, stable across 3.11-3.13
+        if base._ready or base._stopping:
+            return False
+        scheduled = base._scheduled
+        while scheduled and scheduled[0]._cancelled:
+            # What ``_run_once`` does with cancelled heads (and its count of them).
+            heapq.heappop(scheduled)._scheduled = False
+            base._timer_cancelled_count -= 1
+        if scheduled and scheduled[0]._when < deadline + 2 * base._clock_resolution:
+            return False
+        if self._virtual_selector.io_pending():
+            return False
+        self._virtual_now = deadline
+        self.shortcuts += 1
+        return True
 
 
 def run_lockstep(main: Coroutine[Any, Any, T], *, start: float = 0.0, debug: bool = False) -> T:

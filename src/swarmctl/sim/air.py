@@ -62,4 +62,11 @@ class Air:
             return [
                 p for p in self.peers if (p.pipe.channel, p.pipe.datarate) == (channel, datarate)
             ]
-        return [p for p in self.peers if p.pipe == RadioPipe(channel, datarate, address)]
+        # Every radio attempt asks: compare the fields (address first, it differs most)
+        # instead of building and comparing ``RadioPipe``s.
+        found: list[AirPeer] = []
+        for peer in self.peers:
+            pipe = peer.pipe
+            if pipe.address == address and pipe.channel == channel and pipe.datarate == datarate:
+                found.append(peer)
+        return found

@@ -273,18 +273,19 @@ class SimCrazyflie:
 
     def next_deadline(self) -> float | None:
         """The earliest firmware timer: a log block, a planner tick or a delayed echo."""
-        deadlines = []
+        # Called for every packet of every vehicle (``FirmwareTimeline.advance``): no lists.
+        earliest: float | None = None
         due_ms = self._log.next_due_ms()
         if due_ms is not None:
-            deadlines.append(self._boot_time + due_ms / 1000.0)
+            earliest = self._boot_time + due_ms / 1000.0
         if self._hl is not None:
             tick = self._hl.next_deadline()
-            if tick is not None:
-                deadlines.append(tick)
+            if tick is not None and (earliest is None or tick < earliest):
+                earliest = tick
         echo = self._services.next_deadline()
-        if echo is not None:
-            deadlines.append(echo)
-        return min(deadlines, default=None)
+        if echo is not None and (earliest is None or echo < earliest):
+            earliest = echo
+        return earliest
 
     def on_deadline(self, t: float) -> None:
         """Fire everything due at ``t`` (the swarm stands at ``t``)."""

@@ -277,8 +277,12 @@ class LogService:
 
     def next_due_ms(self) -> int | None:
         """Milliseconds since boot at which the next running block fires, or None."""
-        dues = [b.next_due_ms for b in self._blocks.values() if b.next_due_ms is not None]
-        return min(dues, default=None)
+        earliest: int | None = None  # asked for every radio packet: no intermediate list
+        for block in self._blocks.values():
+            due = block.next_due_ms
+            if due is not None and (earliest is None or due < earliest):
+                earliest = due
+        return earliest
 
     def due(self, now_ms: int) -> list[int]:
         """Blocks due at or before ``now_ms``; each moves on by its period."""

@@ -63,7 +63,7 @@ class Supervisor:
 
     def bitfield(self) -> int:
         """The ``supervisor.info`` bitfield (crtp.md §4.4)."""
-        bits = int(self._swarm.supervisor_bits[self._index])
+        bits = self._swarm.supervisor_bits_of(self._index)
         planner = self._planner
         if planner is not None:
             if planner.state is PlannerState.FLYING:

@@ -181,9 +181,10 @@ class SimFleet:
         self.advance(now)
         positions, quaternions = self.swarm.position, self.swarm.quaternion
         poses: list[BodyPose] = []
-        for lane, body in enumerate(self.bodies):
-            x, y, z = (float(v) for v in positions[lane])
-            qx, qy, qz, qw = (float(v) for v in quaternions[lane])
+        # ``tolist`` turns every float64 into a Python float in one call (100 Hz × bodies).
+        for body, (x, y, z), (qx, qy, qz, qw) in zip(
+            self.bodies, positions.tolist(), quaternions.tolist(), strict=False
+        ):
             poses.append((body, (x, y, z), (qx, qy, qz, qw)))
         poses.extend(self._static)
         return poses

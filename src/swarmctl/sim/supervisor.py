@@ -211,3 +211,26 @@ def supervisor_bits(state: FloatArray, tumbled: FloatArray) -> npt.NDArray[np.in
     bits |= np.where(state == LOCKED, BIT_LOCKED, 0)
     bits |= np.where(state == CRASHED, BIT_CRASHED, 0)
     return bits.astype(np.int64)
+
+
+_STATES = np.arange(len(STATE_NAMES), dtype=np.float64)
+#: ``supervisor_bits`` of every state (rows) without and with the tumble flag (columns).
+_BITS_BY_STATE: tuple[tuple[int, int], ...] = tuple(
+    zip(
+        supervisor_bits(_STATES, np.zeros_like(_STATES)).tolist(),
+        supervisor_bits(_STATES, np.ones_like(_STATES)).tolist(),
+        strict=True,
+    )
+)
+
+
+def supervisor_bits_one(state: float, tumbled: float) -> int:
+    """``supervisor_bits`` of one vehicle, looked up instead of computed.
+
+    The firmware reads the bitfield for every ``supervisor.info`` log sample and every
+    supervisor query; a dozen NumPy calls on one-element arrays cost ~50 µs, the table ~0.3.
+    """
+    code = int(state)
+    if code != state or not 0 <= code < len(_BITS_BY_STATE):
+        return int(supervisor_bits(np.array([state]), np.array([tumbled]))[0])
+    return _BITS_BY_STATE[code][tumbled != 0.0]

@@ -41,6 +41,7 @@ from swarmctl.sim.supervisor import (
     LOCKED,
     PRE_FLIGHT_CHECKS_NOT_PASSED,
     supervisor_bits,
+    supervisor_bits_one,
 )
 from swarmctl.sim.telemetry import battery_percent, read_log_variable
 
@@ -442,6 +443,11 @@ class SimSwarm:
     def supervisor_bits(self) -> npt.NDArray[np.int64]:
         """(N,) the supervisor.info bitfield (crtp.md §4.4)."""
         return supervisor_bits(self._s[st.SUP_STATE], self._s[st.TUMBLED])
+
+    def supervisor_bits_of(self, i: int) -> int:
+        """Vehicle i's ``supervisor_bits`` entry, without building the whole array."""
+        self._check(i)
+        return supervisor_bits_one(float(self._s[st.SUP_STATE, i]), float(self._s[st.TUMBLED, i]))
 
     @property
     def crashed(self) -> npt.NDArray[np.bool_]:

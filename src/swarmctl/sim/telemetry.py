@@ -14,7 +14,7 @@ import numpy as np
 
 from swarmctl.errors import SwarmctlError
 from swarmctl.sim import state as st
-from swarmctl.sim.supervisor import supervisor_bits
+from swarmctl.sim.supervisor import supervisor_bits_one
 
 if TYPE_CHECKING:
     from swarmctl.sim.state import FloatArray, Tables
@@ -80,5 +80,5 @@ def read_log_variable(s: FloatArray, tables: Tables, i: int, name: str) -> float
     if name == "pm.batteryLevel":
         return float(battery_percent(s[st.VBAT_FILT, i : i + 1], tables)[0])
     if name == "supervisor.info":
-        return float(supervisor_bits(s[st.SUP_STATE, i : i + 1], s[st.TUMBLED, i : i + 1])[0])
+        return float(supervisor_bits_one(float(s[st.SUP_STATE, i]), float(s[st.TUMBLED, i])))
     raise SwarmctlError(f"sim: unknown log variable {name!r}")

@@ -51,6 +51,8 @@ __all__ = ["Completion", "DongleRegisters", "SimDongle", "UsbFailure"]
 
 #: Frames the IN endpoint holds before the oldest is dropped (a simplification, docs/radio.md).
 IN_FIFO_DEPTH = 8
+#: Distinct radio settings remembered (one per vehicle a dongle serves, normally).
+_SETTINGS_CACHE_SIZE = 64
 #: With libusb a timeout of 0 waits forever; an empty endpoint then answers like pyusb's default.
 _FOREVER_EMPTY_S = 1.0
 
@@ -117,6 +119,9 @@ class SimDongle:
         self.dropped_in_frames = 0
         self._in_fifo: deque[tuple[float, bytes]] = deque()
         self._busy_until = 0.0
+        # Every transaction needs the settings; they change only on a vendor request or an
+        # inline frame, so they are built once per distinct register combination.
+        self._settings_cache: dict[tuple[int, DataRate, int, int, int], RadioSettings] = {}
 
     # -- presence ----------------------------------------------------------------------------
 
@@ -262,9 +267,16 @@ class SimDongle:
 
     def _settings(self) -> RadioSettings:
         regs = self.registers
-        return RadioSettings(
-            regs.channel, regs.datarate, regs.address, regs.arc, self._ack_window_s()
-        )
+        key = (regs.channel, regs.datarate, regs.address, regs.arc, regs.ard)
+        settings = self._settings_cache.get(key)
+        if settings is None:
+            if len(self._settings_cache) >= _SETTINGS_CACHE_SIZE:
+                self._settings_cache.clear()  # a scan walks every channel: keep it bounded
+            settings = RadioSettings(
+                regs.channel, regs.datarate, regs.address, regs.arc, self._ack_window_s()
+            )
+            self._settings_cache[key] = settings
+        return settings
 
     def _can_transmit(self) -> bool:
         regs = self.registers
@@ -307,7 +319,7 @@ class SimDongle:
 
     def _unicast(self, packet: bytes, start: float) -> float:
         if not self._can_transmit():
-            self._push(start, RadioAck(False).encode())
+            self._push(start, _NO_ACK)
             return start
         result = self.radio.transmit(self._settings(), packet, start)
         done = start + result.duration_s
@@ -317,7 +329,7 @@ class SimDongle:
             result.retries if result.acked else 0,
             result.ack_payload,
         )
-        self._queue_result(result, done, status.encode(), RadioAck(False).encode())
+        self._queue_result(result, done, status.encode(), _NO_ACK)
         return done
 
     def _inline_out(self, data: bytes, start: float) -> float:
@@ -385,6 +397,9 @@ class SimDongle:
             return Completion(end, UsbFailure.OVERFLOW)
         return done
 
+
+#: The lone ``00`` of a legacy transaction whose retries all failed (crtp.md §1.3).
+_NO_ACK = RadioAck(False).encode()
 
 #: Requests after which the CR2 leaves inline mode (crtp.md §1.9).
 _LEAVES_INLINE_MODE = frozenset(

@@ -47,7 +47,8 @@ class LinkFaults:
 
     def in_burst(self, now: float) -> bool:
         """True while a burst-loss window is open."""
-        return any(start <= now < end for start, end in self.bursts)
+        bursts = self.bursts  # asked twice per radio attempt; usually there are none
+        return bool(bursts) and any(start <= now < end for start, end in bursts)
 
     def combined(self, other: LinkFaults) -> LinkFaults:
         """Both sets of faults at once: independent losses compound, latencies add."""

@@ -16,7 +16,7 @@ Pure computation with ``now`` arguments; the caller holds the lock that serialis
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from swarmctl.model import BROADCAST_ADDRESS, DataRate
@@ -41,11 +41,11 @@ class RadioSettings:
     address: int
     arc: int
     ack_window_s: float
+    pipe: RadioPipe = field(init=False, repr=False, compare=False)
+    """Channel, data rate and address as the air sees them (built once: every attempt asks)."""
 
-    @property
-    def pipe(self) -> RadioPipe:
-        """Channel, data rate and address as the air sees them."""
-        return RadioPipe(self.channel, self.datarate, self.address)
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "pipe", RadioPipe(self.channel, self.datarate, self.address))
 
 
 @dataclass(frozen=True, slots=True)
@@ -169,7 +169,7 @@ class Transceiver:
                 delay = max(delay, self._accept(peer, arrival))
         if (
             not answers
-            or any(a != answers[0] for a in answers)
+            or (len(answers) > 1 and any(a != answers[0] for a in answers))
             or len(answers[0]) > MAX_RADIO_PAYLOAD
         ):
             return _Attempt(None)

@@ -21,6 +21,7 @@ Pure arithmetic on numbers; no clock is read here.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 from swarmctl.model import DataRate
@@ -109,6 +110,7 @@ def timing_for(model: RadioModel) -> DongleTiming:
     return CR2_TIMING if model is RadioModel.CR2 else PA_TIMING
 
 
+@functools.cache  # three rates × 33 lengths, asked for on every attempt
 def on_air_s(datarate: DataRate, payload_bytes: int) -> float:
     """Air time of one ESB packet: preamble, 5-byte address, payload, 2-byte CRC, 9 control bits.
 

@@ -29,7 +29,7 @@ from swarmctl.flight.states import (
 from swarmctl.model import Alert, VehicleSnapshot
 from swarmctl.protocol import Rpyt, to_packet
 from swarmctl.radio.link import LinkState
-from swarmctl.recording.records import EventKind, EventRecord, TickRecord
+from swarmctl.recording.records import EventKind, EventRecord, TickRows
 from swarmctl.station.timing import LoopTimer
 
 if TYPE_CHECKING:
@@ -49,9 +49,14 @@ if TYPE_CHECKING:
 
 __all__ = ["ControlLoop"]
 
+#: One telemetry sample's battery voltage, roll, pitch and yaw (None where not logged).
+_Telemetry = tuple[float | None, float | None, float | None, float | None]
+
 #: Alerts kept for the UI.
 ALERT_HISTORY = 50
 _STOP_PACKET = to_packet(Rpyt.from_host(0.0, 0.0, 0.0, 0))
+#: Setpoints flown with the controller's RPYT command (a tuple: isinstance on a union is slower).
+_FLOWN = (PositionSetpoint, LevelDescendSetpoint)
 
 
 class ControlLoop:
@@ -83,6 +88,8 @@ class ControlLoop:
         self._last_seq = [-1] * len(self.vehicles)
         self._misses = [0] * len(self.vehicles)
         self._link_stats: list[LinkStatistics | None] = [None] * len(self.vehicles)
+        self._telemetry_seen: list[TelemetrySample | None] = [None] * len(self.vehicles)
+        self._telemetry_values: list[_Telemetry | None] = [None] * len(self.vehicles)
 
     # -- alerts and events ------------------------------------------------------------------
 
@@ -164,8 +171,8 @@ class ControlLoop:
         leader_pose = None if self.leader_body is None else mocap_latest(self.leader_body)
         self._gesture(now, leader_pose)
         poses = [mocap_latest(body) for body in self._bodies]
-        samples = [vehicle.sample for vehicle in self.vehicles]
-        vbat = [None if sample is None else sample.vbat_v for sample in samples]
+        telemetry = self._telemetry()
+        vbat = [None if values is None else values[0] for values in telemetry]
         result = self.pilot.tick(
             now,
             self._fresh_samples(poses),
@@ -183,11 +190,13 @@ class ControlLoop:
                 strict=True,
             )
         )
+        actions, states, setpoints = result.actions, result.states, result.setpoints
         for i, vehicle in enumerate(self.vehicles):
-            self.carry_out(now, i, result.actions[i])
+            if actions[i]:
+                self.carry_out(now, i, actions[i])
             pose = poses[i]
-            self._yaw_check(now, i, result.states[i], None if pose is None else pose.yaw_rad)
-            if isinstance(result.setpoints[i], PositionSetpoint | LevelDescendSetpoint):
+            self._yaw_check(now, i, states[i], None if pose is None else pose.yaw_rad)
+            if isinstance(setpoints[i], _FLOWN):
                 roll, pitch, yawrate, thrust = commands[i]
                 packet = to_packet(Rpyt.from_host(roll, pitch, yawrate, thrust))
             else:
@@ -196,9 +205,27 @@ class ControlLoop:
                 vehicle.link.set_setpoint(packet)
         compute_s = time.perf_counter() - started
         self.timer.record(now, deadline, now + compute_s)
-        self._record(now, result, period, compute_s, poses, samples, vbat, commands)
+        self._record(now, result, period, compute_s, poses, telemetry, commands)
         self.last_tick, self.last_tick_t = result, now
         return result
+
+    def _telemetry(self) -> list[_Telemetry | None]:
+        """Each vehicle's ``(vbat, roll, pitch, yaw)`` from its newest telemetry sample.
+
+        Read once per sample, not once per tick: telemetry comes at 10 Hz, and each reading is a
+        look-up and a conversion (``TelemetrySample`` properties).
+        """
+        seen, values = self._telemetry_seen, self._telemetry_values
+        for i, vehicle in enumerate(self.vehicles):
+            sample = vehicle.sample
+            if sample is not seen[i]:
+                seen[i] = sample
+                values[i] = (
+                    None
+                    if sample is None
+                    else (sample.vbat_v, sample.roll_deg, sample.pitch_deg, sample.yaw_deg)
+                )
+        return values
 
     def _fresh_samples(self, poses: Sequence[BodyPose | None]) -> list[PoseSample | None]:
         """Poses not seen by an earlier tick, as the pilot's samples (None: nothing new)."""
@@ -232,24 +259,30 @@ class ControlLoop:
         period: float,
         compute_s: float,
         poses: Sequence[BodyPose | None],
-        samples: Sequence[TelemetrySample | None],
-        vbat: Sequence[float | None],
+        telemetry: Sequence[_Telemetry | None],
         commands: Sequence[tuple[float, float, float, int]],
     ) -> None:
         terms = result.control.terms
         # One conversion per array per tick instead of twelve numpy scalar reads per vehicle.
-        p, i_terms, d = terms.p.tolist(), terms.i.tolist(), terms.d.tolist()
+        p_terms, i_terms, d_terms = terms.p.tolist(), terms.i.tolist(), terms.d.tolist()
         per_vehicle_us = compute_s * 1e6 / max(1, len(self.vehicles))
         period_ms = None if math.isnan(period) else period * 1e3
-        put = self.records.put_nowait
+        states, setpoints = result.states, result.setpoints
+        rows = []
+        sp_x: float | None
+        sp_y: float | None
+        sp_z: float | None
+        sp_yaw: float | None
         for i, vehicle in enumerate(self.vehicles):
             pose = poses[i]
-            setpoint = result.setpoints[i]
-            target = setpoint.target if isinstance(setpoint, PositionSetpoint) else None
-            sample = samples[i]
+            setpoint = setpoints[i]
+            readings = telemetry[i]
             link = self._link_stats[i]
-            roll, pitch, yawrate, thrust = commands[i]
-            p_i, i_i, d_i = p[i], i_terms[i], d[i]
+            p_v, i_v, d_v = p_terms[i], i_terms[i], d_terms[i]
+            if isinstance(setpoint, PositionSetpoint):
+                (sp_x, sp_y, sp_z), sp_yaw = setpoint.target, setpoint.yaw_deg
+            else:
+                sp_x = sp_y = sp_z = sp_yaw = None
             if pose is None:
                 x = y = z = yaw_deg = age_ms = seq = None
             else:
@@ -257,48 +290,30 @@ class ControlLoop:
                 yaw_deg = math.degrees(pose.yaw_rad)
                 age_ms = (now - pose.received_at) * 1e3
                 seq = pose.sequence
-            put(
-                TickRecord(
-                    t_s=now,
-                    vehicle=vehicle.name,
-                    state=result.states[i].name,
-                    x_m=x,
-                    y_m=y,
-                    z_m=z,
-                    yaw_deg=yaw_deg,
-                    sp_x_m=None if target is None else target[0],
-                    sp_y_m=None if target is None else target[1],
-                    sp_z_m=None if target is None else target[2],
-                    sp_yaw_deg=setpoint.yaw_deg if isinstance(setpoint, PositionSetpoint) else None,
-                    roll_cmd_deg=roll,
-                    pitch_cmd_deg=pitch,
-                    yawrate_cmd_dps=yawrate,
-                    thrust_cmd=thrust,
-                    vbat_V=vbat[i],
-                    ack_rate=None if link is None else link.ack_rate,
-                    latency_ms=None if link is None else link.latency_p95_ms,
-                    mocap_age_ms=age_ms,
-                    x_p_deg=p_i[0],
-                    x_i_deg=i_i[0],
-                    x_d_deg=d_i[0],
-                    y_p_deg=p_i[1],
-                    y_i_deg=i_i[1],
-                    y_d_deg=d_i[1],
-                    z_p_counts=p_i[2],
-                    z_i_counts=i_i[2],
-                    z_d_counts=d_i[2],
-                    yaw_p_dps=p_i[3],
-                    yaw_i_dps=i_i[3],
-                    yaw_d_dps=d_i[3],
-                    cf_roll_deg=None if sample is None else sample.roll_deg,
-                    cf_pitch_deg=None if sample is None else sample.pitch_deg,
-                    cf_yaw_deg=None if sample is None else sample.yaw_deg,
-                    yaw_offset_deg=vehicle.yaw_offset_deg,
-                    tick_period_ms=period_ms,
-                    compute_us=per_vehicle_us,
-                    mocap_seq=seq,
+            if readings is None:
+                vbat = cf_roll = cf_pitch = cf_yaw = None
+            else:
+                vbat, cf_roll, cf_pitch, cf_yaw = readings
+            # In TICK_COLUMNS order (tests/station/test_control_loop.py reads them back by name).
+            rows.append(
+                (
+                    now, vehicle.name, states[i].name,
+                    x, y, z, yaw_deg, sp_x, sp_y, sp_z, sp_yaw,
+                    *commands[i],  # roll_cmd_deg, pitch_cmd_deg, yawrate_cmd_dps, thrust_cmd
+                    vbat,
+                    None if link is None else link.ack_rate,
+                    None if link is None else link.latency_p95_ms,
+                    age_ms,
+                    p_v[0], i_v[0], d_v[0], p_v[1], i_v[1], d_v[1],  # x_p_deg … y_d_deg
+                    p_v[2], i_v[2], d_v[2], p_v[3], i_v[3], d_v[3],  # z_p_counts … yaw_d_dps
+                    cf_roll, cf_pitch, cf_yaw, vehicle.yaw_offset_deg,
+                    period_ms, per_vehicle_us,
+                    None, None,  # link_acked, link_retries: not known at the tick
+                    seq,
+                    None,  # mocap_skipped
                 )
-            )
+            )  # fmt: skip
+        self.records.put_nowait(TickRows(tuple(rows)))
 
     # -- snapshots --------------------------------------------------------------------------
 

@@ -103,13 +103,12 @@ class VehicleRuntime:
         than the check tolerates (a mis-assigned body or a broken gyro).
         """
         sample = self.sample
-        if sample is None or sample.yaw_deg is None or mocap_yaw_rad is None:
-            return False
-        if not math.isfinite(sample.yaw_deg):
+        reported = None if sample is None else sample.yaw_deg
+        if reported is None or mocap_yaw_rad is None or not math.isfinite(reported):
             return False
         if not airborne:
             # Re-synced every grounded tick: update the one check rather than rebuild it.
-            self.yaw_offset_deg = yaw_offset_deg(sample.yaw_deg, mocap_yaw_rad)
+            self.yaw_offset_deg = yaw_offset_deg(reported, mocap_yaw_rad)
             if self.yaw_check is None:
                 self.yaw_check = YawDisagreement(offset_deg=self.yaw_offset_deg)
             else:
@@ -117,7 +116,7 @@ class VehicleRuntime:
             return False
         if self.yaw_check is None:
             return False
-        return self.yaw_check.update(now, sample.yaw_deg, mocap_yaw_rad)
+        return self.yaw_check.update(now, reported, mocap_yaw_rad)
 
     # -- the task ---------------------------------------------------------------------------------
 

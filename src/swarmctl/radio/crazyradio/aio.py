@@ -35,7 +35,9 @@ class AsyncCrazyradio:
     ``inline=True`` runs each call directly on the event loop thread — for lockstep runs on a
     virtual-time loop, where a thread would let simulated time race ahead. Then
     ``device_time`` (the simulated dongle's clock) lets the loop catch up: after each call the
-    caller sleeps, in loop time, until the device's time.
+    caller sleeps, in loop time, until the device's time — or, on a loop with ``advance_to``
+    (``swarmctl.runtime.VirtualTimeLoop``), jumps there at once when nothing else would run
+    before that time, so a dongle's owner task can do several transactions in one turn.
     """
 
     def __init__(
@@ -86,7 +88,17 @@ class AsyncCrazyradio:
         if self._executor is not None:
             return await loop.run_in_executor(self._executor, call, self.radio)
         result = call(self.radio)
-        delay = self._device_time() - loop.time() if self._device_time is not None else 0.0
+        if self._device_time is None:
+            await asyncio.sleep(0)
+            return result
+        device_now = self._device_time()
+        delay = device_now - loop.time()
+        if delay > 0:
+            # A virtual-time loop can jump straight there when nothing else would run first:
+            # the same instant as the sleep, without its loop iterations.
+            advance_to: Callable[[float], bool] | None = getattr(loop, "advance_to", None)
+            if advance_to is not None and advance_to(device_now):
+                return result
         await asyncio.sleep(max(0.0, delay))
         return result
 

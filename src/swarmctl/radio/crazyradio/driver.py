@@ -63,6 +63,9 @@ DRAIN_TIMEOUT_MS = 1
 #: After an IN timeout the late reply may still be on its way: wait out a worst-case transaction.
 _STALE_TIMEOUT_MS = 20
 _MAX_DRAIN_FRAMES = 64
+#: What a failed vendor request is called in its error ("Crazyradio SET_RADIO_ADDRESS"), made
+#: once rather than for every request (most vehicle switches send one).
+_REQUEST_WHAT = {int(request): f"Crazyradio {request.name}" for request in VendorRequest}
 
 
 @dataclass(frozen=True, slots=True)
@@ -164,8 +167,10 @@ class Crazyradio:
 
     def _control(self, request: ControlRequest) -> bytes:
         device = self._live_device()
-        name = VendorRequest(request.request).name
-        with translated(f"Crazyradio {name}", self._present):
+        what = _REQUEST_WHAT.get(request.request)
+        if what is None:
+            what = f"Crazyradio {VendorRequest(request.request).name}"
+        with translated(what, self._present):
             self._counts["control_transfers"] += 1
             if request.is_in:
                 answer = device.ctrl_transfer(

@@ -1,0 +1,149 @@
+"""The cascaded ground loop of every vehicle as one compiled kernel (numba), in place.
+
+``CascadeController.step`` used to be ~60 NumPy calls; at about a microsecond each, whatever
+the swarm size, that was most of a small swarm's tick (``tools/bench/bench_station.py``). This
+kernel does the same arithmetic as scalar loops over vehicles and axes in one native call,
+reading gains from preallocated arrays and updating the PID state arrays in place. It is the
+Appendix A PID of ``pid.py`` (``VectorPid``, the NumPy reference that
+``tests/control/test_kernel.py`` cross-checks it against) inside the cascade of
+``controller.py``; see those modules for the why of each step.
+
+Everything here is plain arithmetic on arrays, so this module stays as pure as the rest of
+``control``; numba compiles it when this module is imported and caches the machine code next
+to this file (``cache=True``), keyed by this file's source, which holds the whole kernel.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any, cast
+
+import numba
+import numpy as np
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+__all__ = [
+    "GAIN_ROWS",
+    "HELD_ROWS",
+    "LIMIT_ROWS",
+    "STATE_ROWS",
+    "cascade_step",
+]
+
+#: Rows of the (GAIN_ROWS, N, 4) gain block, per channel.
+KP, KI, KD, I_LIMIT, OUT_LIMIT, D_TAU, WRAP_PERIOD, WRAP_INVERSE = range(8)
+GAIN_ROWS = 8
+#: Rows of the (LIMIT_ROWS, N) per-vehicle block: hover base, tilt clamp, yaw-rate clamp.
+HOVER, TILT_LIMIT, YAWRATE_LIMIT = range(3)
+LIMIT_ROWS = 3
+#: Rows of the (STATE_ROWS, N, 4) PID state block; PRIMED is 1.0 once a channel has a previous
+#: error to differentiate against.
+INTEG, PREV_ERROR, DERIV, PRIMED = range(4)
+STATE_ROWS = 4
+#: Rows of the (HELD_ROWS, N, 4) block of the last P, I, D terms and outputs (a channel with no
+#: new sample repeats them).
+HELD_P, HELD_I, HELD_D, HELD_OUT = range(4)
+HELD_ROWS = 4
+
+_DEG = 180.0 / math.pi
+_THRUST_MAX = 60000.0
+
+
+def _cascade_step(
+    gains: Any,
+    limits: Any,
+    state: Any,
+    held: Any,
+    was_active: Any,
+    positions: Any,
+    yaws_rad: Any,
+    setpoints: Any,
+    setpoint_yaws_deg: Any,
+    active: Any,
+    dt: Any,
+    commands: Any,
+    thrust: Any,
+    terms: Any,
+) -> None:
+    """One tick of every vehicle; outputs go to ``commands`` (roll, pitch, yawrate rows),
+    ``thrust`` and ``terms`` (p, i, d, output rows, zero for inactive vehicles)."""
+    n = positions.shape[0]
+    error = np.empty(4)
+    for v in range(n):
+        yaw = yaws_rad[v]
+        for axis in range(3):
+            error[axis] = setpoints[v, axis] - positions[v, axis]
+        yaw_error = setpoint_yaws_deg[v] - yaw * _DEG
+        error[3] = (yaw_error + 180.0) % 360.0 - 180.0
+        on = active[v] and math.isfinite(error[0] + error[1] + error[2] + error[3])
+        if not on:
+            if was_active[v]:  # restart cleanly when it becomes active again
+                for c in range(4):
+                    for row in range(STATE_ROWS):
+                        state[row, v, c] = 0.0
+                    for row in range(HELD_ROWS):
+                        held[row, v, c] = 0.0
+            was_active[v] = False
+            for c in range(4):
+                for row in range(HELD_ROWS):
+                    terms[row, v, c] = 0.0
+            commands[0, v] = commands[1, v] = commands[2, v] = 0.0
+            thrust[v] = 0
+            continue
+        was_active[v] = True
+        step_dt = dt[v]
+        if step_dt > 0.0:
+            for c in range(4):
+                e = error[c]
+                integ = state[INTEG, v, c] + e * step_dt
+                integ = min(max(integ, -gains[I_LIMIT, v, c]), gains[I_LIMIT, v, c])
+                delta = e - state[PREV_ERROR, v, c]
+                period = gains[WRAP_PERIOD, v, c]
+                if period > 0.0:
+                    delta = delta - period * np.rint(delta * gains[WRAP_INVERSE, v, c])
+                deriv = 0.0
+                if state[PRIMED, v, c] != 0.0:
+                    alpha = step_dt / (step_dt + gains[D_TAU, v, c])
+                    old = state[DERIV, v, c]
+                    deriv = old + alpha * (delta / step_dt - old)
+                p = gains[KP, v, c] * e
+                i = gains[KI, v, c] * integ
+                d = gains[KD, v, c] * deriv
+                limit = gains[OUT_LIMIT, v, c]
+                state[INTEG, v, c] = integ
+                state[PREV_ERROR, v, c] = e
+                state[DERIV, v, c] = deriv
+                state[PRIMED, v, c] = 1.0
+                held[HELD_P, v, c] = p
+                held[HELD_I, v, c] = i
+                held[HELD_D, v, c] = d
+                held[HELD_OUT, v, c] = min(max(p + i + d, -limit), limit)
+        for c in range(4):
+            for row in range(HELD_ROWS):
+                terms[row, v, c] = held[row, v, c]
+        toward_x, toward_y = held[HELD_OUT, v, 0], held[HELD_OUT, v, 1]
+        cos_yaw, sin_yaw = math.cos(yaw), math.sin(yaw)
+        tilt = limits[TILT_LIMIT, v]
+        commands[1, v] = min(max(toward_x * cos_yaw + toward_y * sin_yaw, -tilt), tilt)
+        commands[0, v] = min(max(toward_x * sin_yaw - toward_y * cos_yaw, -tilt), tilt)
+        # A CCW (positive) yaw error needs a CCW turn, a negative yawrate (sim.md §2.1).
+        rate = limits[YAWRATE_LIMIT, v]
+        commands[2, v] = min(max(-held[HELD_OUT, v, 3], -rate), rate)
+        counts = np.rint(limits[HOVER, v] + held[HELD_OUT, v, 2])
+        thrust[v] = int(min(max(counts, 0.0), _THRUST_MAX))
+
+
+#: The one signature: C-contiguous float64 blocks, bool flags, int64 thrust (``CascadeController``
+#: makes every argument so). Compiling for it eagerly, at import, keeps numba's first-call
+#: compile (about a second with a cold cache) out of the station's first control tick.
+_SIGNATURE = (
+    "void(f8[:, :, ::1], f8[:, ::1], f8[:, :, ::1], f8[:, :, ::1], b1[::1],"
+    " f8[:, ::1], f8[::1], f8[:, ::1], f8[::1], b1[::1], f8[::1],"
+    " f8[:, ::1], i8[::1], f8[:, :, ::1])"
+)
+
+#: ``cascade_step(gains, limits, state, held, was_active, positions, yaws_rad, setpoints,
+#: setpoint_yaws_deg, active, dt, commands, thrust, terms)``.
+cascade_step = cast("Callable[..., None]", numba.njit(_SIGNATURE, cache=True)(_cascade_step))

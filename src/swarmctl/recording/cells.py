@@ -1,0 +1,186 @@
+"""How one value becomes one CSV cell, and the compiled row formatters that do it in bulk.
+
+A column's :class:`Column` says how its cells are written (docs/csv-format.md "Cells");
+:func:`format_cell` is that rule for one cell, and :func:`cells_formatter` builds the
+function that writes a whole row of values with one ``%`` format per pattern of cell types —
+the same text, about three times faster than a ``format()`` call per cell
+(``tools/bench/bench_station.py``), which matters because the station writes ~40 cells per
+vehicle 100 times a second.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from operator import itemgetter
+from typing import Any, Literal
+
+__all__ = ["Column", "ColumnKind", "RowsCells", "cells_formatter", "format_cell", "format_float"]
+
+ColumnKind = Literal["float", "int", "bool", "text", "kind"]
+
+
+@dataclass(frozen=True, slots=True)
+class Column:
+    """How one record field is written: its unit, its resolution and what it means."""
+
+    kind: ColumnKind
+    unit: str
+    meaning: str
+    decimals: int = 0
+    """Digits after the decimal point for floats (6 for metres → 1 µm resolution)."""
+    optional: bool = True
+    """Whether the cell may be empty (the value was not known at that tick)."""
+
+
+def format_float(value: float, decimals: int) -> str:
+    """Write ``value`` with exactly ``decimals`` digits after the point (``0.500000``).
+
+    A value that rounds to zero loses its sign (``-0.000`` becomes ``0.000``) so that a sign
+    flip in the noise does not look like data; nan/inf are written ``nan``/``inf``/``-inf``.
+    This is the rule for one cell; rows are written by the compiled formatters below, which
+    produce the same text for every cell.
+    """
+    text = f"{value:.{decimals}f}"
+    if text[0] == "-" and not text.strip("-0."):
+        return text[1:]
+    return text
+
+
+def format_cell(value: object, column: Column) -> str:
+    """One value as its cell: empty for None, ``1``/``0`` for booleans, floats by ``column``."""
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "1" if value else "0"
+    if column.kind == "float" and isinstance(value, int | float):
+        return format_float(float(value), column.decimals)
+    if isinstance(value, enum.Enum):
+        return str(value.value)
+    return str(value)
+
+
+#: Most differently-typed rows a record class keeps a compiled plan for (a flight has a few:
+#: grounded, airborne, before/after the first telemetry); past it the cache starts afresh.
+_MAX_PLANS = 256
+
+#: Rows of cell values, each in column order → their CSV cells.
+RowsCells = Callable[[Sequence[tuple[Any, ...]]], list[tuple[str, ...]]]
+
+
+def _numeric_spec(value_type: type, column: Column) -> str | None:
+    """The ``%`` conversion that writes a value of this exact type as ``_format_cell`` would.
+
+    None for types the plan leaves to ``_format_cell`` (text, enums, floats outside float
+    columns, subclasses such as numpy scalars).
+    """
+    if value_type is bool:
+        return "%d"
+    if value_type is int:
+        return f"%.{column.decimals}f" if column.kind == "float" else "%d"
+    if value_type is float and column.kind == "float":
+        return f"%.{column.decimals}f"
+    return None
+
+
+def _pick(indices: Sequence[int]) -> Callable[[tuple[Any, ...]], tuple[Any, ...]]:
+    """``itemgetter`` that always returns a tuple (it returns a bare item for one index)."""
+    if len(indices) == 1:
+        (only,) = indices
+        return lambda values: (values[only],)
+    if not indices:
+        return lambda values: ()
+    return itemgetter(*indices)
+
+
+def _compile_plan(specs: tuple[tuple[str, Column], ...], types: tuple[type, ...]) -> RowsCells:
+    """The cells function for rows whose values have exactly these ``types``.
+
+    Every numeric cell goes through one precompiled ``"%.6f,%.3f,…," % values`` — for all the
+    rows given at once (one C call for a whole tick of ~40 cells per vehicle, instead of one
+    ``format()`` per cell); None cells are empty in that string already, and the few text
+    cells are put in after splitting it (they may hold commas, so they are never part of the
+    string that is split). Numeric text never holds a comma or a ``-`` after its first
+    character, so ``"-0.000,"`` found in it is exactly a cell that rounded to minus zero.
+    """
+    pattern: list[str] = []
+    numeric: list[int] = []
+    texts: list[int] = []
+    others: list[tuple[int, Column]] = []
+    negative_zeros: set[str] = set()
+    for index, ((_, column), value_type) in enumerate(zip(specs, types, strict=True)):
+        spec = None if value_type is type(None) else _numeric_spec(value_type, column)
+        pattern.append("" if spec is None else spec)
+        if spec is not None:
+            numeric.append(index)
+            if spec != "%d":
+                negative_zeros.add(format_float(-0.0, column.decimals).join("-,"))
+        elif value_type is str:
+            texts.append(index)  # a str is its own cell
+        elif value_type is not type(None):
+            others.append((index, column))
+    template = ",".join(pattern) + ","
+    width = len(pattern)
+    pick = _pick(numeric)
+    fixes = tuple((text, text[1:]) for text in sorted(negative_zeros))
+
+    def plan(rows: Sequence[tuple[Any, ...]]) -> list[tuple[str, ...]]:
+        if len(rows) == 1:
+            text = template % pick(rows[0])
+        else:
+            numbers: list[Any] = []
+            for values in rows:
+                numbers += pick(values)
+            text = (template * len(rows)) % tuple(numbers)
+        if "-0" in text:
+            for minus_zero, zero in fixes:
+                text = text.replace(minus_zero, zero)
+        cells = text.split(",")  # width cells per row, then the "" after the last comma
+        written: list[tuple[str, ...]] = []
+        start = 0
+        for values in rows:
+            row = cells[start : start + width]
+            start += width
+            for index in texts:
+                row[index] = values[index]
+            for index, column in others:
+                row[index] = format_cell(values[index], column)
+            written.append(tuple(row))
+        return written
+
+    return plan
+
+
+def cells_formatter(specs: tuple[tuple[str, Column], ...]) -> RowsCells:
+    """Build the function that writes rows of cell values (in column order) as CSV cells.
+
+    Formatting cells was the station's largest per-tick cost (~40 cells per vehicle per tick,
+    measured with ``tools/bench/bench_station.py``). The pattern of types (which cells are None,
+    floats, ints, text) repeats from tick to tick and from vehicle to vehicle, so each
+    pattern's plan is compiled once, and consecutive rows of one pattern are written together.
+    """
+    plans: dict[tuple[type, ...], RowsCells] = {}
+
+    def rows_cells(rows: Sequence[tuple[Any, ...]]) -> list[tuple[str, ...]]:
+        written: list[tuple[str, ...]] = []
+        group: list[tuple[Any, ...]] = []
+        group_plan: RowsCells | None = None
+        for values in rows:
+            types = tuple(map(type, values))
+            plan = plans.get(types)
+            if plan is None:
+                if len(plans) >= _MAX_PLANS:
+                    plans.clear()
+                plan = plans[types] = _compile_plan(specs, types)
+            if plan is group_plan:
+                group.append(values)
+                continue
+            if group_plan is not None:
+                written += group_plan(group)
+            group, group_plan = [values], plan
+        if group_plan is not None:
+            written += group_plan(group)
+        return written
+
+    return rows_cells
