@@ -197,6 +197,41 @@ def test_first_send_performs_the_setup_itself() -> None:
         client.send_setup(NOW)
 
 
+@pytest.mark.parametrize("tcp_only", [True, False])
+def test_a_batch_of_tracker_reports_is_the_same_bytes_as_one_call_each(tcp_only: bool) -> None:
+    reports = [
+        ("Tracker0", 0, (1.0, -2.0, 0.25), (0.0, 0.0, 0.6, 0.8)),
+        ("Tracker1", 3, (0.5, 0.5, 1.5), IDENTITY),
+        ("Tracker0", 1, (-0.1, 0.0, 0.0), (0.5, 0.5, 0.5, 0.5)),
+    ]
+    servers = []
+    for _ in range(2):
+        client, server = _pair(tcp_only=tcp_only)
+        if not tcp_only:  # lob mode with a known peer port: reports travel by UDP
+            client.send_setup(NOW, udp_address=("127.0.0.1", 47283))
+            _pump(client, server)
+            assert server.peer_udp_address == ("127.0.0.1", 47283)
+        servers.append(server)
+    one_by_one, batched = servers
+    for stamp in (NOW, NOW + 0.01):  # the first call also sends the setup dump
+        for device, sensor, pos, quat in reports:
+            one_by_one.send_tracker_report(device, sensor, pos, quat, stamp)
+        batched.send_tracker_reports(reports, stamp)
+    assert batched.data_to_send() == one_by_one.data_to_send()
+    datagrams = batched.datagrams_to_send()
+    assert datagrams == one_by_one.datagrams_to_send()
+    assert bool(datagrams) is not tcp_only
+    assert batched.statistics() == one_by_one.statistics()
+
+
+def test_a_batch_of_tracker_reports_refuses_what_one_report_refuses() -> None:
+    with pytest.raises(ProtocolError):
+        VrpnEndpoint().send_tracker_reports([("Tracker0", 0, (0.0,) * 3, IDENTITY)], NOW)
+    _client, server = _pair()
+    with pytest.raises(ProtocolError, match="Pos_Quat"):
+        server.send_tracker_reports([("Tracker0", 2**31, (0.0,) * 3, IDENTITY)], NOW)
+
+
 def test_reports_without_descriptions_are_dropped_and_counted() -> None:
     endpoint = _raw_connected()
     encoder = MessageEncoder()

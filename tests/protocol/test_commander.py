@@ -22,6 +22,7 @@ from swarmctl.protocol import (
     ZDistanceSetpoint,
     decode_generic_setpoint,
     manual_thrust_from_percent,
+    rpyt_packet,
     to_packet,
 )
 from tests.protocol.strategies import f32, i16, u16, u32
@@ -39,6 +40,22 @@ def test_rpyt_golden() -> None:
     assert record.encode().hex() == ONE + "000000c0" + "000000bf" + "1127"
     assert record.host_pitch == 2.0
     assert to_packet(record).encode()[0] == 0x3C  # port 3 ch 0 with cflib's 0x0C bits
+
+
+@given(f32, f32, f32, u16)
+def test_rpyt_packet_is_the_packet_of_the_host_record(
+    roll: float, pitch: float, yawrate: float, thrust: int
+) -> None:
+    packet = rpyt_packet(roll, pitch, yawrate, thrust)
+    assert packet == to_packet(Rpyt.from_host(roll, pitch, yawrate, thrust))
+    assert packet.encode() == to_packet(Rpyt.from_host(roll, pitch, yawrate, thrust)).encode()
+
+
+def test_rpyt_packet_rejects_what_the_record_rejects() -> None:
+    with pytest.raises(EncodeError):
+        rpyt_packet(0.0, 0.0, 0.0, 70000)
+    with pytest.raises(EncodeError):
+        rpyt_packet(1e39, 0.0, 0.0, 0)
 
 
 def test_rpyt_rejects_out_of_range_thrust() -> None:

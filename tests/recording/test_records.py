@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import csv
 import dataclasses
+import io
 import math
 import re
 from pathlib import Path
@@ -313,3 +315,30 @@ def test_tick_rows_write_exactly_what_their_records_write() -> None:
 def test_tick_rows_reject_a_row_of_the_wrong_width() -> None:
     with pytest.raises(ValueError, match=f"a tick row has {len(TICK_COLUMNS)} values, got 3"):
         TickRows(((1.0, "cf1", "HOVER"),))
+
+
+def _cell_values(column: Column) -> st.SearchStrategy[Any]:
+    """Values of every type a tick column may hold, including the awkward ones."""
+    if column.kind == "text":
+        return st.sampled_from(["cf1", "HOVER", "cf,2", 'say "hi"', "a\r\nb", "cf-0.000", "-0", ""])
+    if column.kind == "bool":
+        return st.none() | st.booleans()
+    if column.kind == "int":
+        return st.none() | st.integers(-(10**6), 10**6) | st.booleans()
+    tiny = st.floats(-(10.0**-column.decimals), 10.0**-column.decimals)
+    return st.none() | st.floats() | tiny | st.integers(-1000, 1000) | st.sampled_from([-0.0])
+
+
+_TICK_ROW = st.tuples(*(_cell_values(f.metadata["column"]) for f in dataclasses.fields(TickRecord)))
+
+
+@given(st.lists(_TICK_ROW, min_size=1, max_size=4))
+def test_tick_rows_text_is_what_csv_writer_writes_of_their_cells(
+    rows: list[tuple[Any, ...]],
+) -> None:
+    """The recorder buffers ``to_text``; the cells are the reference (csv quoting included)."""
+    tick_rows = TickRows(tuple(rows))
+    buffer = io.StringIO()
+    csv.writer(buffer).writerows(tick_rows.to_rows())
+    assert tick_rows.to_text() == buffer.getvalue()
+    assert "".join(TickRecord(*row).to_text() for row in rows) == buffer.getvalue()

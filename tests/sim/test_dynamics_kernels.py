@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import types
 
+import numba
 import numpy as np
+import numpy.typing as npt
 import pytest
 
 from swarmctl.sim import jit, kernel_params, state
+from swarmctl.sim.jit_entry import entry_point
 from swarmctl.sim.kernels import compiled_runner
 from swarmctl.sim.swarm import SimSwarm
 
@@ -176,3 +179,23 @@ def test_parameter_rows_are_a_contiguous_enumeration_and_all_filled() -> None:
     column = kernel_params.pack_column(PARAMS)
     assert not np.any(np.isnan(column))
     assert column[kernel_params.MOTOR_ALPHA] == pytest.approx(1 - np.exp(-0.001 / 0.05))
+
+
+def test_entry_point_calls_the_compiled_version_for_exactly_those_types() -> None:
+    @numba.njit
+    def add_and_sum(values: npt.NDArray[np.float64], k: int) -> float:
+        values += k
+        return float(values.sum())
+
+    assert add_and_sum(np.zeros(3), 1) == 3.0  # compiles the (float64[:], int64) version
+    fast = entry_point(add_and_sum, np.zeros(3), 1)
+    assert fast is not add_and_sum
+    values = np.ones(4)
+    assert fast(values, 2) == 12.0
+    assert values.tolist() == [3.0] * 4  # the same machine code: the array is changed in place
+    assert entry_point(add_and_sum, np.zeros(3), 1.5) is add_and_sum  # no float64 version yet
+
+    def plain(values: npt.NDArray[np.float64], k: int) -> float:
+        return float(values.sum()) + k
+
+    assert entry_point(plain, np.zeros(3), 1) is plain

@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from swarmctl.station.timing import LoopTimer
+from swarmctl.station.timing import LoopTimer, percentile_rows
 
 
 def test_regular_ticks_give_the_period_and_no_late_ticks() -> None:
@@ -56,3 +59,15 @@ def test_window_keeps_only_recent_samples() -> None:
 def test_rejects_nonsense() -> None:
     with pytest.raises(ValueError, match="period_s"):
         LoopTimer(0.0)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.lists(
+        st.floats(0.0, 1e3, allow_nan=False, allow_subnormal=False), min_size=2, max_size=60
+    ).filter(lambda v: len(v) % 2 == 0),
+    st.sampled_from([0.0, 1.0, 50.0, 95.0, 99.0, 100.0]),
+)
+def test_percentile_rows_is_numpys_linear_percentile(values: list[float], q: float) -> None:
+    samples = np.array(values).reshape(2, -1)
+    assert percentile_rows(samples, q) == np.percentile(samples, q, axis=1).tolist()

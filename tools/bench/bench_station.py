@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import bisect
+import collections
 import csv
 import io
 import sys
@@ -271,30 +272,72 @@ async def _fly(config: StationConfig, *, lockstep: bool, hover_s: float, log: Se
         return result.duration_s
 
 
+@dataclass(frozen=True, slots=True)
+class FrameUse:
+    """The first tick that used one mocap frame of one vehicle: when it came, when it left."""
+
+    tick_t: float
+    received_t: float
+    handed_t: float
+    """When the tick had handed every setpoint to its dongle's scheduler (tick start + compute)."""
+
+
+def frame_uses(rows: list[TickRecord], vehicle: str) -> list[FrameUse]:
+    """Per fresh frame of ``vehicle``, the tick that used it first (later ticks reuse it)."""
+    per_tick = collections.Counter(r.t_s for r in rows)
+    uses: list[FrameUse] = []
+    last_seq = None
+    for r in rows:
+        if r.vehicle != vehicle or r.mocap_age_ms is None or r.mocap_seq == last_seq:
+            continue
+        last_seq = r.mocap_seq
+        compute_s = (r.compute_us or 0.0) * per_tick[r.t_s] / 1e6
+        uses.append(FrameUse(r.t_s, r.t_s - r.mocap_age_ms / 1e3, r.t_s + compute_s))
+    return uses
+
+
+def _percentiles(name: str, values_ms: list[float]) -> str:
+    v = np.array(values_ms)
+    return (
+        f"    {name:<44} p50 {np.percentile(v, 50):6.3f} ms  p99 {np.percentile(v, 99):6.3f} ms"
+        f"  max {v.max():7.3f} ms  (n={len(v)})"
+    )
+
+
 def report_latency(hover_s: float) -> None:
+    """Frame received → handed to the scheduler → on the dongle, in a real-time sim flight.
+
+    Two stages, because they have different owners: the station (decode, wake, tick, compute)
+    and the dongle's queue (a PA carries one transaction per ≈2 ms, so the second vehicle of a
+    dongle waits for the first one's transfer: crtp.md §1, sim/usb_timing.py).
+    """
     config = load(CONFIG_PATH)
     log = SendLog({})
     ticks_csv = io.StringIO()
     asyncio.run(_fly(config, lockstep=False, hover_s=hover_s, log=log, ticks_csv=ticks_csv))
     ticks_csv.seek(0)
     rows = [TickRecord.from_row(row) for row in csv.DictReader(ticks_csv)]
-    addresses = {v.name: v.uri.address for v in config.vehicles}
-    latencies: list[float] = []
-    for name, address in addresses.items():
-        # Each tick's pose arrival time (tick time minus the pose's age); a setpoint sent at T
-        # carries the newest tick at or before T (ticks are synchronous, so it was submitted).
-        own = [r for r in rows if r.vehicle == name and r.mocap_age_ms is not None]
-        tick_t = [r.t_s for r in own]
-        received = [r.t_s - (r.mocap_age_ms or 0.0) / 1e3 for r in own]
-        for sent in log.sends.get(address, []):
+    station: list[float] = []
+    queued: list[float] = []
+    total: list[float] = []
+    for vehicle in config.vehicles:
+        uses = frame_uses(rows, vehicle.name)
+        station.extend((u.handed_t - u.received_t) * 1e3 for u in uses)
+        tick_t = [u.tick_t for u in uses]
+        sent_for: set[int] = set()
+        for sent in log.sends.get(vehicle.uri.address, []):
             k = bisect.bisect_right(tick_t, sent) - 1
-            if k >= 0:
-                latencies.append(sent - received[k])
-    values = np.array(latencies) * 1e3
-    print(f"(b) mocap frame received → setpoint handed to the dongle, real time, 4 vehicles,"
-          f" {len(values)} setpoints")  # fmt: skip
-    print(f"    p50 {np.percentile(values, 50):.3f} ms, p99 {np.percentile(values, 99):.3f} ms,"
-          f" max {values.max():.3f} ms")  # fmt: skip
+            if k < 0 or k in sent_for:
+                continue  # before the first frame, or a later send of the same setpoint
+            sent_for.add(k)
+            queued.append(max(0.0, sent - uses[k].handed_t) * 1e3)
+            total.append((sent - uses[k].received_t) * 1e3)
+    n = len(config.vehicles)
+    print(f"(b) latency of a mocap frame, real time, {n} vehicles on {len(config.radios)} dongles"
+          f" ({config.sim.dongle_model})")  # fmt: skip
+    print(_percentiles("received → handed to the scheduler (station)", station))
+    print(_percentiles("handed → on the dongle (RadioLink.send)", queued))
+    print(_percentiles("received → on the dongle (total)", total))
 
 
 # -- (c) lockstep speed ---------------------------------------------------------------------

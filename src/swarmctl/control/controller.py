@@ -62,13 +62,45 @@ class ControlOutput:
     shape (N,). ``terms`` holds (N, 4) arrays in ``AXES`` order; X/Y terms are in world axes
     (tilt toward world +x / +y, before the heading rotation), Z terms in thrust counts (without
     the hover base), yaw terms in deg/s with the mocap sign (CCW positive, before the negation).
+
+    All of them are views of ``packed``, the kernel's (N, ``kernel.OUT_COLS``) output: row
+    ``i`` is vehicle ``i``'s roll, pitch, yaw rate, thrust (as a float), its P, I, D terms in
+    flight-log order (x_p, x_i, x_d, y_p …) and its four channel outputs. The station reads
+    that block with one ``tolist()``; the named views are built only when asked for.
     """
 
-    roll: FloatArray
-    pitch: FloatArray
-    yawrate: FloatArray
-    thrust: npt.NDArray[np.int64]
-    terms: PidTerms
+    packed: FloatArray
+
+    @property
+    def roll(self) -> FloatArray:
+        """Roll command per vehicle, degrees."""
+        return self.packed[:, kernel.OUT_ROLL]
+
+    @property
+    def pitch(self) -> FloatArray:
+        """Pitch command per vehicle, degrees (+pitch accelerates +x)."""
+        return self.packed[:, kernel.OUT_PITCH]
+
+    @property
+    def yawrate(self) -> FloatArray:
+        """Yaw-rate command per vehicle, deg/s."""
+        return self.packed[:, kernel.OUT_YAWRATE]
+
+    @property
+    def thrust(self) -> npt.NDArray[np.int64]:
+        """Thrust command per vehicle, integer counts."""
+        return self.packed[:, kernel.OUT_THRUST].astype(np.int64)
+
+    @property
+    def terms(self) -> PidTerms:
+        """The P, I, D terms and clamped outputs, each (N, 4) in ``AXES`` order."""
+        packed, start, end = self.packed, kernel.OUT_TERMS, kernel.OUT_OUTPUT
+        return PidTerms(
+            p=packed[:, start:end:3],
+            i=packed[:, start + 1 : end : 3],
+            d=packed[:, start + 2 : end : 3],
+            output=packed[:, end : end + 4],
+        )
 
 
 class CascadeController:
@@ -164,35 +196,41 @@ class CascadeController:
             The commands and PID terms of this tick.
         """
         n = self.n
-        # One dtype and layout per argument, so numba compiles (and caches) one version.
         step_dt = np.asarray(dt, dtype=np.float64)
         step_dt = np.full(n, float(step_dt)) if step_dt.ndim == 0 else _vector(step_dt, n)
-        commands = np.empty((3, n))
-        thrust = np.empty(n, dtype=np.int64)
-        terms = np.empty((kernel.HELD_ROWS, n, 4))
-        kernel.cascade_step(
-            self._gains,
-            self._limits,
-            self._state,
-            self._held,
-            self._was_active,
-            np.ascontiguousarray(positions, dtype=np.float64).reshape(n, 3),
-            _vector(yaws_rad, n),
-            np.ascontiguousarray(setpoints, dtype=np.float64).reshape(n, 3),
-            _vector(setpoint_yaws_deg, n),
-            np.ascontiguousarray(active, dtype=np.bool_).reshape(n),
-            step_dt,
-            commands,
-            thrust,
-            terms,
+        inputs = np.empty((n, kernel.IN_COLS))
+        inputs[:, kernel.IN_X : kernel.IN_Z + 1] = np.asarray(positions, dtype=np.float64).reshape(
+            n, 3
         )
-        return ControlOutput(
-            roll=commands[0],
-            pitch=commands[1],
-            yawrate=commands[2],
-            thrust=thrust,
-            terms=PidTerms(p=terms[0], i=terms[1], d=terms[2], output=terms[3]),
-        )
+        inputs[:, kernel.IN_YAW] = _vector(yaws_rad, n)
+        inputs[:, kernel.IN_SP_X : kernel.IN_SP_Z + 1] = np.asarray(
+            setpoints, dtype=np.float64
+        ).reshape(n, 3)
+        inputs[:, kernel.IN_SP_YAW] = _vector(setpoint_yaws_deg, n)
+        inputs[:, kernel.IN_ACTIVE] = np.asarray(active, dtype=np.bool_).reshape(n)
+        inputs[:, kernel.IN_DT] = step_dt
+        return self.step_packed(inputs)
+
+    def step_packed(self, inputs: npt.ArrayLike) -> ControlOutput:
+        """``step`` with every input in one block: what the station's tick calls.
+
+        Args:
+            inputs: (N, ``kernel.IN_COLS``) rows (or N × IN_COLS values, flat) of position,
+                yaw (rad), position setpoint, yaw setpoint (deg), active (1.0/0.0) and dt,
+                in the ``kernel.IN_*`` column order, meaning what ``step``'s arguments mean.
+
+        Returns:
+            The commands and PID terms of this tick.
+        """
+        n = self.n
+        # One dtype and layout, so numba compiles (and caches) one version.
+        block = np.asarray(inputs, dtype=np.float64).reshape(n, kernel.IN_COLS)
+        if not block.flags.c_contiguous:
+            block = np.ascontiguousarray(block)
+        out = np.empty((n, kernel.OUT_COLS))
+        kernel.cascade_step(self._gains, self._limits, self._state, self._held, self._was_active,
+                            block, out)  # fmt: skip
+        return ControlOutput(out)
 
 
 def _vector(values: npt.ArrayLike, n: int) -> FloatArray:

@@ -27,7 +27,9 @@ if TYPE_CHECKING:
 __all__ = [
     "GAIN_ROWS",
     "HELD_ROWS",
+    "IN_COLS",
     "LIMIT_ROWS",
+    "OUT_COLS",
     "STATE_ROWS",
     "cascade_step",
 ]
@@ -46,6 +48,17 @@ STATE_ROWS = 4
 #: new sample repeats them).
 HELD_P, HELD_I, HELD_D, HELD_OUT = range(4)
 HELD_ROWS = 4
+#: Columns of the (N, IN_COLS) input block, one row per vehicle: measured position (m) and
+#: yaw (rad), position setpoint (m) and yaw setpoint (deg), active (1.0 or 0.0) and dt (s).
+IN_X, IN_Y, IN_Z, IN_YAW, IN_SP_X, IN_SP_Y, IN_SP_Z, IN_SP_YAW, IN_ACTIVE, IN_DT = range(10)
+IN_COLS = 10
+#: Columns of the (N, OUT_COLS) output block: roll, pitch, yaw rate and thrust (a whole number
+#: of counts), then P, I, D of each channel in ``AXES`` order (x_p, x_i, x_d, y_p, … the flight
+#: log's column order), then each channel's clamped output.
+OUT_ROLL, OUT_PITCH, OUT_YAWRATE, OUT_THRUST = range(4)
+OUT_TERMS = 4
+OUT_OUTPUT = OUT_TERMS + 12
+OUT_COLS = OUT_OUTPUT + 4
 
 _DEG = 180.0 / math.pi
 _THRUST_MAX = 60000.0
@@ -57,43 +70,40 @@ def _cascade_step(
     state: Any,
     held: Any,
     was_active: Any,
-    positions: Any,
-    yaws_rad: Any,
-    setpoints: Any,
-    setpoint_yaws_deg: Any,
-    active: Any,
-    dt: Any,
-    commands: Any,
-    thrust: Any,
-    terms: Any,
+    inputs: Any,
+    out: Any,
 ) -> None:
-    """One tick of every vehicle; outputs go to ``commands`` (roll, pitch, yawrate rows),
-    ``thrust`` and ``terms`` (p, i, d, output rows, zero for inactive vehicles)."""
-    n = positions.shape[0]
+    """One tick of every vehicle, from the rows of ``inputs`` into the rows of ``out`` (all
+    zero for inactive vehicles).
+
+    One block in and one out, rather than an array per quantity: the caller builds the input
+    from one flat list and reads the output with one ``tolist()``, and each NumPy conversion
+    costs about a microsecond whatever the swarm size (``tools/bench/bench_station.py``).
+    """
+    n = inputs.shape[0]
     error = np.empty(4)
     for v in range(n):
-        yaw = yaws_rad[v]
+        row = inputs[v]
+        yaw = row[IN_YAW]
         for axis in range(3):
-            error[axis] = setpoints[v, axis] - positions[v, axis]
-        yaw_error = setpoint_yaws_deg[v] - yaw * _DEG
+            error[axis] = row[IN_SP_X + axis] - row[IN_X + axis]
+        yaw_error = row[IN_SP_YAW] - yaw * _DEG
         error[3] = (yaw_error + 180.0) % 360.0 - 180.0
-        on = active[v] and math.isfinite(error[0] + error[1] + error[2] + error[3])
+        on = row[IN_ACTIVE] != 0.0 and math.isfinite(error[0] + error[1] + error[2] + error[3])
+        result = out[v]
         if not on:
             if was_active[v]:  # restart cleanly when it becomes active again
                 for c in range(4):
-                    for row in range(STATE_ROWS):
-                        state[row, v, c] = 0.0
-                    for row in range(HELD_ROWS):
-                        held[row, v, c] = 0.0
+                    for r in range(STATE_ROWS):
+                        state[r, v, c] = 0.0
+                    for r in range(HELD_ROWS):
+                        held[r, v, c] = 0.0
             was_active[v] = False
-            for c in range(4):
-                for row in range(HELD_ROWS):
-                    terms[row, v, c] = 0.0
-            commands[0, v] = commands[1, v] = commands[2, v] = 0.0
-            thrust[v] = 0
+            for k in range(OUT_COLS):
+                result[k] = 0.0
             continue
         was_active[v] = True
-        step_dt = dt[v]
+        step_dt = row[IN_DT]
         if step_dt > 0.0:
             for c in range(4):
                 e = error[c]
@@ -121,29 +131,28 @@ def _cascade_step(
                 held[HELD_D, v, c] = d
                 held[HELD_OUT, v, c] = min(max(p + i + d, -limit), limit)
         for c in range(4):
-            for row in range(HELD_ROWS):
-                terms[row, v, c] = held[row, v, c]
+            result[OUT_TERMS + 3 * c] = held[HELD_P, v, c]
+            result[OUT_TERMS + 3 * c + 1] = held[HELD_I, v, c]
+            result[OUT_TERMS + 3 * c + 2] = held[HELD_D, v, c]
+            result[OUT_OUTPUT + c] = held[HELD_OUT, v, c]
         toward_x, toward_y = held[HELD_OUT, v, 0], held[HELD_OUT, v, 1]
         cos_yaw, sin_yaw = math.cos(yaw), math.sin(yaw)
         tilt = limits[TILT_LIMIT, v]
-        commands[1, v] = min(max(toward_x * cos_yaw + toward_y * sin_yaw, -tilt), tilt)
-        commands[0, v] = min(max(toward_x * sin_yaw - toward_y * cos_yaw, -tilt), tilt)
+        result[OUT_PITCH] = min(max(toward_x * cos_yaw + toward_y * sin_yaw, -tilt), tilt)
+        result[OUT_ROLL] = min(max(toward_x * sin_yaw - toward_y * cos_yaw, -tilt), tilt)
         # A CCW (positive) yaw error needs a CCW turn, a negative yawrate (sim.md §2.1).
         rate = limits[YAWRATE_LIMIT, v]
-        commands[2, v] = min(max(-held[HELD_OUT, v, 3], -rate), rate)
+        result[OUT_YAWRATE] = min(max(-held[HELD_OUT, v, 3], -rate), rate)
         counts = np.rint(limits[HOVER, v] + held[HELD_OUT, v, 2])
-        thrust[v] = int(min(max(counts, 0.0), _THRUST_MAX))
+        result[OUT_THRUST] = min(max(counts, 0.0), _THRUST_MAX)
 
 
-#: The one signature: C-contiguous float64 blocks, bool flags, int64 thrust (``CascadeController``
-#: makes every argument so). Compiling for it eagerly, at import, keeps numba's first-call
-#: compile (about a second with a cold cache) out of the station's first control tick.
+#: The one signature: C-contiguous float64 blocks and bool flags (``CascadeController`` makes
+#: every argument so). Compiling for it eagerly, at import, keeps numba's first-call compile
+#: (about a second with a cold cache) out of the station's first control tick.
 _SIGNATURE = (
-    "void(f8[:, :, ::1], f8[:, ::1], f8[:, :, ::1], f8[:, :, ::1], b1[::1],"
-    " f8[:, ::1], f8[::1], f8[:, ::1], f8[::1], b1[::1], f8[::1],"
-    " f8[:, ::1], i8[::1], f8[:, :, ::1])"
+    "void(f8[:, :, ::1], f8[:, ::1], f8[:, :, ::1], f8[:, :, ::1], b1[::1], f8[:, ::1], f8[:, ::1])"
 )
 
-#: ``cascade_step(gains, limits, state, held, was_active, positions, yaws_rad, setpoints,
-#: setpoint_yaws_deg, active, dt, commands, thrust, terms)``.
+#: ``cascade_step(gains, limits, state, held, was_active, inputs, out)``.
 cascade_step = cast("Callable[..., None]", numba.njit(_SIGNATURE, cache=True)(_cascade_step))

@@ -139,18 +139,24 @@ class GuardSet:
             accepts (so a pose that is suddenly very old goes to FAILSAFE and on to EMERGENCY
             in the same tick).
         """
+        # link_lost, mocap_age_s, outside_geofence and tracking_error_m inlined: this runs for
+        # every vehicle every tick, and a Python call costs about as much as its arithmetic.
         flight = self.flight
         events: list[FlightEvent] = []
-        if link_lost(consecutive_misses, flight.link_lost_after):
+        if consecutive_misses >= flight.link_lost_after:
             events.append(LinkLost(consecutive_misses))
-        age = mocap_age_s(now, pose)
+        age = math.inf if pose is None else now - pose.t_s
         if age <= flight.mocap_hold_after_s and pose is not None:
-            if self.geofence.update(now, outside_geofence(flight.geofence, pose.position)):
-                events.append(GeofenceBreach(pose.position))
+            position = pose.position
+            (x0, y0, z0), (x1, y1, z1) = flight.geofence.min, flight.geofence.max
+            x, y, z = position
+            outside = not (x0 <= x <= x1 and y0 <= y <= y1 and z0 <= z <= z1)
+            if self.geofence.update(now, outside):
+                events.append(GeofenceBreach(position))
             if setpoint is None:
                 self.tracking.clear()
             else:
-                error = tracking_error_m(setpoint, pose.position)
+                error = math.dist(setpoint, position)
                 if self.tracking.update(now, error > flight.max_tracking_error_m):
                     events.append(TrackingErrorTooLarge(error))
             events.append(_FRESH)

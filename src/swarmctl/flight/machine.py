@@ -112,6 +112,14 @@ TRANSITIONS: dict[tuple[FlightState, type[FlightEvent]], FlightState] = {
     **{(state, LowBattery): S.LANDING for state in (S.TAKEOFF, S.HOVER, S.GOTO, S.FOLLOW)},
 }
 
+#: The event types each state's row of the table accepts, looked up once per state change
+#: rather than hashing a ``(state, type)`` pair (an ``Enum`` hashes in Python) for every guard
+#: report of every vehicle of every tick.
+_ACCEPTS: dict[FlightState, frozenset[type[FlightEvent]]] = {
+    state: frozenset(kind for (source, kind) in TRANSITIONS if source is state)
+    for state in FlightState
+}
+
 #: FAILSAFE thrust as a fraction of the hover base: ≈3 % under hover is ≈0.3 m/s² of descent
 #: for a 29 g vehicle (sim.md §1.8 slope), so in the ``mocap_land_after_s`` = 1 s before the
 #: motors stop it sinks ≈15 cm instead of dropping.
@@ -125,6 +133,9 @@ ARRIVE_TOLERANCE_M = 0.1
 FLOOR_TIMEOUT_S = 3.0
 
 _OFF = OffSetpoint()
+# Members for the per-tick paths: ``FlightState.X`` is a class attribute look-up that costs
+# ~0.1 µs every time (Python 3.11 enums), several per vehicle per tick.
+_HOVER, _TAKEOFF, _LANDING, _GOTO, _FAILSAFE = S.HOVER, S.TAKEOFF, S.LANDING, S.GOTO, S.FAILSAFE
 _NOWHERE = (math.nan, math.nan, math.nan)
 
 _EMERGENCY_REASONS: dict[type[FlightEvent], str] = {
@@ -162,6 +173,7 @@ class FlightMachine:
         self.flight = flight
         self.failsafe_thrust = round(hover_thrust * FAILSAFE_THRUST_FACTOR)
         self._state = FlightState.GROUNDED
+        self._accepts = _ACCEPTS[self._state]
         self._plan: Plan = NoPlan()
         self._yaw_deg = 0.0
         self._guards = GuardSet(flight)
@@ -235,6 +247,7 @@ class FlightMachine:
         new = TRANSITIONS[(old, type(event))]
         plan, yaw_deg, actions = self._entry(new, event, now)
         self._state = new  # the only assignment of a flight state in the code base
+        self._accepts = _ACCEPTS[new]
         self._plan = plan
         self._yaw_deg = yaw_deg
         if new is not old:
@@ -357,43 +370,65 @@ class FlightMachine:
             vbat_v: the newest battery voltage, if known.
             leader: the leader body's position this tick (FOLLOW only), None if not tracked.
         """
+        return MachineTick(*self.tick(now, pose, consecutive_misses, vbat_v, leader))
+
+    def tick(
+        self,
+        now: float,
+        pose: PoseSample | None,
+        consecutive_misses: int,
+        vbat_v: float | None,
+        leader: Vec3 | None,
+    ) -> tuple[Setpoint, tuple[Action, ...]]:
+        """``update`` as a plain ``(setpoint, actions)`` pair: what ``SwarmPilot`` calls.
+
+        The same steps, minus one record per vehicle per tick, and the plan's target is
+        computed once when neither an event nor the follow plan replaced the plan.
+        """
         if pose is not None and (self._pose is None or pose.t_s >= self._pose.t_s):
             self._pose = pose
         self._misses = consecutive_misses
         actions: list[Action] = []
-        target = self._plan.target_at(now)
+        plan = self._plan
+        target = plan.target_at(now)
         for guard_event in self._guards.evaluate(
             now, self._pose, target, consecutive_misses, vbat_v
         ):
             event = guard_event
-            resume = self._resume_target
-            if isinstance(event, MocapFresh) and self._state is S.FAILSAFE and resume is not None:
-                event = MocapResumed(resume)
-            if isinstance(event, LowBattery):
+            kind = type(event)
+            if kind is MocapFresh and self._state is _FAILSAFE:
+                resume = self._resume_target
+                if resume is not None:
+                    event = MocapResumed(resume)
+                    kind = MocapResumed
+            elif kind is LowBattery:
                 self._battery_low = True
-            if (self._state, type(event)) in TRANSITIONS:
+            if kind in self._accepts:
                 actions.extend(self._fire(event, now))
         progress = self._progress(now)
         if progress is not None:
             actions.extend(self._fire(progress, now))
-        plan = self._plan
-        if isinstance(plan, FollowPlan):
+        if isinstance(self._plan, FollowPlan):
             speed = self.flight.goto_max_speed_mps
-            self._plan = plan.advanced(now, leader, speed, self.flight.geofence)
-        return MachineTick(self.setpoint(now), tuple(actions))
+            self._plan = self._plan.advanced(now, leader, speed, self.flight.geofence)
+        if self._plan is not plan:
+            target = self._plan.target_at(now)
+        return self._setpoint(target), tuple(actions)
 
     def _progress(self, now: float) -> FlightEvent | None:
-        """The progress event due at ``now``, if any."""
+        """The progress event due at ``now``, if any (none in HOVER: the common case first)."""
         plan, pose, state = self._plan, self._pose, self._state
+        if state is _HOVER:
+            return None
         fresh = pose is not None and mocap_age_s(now, pose) <= self.flight.mocap_hold_after_s
-        if state is S.TAKEOFF and isinstance(plan, RampPlan) and plan.ramp.done(now):
+        if state is _TAKEOFF and isinstance(plan, RampPlan) and plan.ramp.done(now):
             return TakeoffDone()
-        if state is S.LANDING and isinstance(plan, DescentPlan):
+        if state is _LANDING and isinstance(plan, DescentPlan):
             if fresh and pose is not None and pose.position[2] < self.flight.cutoff_height_m:
                 return Landed()
             if now >= plan.descent.floor_t + FLOOR_TIMEOUT_S:
                 return Landed()
-        if state is S.GOTO and isinstance(plan, MovePlan) and plan.move.done(now) and fresh:
+        if state is _GOTO and isinstance(plan, MovePlan) and plan.move.done(now) and fresh:
             assert pose is not None
             if math.dist(pose.position, plan.move.target) <= ARRIVE_TOLERANCE_M:
                 return Arrived()
@@ -401,9 +436,12 @@ class FlightMachine:
 
     def setpoint(self, now: float) -> Setpoint:
         """The setpoint kind the vehicle should get at ``now``."""
-        if self._state is S.FAILSAFE:
+        return self._setpoint(self._plan.target_at(now))
+
+    def _setpoint(self, target: Vec3 | None) -> Setpoint:
+        """The setpoint kind for the current plan's ``target`` at this tick."""
+        if self._state is _FAILSAFE:
             return LevelDescendSetpoint(self.failsafe_thrust)
-        target = self._plan.target_at(now)
         if target is None:
             return _OFF
         last = self._last_setpoint

@@ -20,6 +20,14 @@ import numpy as np
 import numpy.typing as npt
 
 from swarmctl.control.controller import CascadeController, ControlOutput
+from swarmctl.control.kernel import (
+    IN_COLS,
+    IN_DT,
+    OUT_PITCH,
+    OUT_ROLL,
+    OUT_THRUST,
+    OUT_YAWRATE,
+)
 from swarmctl.flight.machine import FlightMachine
 from swarmctl.flight.states import (
     Action,
@@ -45,6 +53,8 @@ __all__ = ["NOMINAL_DT_S", "PilotTick", "SwarmPilot"]
 NOMINAL_DT_S = 0.01
 
 _ORIGIN: Vec3 = (0.0, 0.0, 0.0)
+#: The input row of a vehicle the controller does not fly this tick (inactive, dt 0).
+_IDLE_ROW = (0.0,) * IN_COLS
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -54,28 +64,46 @@ class PilotTick:
     ``roll``/``pitch`` (deg), ``yawrate`` (deg/s) and ``thrust`` (counts) are (N,) arrays in the
     order of the vehicles given to ``SwarmPilot`` — exactly what each vehicle's RPYT setpoint
     should carry (sim.md §2.1 convention). ``actions[i]`` are vehicle i's actions of this tick.
+
+    ``packed`` is the controller's output block (``ControlOutput.packed``) with the FAILSAFE
+    overrides applied: its first four columns are those commands, the next twelve the PID
+    terms in flight-log order. The station reads it with one ``tolist()``; the arrays above are
+    views of it, built when asked for.
     """
 
     t_s: float
     states: tuple[FlightState, ...]
     setpoints: tuple[Setpoint, ...]
     actions: tuple[tuple[Action, ...], ...]
-    roll: FloatArray
-    pitch: FloatArray
-    yawrate: FloatArray
-    thrust: npt.NDArray[np.int64]
+    packed: FloatArray
     control: ControlOutput
     dt: FloatArray
     """The controller dt used per vehicle (0: no new sample, last command repeated)."""
 
+    @property
+    def roll(self) -> FloatArray:
+        """Roll command per vehicle, degrees."""
+        return self.packed[:, OUT_ROLL]
+
+    @property
+    def pitch(self) -> FloatArray:
+        """Pitch command per vehicle, degrees."""
+        return self.packed[:, OUT_PITCH]
+
+    @property
+    def yawrate(self) -> FloatArray:
+        """Yaw-rate command per vehicle, deg/s."""
+        return self.packed[:, OUT_YAWRATE]
+
+    @property
+    def thrust(self) -> npt.NDArray[np.int64]:
+        """Thrust command per vehicle, integer counts."""
+        return self.packed[:, OUT_THRUST].astype(np.int64)
+
     def command(self, index: int) -> tuple[float, float, float, int]:
         """Vehicle ``index``'s ``(roll, pitch, yawrate, thrust)`` as plain Python numbers."""
-        return (
-            float(self.roll[index]),
-            float(self.pitch[index]),
-            float(self.yawrate[index]),
-            int(self.thrust[index]),
-        )
+        roll, pitch, yawrate, thrust = self.packed[index, :4].tolist()
+        return (roll, pitch, yawrate, int(thrust))
 
 
 class SwarmPilot:
@@ -149,69 +177,56 @@ class SwarmPilot:
         setpoints: list[Setpoint] = []
         actions: list[tuple[Action, ...]] = []
         states: list[FlightState] = []
-        # Plain lists, turned into arrays once: numpy row assignment costs ~1 µs per call.
-        targets: list[Vec3] = []
-        target_yaws: list[float] = []
-        active: list[bool] = []
-        dt: list[float] = []
+        # The controller's input rows as one flat list (kernel.IN_* order), turned into one
+        # array: a NumPy conversion costs ~1 µs per call, whatever its size.
+        inputs: list[float] = []
+        level: list[int] = []
         last_sample_t = self._last_sample_t
+        positions, yaws = self._positions, self._yaws
         for i, machine in enumerate(self.machines):
-            result = machine.update(
-                now, poses[i], consecutive_misses=misses[i], vbat_v=volts[i], leader=leader
-            )
-            setpoint = result.setpoint
+            setpoint, tick_actions = machine.tick(
+                now, poses[i], misses[i], volts[i], leader
+            )  # fmt: skip
             setpoints.append(setpoint)
-            actions.append(result.actions)
+            actions.append(tick_actions)
             states.append(machine.state)
             pose = machine.pose
-            if pose is None or not isinstance(setpoint, PositionSetpoint):
+            if pose is None or type(setpoint) is not PositionSetpoint:
                 last_sample_t[i] = math.nan
-                targets.append(_ORIGIN)
-                target_yaws.append(0.0)
-                active.append(False)
-                dt.append(0.0)
+                inputs += _IDLE_ROW
+                if type(setpoint) is LevelDescendSetpoint:
+                    level.append(i)
                 continue
-            targets.append(setpoint.target)
-            target_yaws.append(setpoint.yaw_deg)
-            active.append(True)
             last = last_sample_t[i]
             if math.isnan(last):
-                dt.append(NOMINAL_DT_S)
+                dt = NOMINAL_DT_S
             elif pose.t_s > last:
-                dt.append(pose.t_s - last)
+                dt = pose.t_s - last
             else:
-                dt.append(0.0)  # no new sample: dt 0 repeats the last command
-                continue
-            last_sample_t[i] = pose.t_s
-            self._positions[i] = pose.position
-            self._yaws[i] = pose.yaw_rad
-        step_dt = np.array(dt)
-        control = self.controller.step(
-            np.array(self._positions),
-            np.array(self._yaws),
-            np.array(targets),
-            np.array(target_yaws),
-            np.array(active),
-            step_dt,
-        )
-        roll, pitch, yawrate, thrust = control.roll, control.pitch, control.yawrate, control.thrust
-        level = [i for i, sp in enumerate(setpoints) if isinstance(sp, LevelDescendSetpoint)]
+                dt = 0.0  # no new sample: dt 0 repeats the last command
+            if dt:
+                last_sample_t[i] = pose.t_s
+                positions[i] = pose.position
+                yaws[i] = pose.yaw_rad
+            inputs += positions[i]
+            inputs.append(yaws[i])
+            inputs += setpoint.target
+            inputs += (setpoint.yaw_deg, 1.0, dt)
+        block = np.fromiter(inputs, np.float64, len(inputs)).reshape(n, IN_COLS)
+        control = self.controller.step_packed(block)
+        packed = control.packed
         if level:
-            roll, pitch, yawrate, thrust = roll.copy(), pitch.copy(), yawrate.copy(), thrust.copy()
+            packed = packed.copy()
             for i in level:
                 descend = setpoints[i]
                 assert isinstance(descend, LevelDescendSetpoint)
-                roll[i] = pitch[i] = yawrate[i] = 0.0
-                thrust[i] = descend.thrust
+                packed[i, OUT_ROLL : OUT_THRUST + 1] = (0.0, 0.0, 0.0, descend.thrust)
         return PilotTick(
             t_s=now,
             states=tuple(states),
             setpoints=tuple(setpoints),
             actions=tuple(actions),
-            roll=roll,
-            pitch=pitch,
-            yawrate=yawrate,
-            thrust=thrust,
+            packed=packed,
             control=control,
-            dt=step_dt,
+            dt=block[:, IN_DT],
         )

@@ -34,12 +34,14 @@ peer's names back as our own registrations: nothing on the wire depends on it.
 from __future__ import annotations
 
 import enum
+import struct
 from typing import TYPE_CHECKING
 
 from swarmctl.errors import DecodeError, ProtocolError
 from swarmctl.mocap.codec_events import CookieReceived, EndpointStatistics, Event, MalformedMessage
 from swarmctl.mocap.codec_outbox import OutgoingQueue
 from swarmctl.mocap.codec_payloads import (
+    POS_QUAT_STRUCT,
     AccelerationPayload,
     PosQuatPayload,
     TextPayload,
@@ -60,7 +62,7 @@ from swarmctl.mocap.codec_wire import (
 )
 
 if TYPE_CHECKING:
-    from collections.abc import Mapping
+    from collections.abc import Iterable, Mapping
 
     from swarmctl.mocap.codec_payloads import Quat
     from swarmctl.model import Vec3
@@ -249,6 +251,32 @@ class VrpnEndpoint:
         """
         payload = PosQuatPayload(sensor, pos, quat).encode()
         self._send(device, POS_QUAT_TYPE, payload, now, reliable=False)
+
+    def send_tracker_reports(
+        self, reports: Iterable[tuple[str, int, Vec3, Quat]], now: float
+    ) -> None:
+        """Queue one frame's Pos_Quat reports ``(device, sensor, pos, quat)``, all at ``now``.
+
+        The same messages as ``send_tracker_report`` for each, in order: a server sends every
+        body of a frame at once, so the connection check and the timestamp split are done once
+        and the payloads are packed without a record each (100 Hz × bodies × connections).
+
+        Raises:
+            ProtocolError: not CONNECTED, or a value does not fit the wire format.
+        """
+        self._require_connected()
+        sec, usec = split_timestamp(now)
+        if not self._setup_sent:
+            self._setup_sent = True
+            self._outbox.announce(sec, usec)
+        by_udp = self._router.peer_udp_address is not None
+        queue, pack = self._outbox.queue, POS_QUAT_STRUCT.pack
+        for device, sensor, (x, y, z), (qx, qy, qz, qw) in reports:
+            try:
+                payload = pack(sensor, sensor, x, y, z, qx, qy, qz, qw)
+            except struct.error as exc:
+                raise ProtocolError(f"Pos_Quat fields do not fit the wire format: {exc}") from exc
+            queue(sec, usec, device, POS_QUAT_TYPE, payload, by_udp=by_udp)
 
     def send_velocity(
         self, device: str, sensor: int, velocity: Vec3, quat: Quat, dt: float, now: float

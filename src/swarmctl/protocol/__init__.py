@@ -20,6 +20,7 @@ from swarmctl.protocol.commander import (
     Rpyt,
     StopSetpoint,
     manual_thrust_from_percent,
+    rpyt_packet,
 )
 from swarmctl.protocol.high_level import (
     ALL_GROUPS,
@@ -381,6 +382,7 @@ __all__ = [
     "manual_thrust_from_percent",
     "pack_external_poses",
     "pack_external_positions",
+    "rpyt_packet",
     "stamp_link_bits",
     "to_packet",
     "toc_crc",

@@ -18,6 +18,7 @@ from typing import ClassVar
 
 from swarmctl.errors import DecodeError, EncodeError
 from swarmctl.protocol._wire import expect_byte, pack, unpack
+from swarmctl.protocol.packet import CrtpPacket
 from swarmctl.protocol.ports import (
     CommanderChannel,
     GenericSetpointChannel,
@@ -32,6 +33,7 @@ __all__ = [
     "Rpyt",
     "StopSetpoint",
     "manual_thrust_from_percent",
+    "rpyt_packet",
 ]
 
 # Legacy RPYT, port 3 ch 0: float roll, float pitch, float yawrate, u16 thrust (crtp.md §4.1).
@@ -93,6 +95,20 @@ class Rpyt:
         """
         roll, pitch, yawrate, thrust = unpack(_RPYT, data, "RPYT")
         return cls(roll, pitch, yawrate, thrust)
+
+
+def rpyt_packet(roll: float, pitch: float, yawrate: float, thrust: int) -> CrtpPacket:
+    """``to_packet(Rpyt.from_host(roll, pitch, yawrate, thrust))``, without the record.
+
+    The same bytes (cflib's convention: the wire pitch is ``-pitch``); the ground station
+    sends one per vehicle per control tick, and the intermediate frozen record was about a
+    third of that packet's cost (``tools/bench/bench_station.py``).
+
+    Raises:
+        EncodeError: when thrust is not 0-65535 or a float overflows f32.
+    """
+    data = pack(_RPYT, roll, -pitch, yawrate, thrust, what="RPYT")
+    return CrtpPacket(Port.COMMANDER, CommanderChannel.SETPOINT, data)
 
 
 @dataclass(frozen=True, slots=True)

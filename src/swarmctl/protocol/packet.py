@@ -98,8 +98,11 @@ class CrtpPacket:
     down: bool = True
 
     def __post_init__(self) -> None:
-        check_range(self.channel, 0, 3, "CRTP channel")
-        check_payload(self.data, f"CRTP packet on port {self.port}")
+        # The checks' calls and message only when they fail: every packet built runs this.
+        if not 0 <= self.channel <= 3:
+            check_range(self.channel, 0, 3, "CRTP channel")
+        if len(self.data) > MAX_DATA:
+            check_payload(self.data, f"CRTP packet on port {self.port}")
 
     @property
     def header(self) -> int:

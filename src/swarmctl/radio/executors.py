@@ -53,8 +53,9 @@ class LoopClock:
 
     def sleep_until(self, deadline: float) -> None:
         """Charge the calling task up to ``deadline`` (no blocking: the loop sleeps it off)."""
-        if deadline > self.now():
-            self._ahead.set(deadline)
+        ahead = self._ahead
+        if deadline > ahead.get() and deadline > self._loop_time():
+            ahead.set(deadline)
 
 
 @dataclass(frozen=True, slots=True)

@@ -10,13 +10,26 @@ vehicle 100 times a second.
 
 from __future__ import annotations
 
+import csv
 import enum
+import io
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from operator import itemgetter
 from typing import Any, Literal
 
-__all__ = ["Column", "ColumnKind", "RowsCells", "cells_formatter", "format_cell", "format_float"]
+__all__ = [
+    "Column",
+    "ColumnKind",
+    "RowsCells",
+    "RowsText",
+    "cells_formatter",
+    "csv_text",
+    "format_cell",
+    "format_float",
+    "lines_formatter",
+]
 
 ColumnKind = Literal["float", "int", "bool", "text", "kind"]
 
@@ -67,6 +80,39 @@ _MAX_PLANS = 256
 
 #: Rows of cell values, each in column order → their CSV cells.
 RowsCells = Callable[[Sequence[tuple[Any, ...]]], list[tuple[str, ...]]]
+#: Rows of cell values, each in column order → their CSV lines, as one string.
+RowsText = Callable[[Sequence[tuple[Any, ...]]], str]
+
+#: The line ending ``csv.writer`` ends every row with (the ``excel`` dialect).
+_LINE_END = "\r\n"
+#: Characters that make ``csv.writer`` (``QUOTE_MINIMAL``) quote a cell.
+_QUOTED = (",", '"', "\r", "\n")
+#: Text cells a lines formatter remembers as plain or not (a flight has a handful: vehicle
+#: names and state names); the memory starts afresh past this many.
+_MAX_PLAIN_CACHE = 4096
+
+
+def csv_text(rows: Sequence[Sequence[str]]) -> str:
+    """Rows of cells as ``csv.writer`` writes them (quoted where needed, CRLF line ends)."""
+    buffer = io.StringIO()
+    csv.writer(buffer).writerows(rows)
+    return buffer.getvalue()
+
+
+def _plain_test() -> Callable[[str], bool]:
+    """A memoised test: True when a text cell goes into a line as it is — ``csv.writer``
+    would not quote it, and the minus-zero fix (``_MINUS_ZERO``) cannot touch it."""
+    known: dict[str, bool] = {}
+
+    def plain(text: str) -> bool:
+        verdict = known.get(text)
+        if verdict is None:
+            if len(known) >= _MAX_PLAIN_CACHE:
+                known.clear()
+            verdict = known[text] = "-0" not in text and not any(c in text for c in _QUOTED)
+        return verdict
+
+    return plain
 
 
 def _numeric_spec(value_type: type, column: Column) -> str | None:
@@ -150,6 +196,99 @@ def _compile_plan(specs: tuple[tuple[str, Column], ...], types: tuple[type, ...]
         return written
 
     return plan
+
+
+def _compile_lines_plan(
+    specs: tuple[tuple[str, Column], ...],
+    types: tuple[type, ...],
+    cells: RowsCells,
+    plain: Callable[[str], bool],
+) -> RowsText:
+    """The lines function for rows whose values have exactly these ``types``.
+
+    The same ``%`` format as ``_compile_plan``, with the text cells put in by ``%s`` and the
+    CSV line ends written by the format itself: no splitting into cells and joining again
+    (the sink's ``csv.writer`` used to cost half as much as formatting the row). Rows whose text
+    cells are not plain (they need quoting, or hold a ``-0``), and rows with other cell types
+    (enums, numpy scalars), are written cell by cell through ``csv.writer`` instead.
+    """
+    pattern: list[str] = []
+    picked: list[int] = []
+    texts: list[int] = []
+    for index, ((_, column), value_type) in enumerate(zip(specs, types, strict=True)):
+        if value_type is type(None):
+            pattern.append("")
+            continue
+        spec = _numeric_spec(value_type, column)
+        if spec is None and value_type is not str:
+            return lambda rows: csv_text(cells(rows))
+        if spec is None:
+            spec = "%s"
+            texts.append(index)
+        pattern.append(spec)
+        picked.append(index)
+    template = ",".join(pattern) + _LINE_END
+    pick = _pick(picked)
+
+    def plan(rows: Sequence[tuple[Any, ...]]) -> str:
+        for values in rows:
+            for index in texts:
+                if not plain(values[index]):
+                    return csv_text(cells(rows))
+        if len(rows) == 1:
+            text = template % pick(rows[0])
+        else:
+            numbers: list[Any] = []
+            for values in rows:
+                numbers += pick(values)
+            text = (template * len(rows)) % tuple(numbers)
+        if "-0" in text:
+            text = _MINUS_ZERO.sub("", text)
+        return text
+
+    return plan
+
+
+#: The sign of a numeric cell that rounded to zero (``-0.000`` before a comma or a line end).
+#: A numeric cell holds a ``-`` only as its first character and plain text never holds
+#: ``-0``, so in a line of plain text this matches exactly those cells — in one scan of the
+#: text, rather than one per number of decimals.
+_MINUS_ZERO = re.compile(r"-(?=0(?:\.0*)?[,\r])")
+
+
+def lines_formatter(specs: tuple[tuple[str, Column], ...]) -> RowsText:
+    """Build the function that writes rows of cell values as their CSV lines, in one string.
+
+    The text is exactly what ``csv.writer`` writes for the cells of ``cells_formatter``; it
+    is what the flight recorder buffers, so that neither formatting nor flushing handles one
+    cell at a time.
+    """
+    cells = cells_formatter(specs)
+    plain = _plain_test()
+    plans: dict[tuple[type, ...], RowsText] = {}
+
+    def rows_text(rows: Sequence[tuple[Any, ...]]) -> str:
+        chunks: list[str] = []
+        group: list[tuple[Any, ...]] = []
+        group_plan: RowsText | None = None
+        for values in rows:
+            types = tuple(map(type, values))
+            plan = plans.get(types)
+            if plan is None:
+                if len(plans) >= _MAX_PLANS:
+                    plans.clear()
+                plan = plans[types] = _compile_lines_plan(specs, types, cells, plain)
+            if plan is group_plan:
+                group.append(values)
+                continue
+            if group_plan is not None:
+                chunks.append(group_plan(group))
+            group, group_plan = [values], plan
+        if group_plan is not None:
+            chunks.append(group_plan(group))
+        return chunks[0] if len(chunks) == 1 else "".join(chunks)
+
+    return rows_text
 
 
 def cells_formatter(specs: tuple[tuple[str, Column], ...]) -> RowsCells:

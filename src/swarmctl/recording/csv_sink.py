@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, TextIO
 
 from swarmctl.errors import ConfigError
+from swarmctl.recording.cells import csv_text
 from swarmctl.recording.records import (
     EVENT_COLUMNS,
     TICK_COLUMNS,
@@ -90,7 +91,6 @@ class CsvSink:
         owned; injected streams are only flushed).
         """
         self._streams = (ticks, events)
-        self._tick_writer = csv.writer(ticks)
         self._event_writer = csv.writer(events)
         self._flush_period_s = flush_period_s
         self._owns_streams = owns_streams
@@ -98,7 +98,10 @@ class CsvSink:
         """Path of the tick file, or None for injected streams."""
         self.event_path = event_path
         """Path of the events file, or None for injected streams."""
-        self._tick_rows: list[tuple[str, ...]] = [TICK_COLUMNS]
+        # Tick rows are kept as their CSV text (``TickRows.to_text``), formatted once and
+        # written with one ``write``; events are few and go through ``csv.writer``.
+        self._tick_text: list[str] = [csv_text((TICK_COLUMNS,))]
+        self._tick_buffered = 1
         self._event_rows: list[tuple[str, ...]] = [EVENT_COLUMNS]
         self._next_flush_s: float | None = None
         self._written = [0, 0]
@@ -158,12 +161,14 @@ class CsvSink:
             self._dropped += 1
             return
         if isinstance(record, TickRows):
-            self._tick_rows.extend(record.to_rows())
+            self._tick_text.append(record.to_text())
+            self._tick_buffered += len(record.rows)
         elif isinstance(record, EventRecord):
             self._event_rows.append(record.to_row())
         else:
-            self._tick_rows.append(record.to_row())
-        if len(self._tick_rows) + len(self._event_rows) >= _MAX_BUFFERED_ROWS:
+            self._tick_text.append(record.to_text())
+            self._tick_buffered += 1
+        if self._tick_buffered + len(self._event_rows) >= _MAX_BUFFERED_ROWS:
             self.flush()
 
     def next_flush_deadline(self) -> float | None:
@@ -171,7 +176,7 @@ class CsvSink:
 
         ``-inf`` means "now": nothing has been flushed on the clock yet.
         """
-        if not (self._tick_rows or self._event_rows):
+        if not (self._tick_buffered or self._event_rows):
             return None
         return float("-inf") if self._next_flush_s is None else self._next_flush_s
 
@@ -186,22 +191,22 @@ class CsvSink:
 
     def flush(self) -> None:
         """Write every buffered row and flush both streams to the OS now."""
-        rows = (self._tick_rows, self._event_rows)
-        self._tick_rows, self._event_rows = [], []
+        text, tick_rows, event_rows = self._tick_text, self._tick_buffered, self._event_rows
+        self._tick_text, self._tick_buffered, self._event_rows = [], 0, []
         if self._error is not None:
-            self._dropped += len(rows[0]) + len(rows[1])
+            self._dropped += tick_rows + len(event_rows)
             return
         try:
-            for index, (writer, pending) in enumerate(
-                zip((self._tick_writer, self._event_writer), rows, strict=True)
-            ):
-                writer.writerows(pending)
-                self._written[index] += len(pending)
+            if text:
+                self._streams[0].write("".join(text))
+            self._written[0] += tick_rows
+            self._event_writer.writerows(event_rows)
+            self._written[1] += len(event_rows)
             for stream in self._streams:
                 stream.flush()
         except OSError as exc:
             self._error = f"flight log write failed: {exc}"
-            self._dropped += len(rows[0]) + len(rows[1])
+            self._dropped += tick_rows + len(event_rows)
             _log.warning("%s; recording stops, the flight goes on", self._error)
             return
         self._flushes += 1
@@ -229,7 +234,7 @@ class CsvSink:
         return SinkStatistics(
             tick_rows=self._written[0],
             event_rows=self._written[1],
-            buffered_rows=len(self._tick_rows) + len(self._event_rows),
+            buffered_rows=self._tick_buffered + len(self._event_rows),
             flushes=self._flushes,
             dropped_rows=self._dropped,
             error=self._error,
@@ -282,25 +287,42 @@ async def run_sink(
     (``loop.time`` or the station clock): idle waits are loop timers. On cancellation the
     records already queued are still written before the files close, so stopping the station
     loses nothing; the ``CancelledError`` then propagates.
+
+    The idle flush is one loop timer per flush period, armed when rows are waiting, not a
+    timeout on every wait: the queue runs empty after every control tick, and
+    ``asyncio.wait_for`` costs a task and a timer each time (Python 3.11).
     """
+    loop = asyncio.get_running_loop()
+    timer: asyncio.TimerHandle | None = None
+
+    def flush_when_due() -> None:
+        nonlocal timer
+        timer = None
+        sink.flush_if_due(clock())
+        arm()
+
+    def arm() -> None:
+        nonlocal timer
+        deadline = sink.next_flush_deadline()
+        if timer is None and deadline is not None:
+            timer = loop.call_later(max(0.0, deadline - clock()), flush_when_due)
+
     try:
         while True:
             try:
                 item = queue.get_nowait()
             except asyncio.QueueEmpty:
                 sink.flush_if_due(clock())
-                deadline = sink.next_flush_deadline()
-                timeout = None if deadline is None else max(0.0, deadline - clock())
-                try:
-                    item = await asyncio.wait_for(queue.get(), timeout)
-                except TimeoutError:
-                    continue
+                arm()
+                item = await queue.get()
             queue.task_done()
             if item is None:
                 return
             sink.write(item)
             sink.flush_if_due(clock())
     finally:
+        if timer is not None:
+            timer.cancel()
         _drain_into(sink, queue)
         sink.close()
 

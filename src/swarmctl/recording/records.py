@@ -24,7 +24,14 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING, Any, TypeVar
 
 from swarmctl.errors import DecodeError
-from swarmctl.recording.cells import Column, ColumnKind, RowsCells, cells_formatter, format_float
+from swarmctl.recording.cells import (
+    Column,
+    ColumnKind,
+    RowsCells,
+    cells_formatter,
+    format_float,
+    lines_formatter,
+)
 
 if TYPE_CHECKING:
     from collections.abc import Mapping
@@ -170,6 +177,10 @@ class TickRecord:
         """The CSV cells of this record, in :data:`TICK_COLUMNS` order."""
         return _to_row(self)
 
+    def to_text(self) -> str:
+        """The CSV line of this record, as ``csv.writer`` writes :meth:`to_row` (CRLF ended)."""
+        return _TICK_LINES((_tick_values(self),))
+
     @classmethod
     def from_row(cls, row: Mapping[str, str]) -> TickRecord:
         """Parse a ``csv.DictReader`` row back into a record.
@@ -247,6 +258,11 @@ class TickRows:
         """The CSV cells of every row, as ``TickRecord.to_row`` writes them."""
         return _TICK_CELLS(self.rows)
 
+    def to_text(self) -> str:
+        """The CSV lines of every row, as ``csv.writer`` writes :meth:`to_rows`: what the
+        recorder buffers."""
+        return _TICK_LINES(self.rows)
+
 
 Record = TickRecord | TickRows | EventRecord
 
@@ -278,6 +294,8 @@ def _to_row(record: object) -> tuple[str, ...]:
 
 RecordCells = Callable[[object], tuple[str, ...]]
 _TICK_CELLS = cells_formatter(_COLUMNS[TickRecord])
+_TICK_LINES = lines_formatter(_COLUMNS[TickRecord])
+_tick_values = attrgetter(*TICK_COLUMNS)
 _ROW_FORMATTERS: Mapping[type, RecordCells] = MappingProxyType(
     {
         TickRecord: _row_formatter(TickRecord, _TICK_CELLS),

@@ -75,7 +75,8 @@ def heading_deg(qx: float, qy: float, qz: float, qw: float) -> float:
 
 
 def _finite(*values: float) -> bool:
-    return all(math.isfinite(v) for v in values)
+    # ``map`` rather than a generator expression: every setpoint packet asks.
+    return all(map(math.isfinite, values))
 
 
 class Commander:

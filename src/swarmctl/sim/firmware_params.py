@@ -58,6 +58,9 @@ _ID = struct.Struct("<H")
 _ID_COMMAND = struct.Struct("<BH")
 _PERSISTENT_NOT_STORED, _PERSISTENT_STORED = 0, 1
 
+#: Decoded parameter values kept (a few hundred parameters, most never change).
+_TYPED_CACHE_SIZE = 1024
+
 
 class ParamStore:
     """Current values and persistently stored values of one vehicle's parameters."""
@@ -73,6 +76,7 @@ class ParamStore:
         self._defaults = tuple(spec.param_type.pack(spec.default) for spec in self.specs)
         self._stored: dict[int, bytes] = {}
         self._values = list(self._defaults)
+        self._typed: dict[tuple[int, bytes], ParamValue] = {}
 
     def boot(self) -> None:
         """Power-on values: the stored value where there is one, else the default."""
@@ -100,7 +104,16 @@ class ParamStore:
 
     def value(self, ident: int) -> ParamValue:
         """The current value, typed."""
-        return self.specs[ident].param_type.unpack(self._values[ident])
+        # The commander reads its mode switches for every setpoint packet: decode each
+        # distinct (id, bytes) once. Keyed by the bytes themselves, so a write needs no purge.
+        raw = self._values[ident]
+        key = (ident, raw)
+        typed = self._typed.get(key)
+        if typed is None:
+            if len(self._typed) >= _TYPED_CACHE_SIZE:
+                self._typed.clear()
+            typed = self._typed[key] = self.specs[ident].param_type.unpack(raw)
+        return typed
 
     def get(self, complete_name: str) -> ParamValue:
         """The current value of ``group.name``.

@@ -25,6 +25,7 @@ from swarmctl.errors import ConfigError, SwarmctlError
 from swarmctl.sim import kernel_params as kp
 from swarmctl.sim import state as st
 from swarmctl.sim.boot import heading_deg, power_on, prime_sensors, settle_contact, wrap180_deg
+from swarmctl.sim.jit_entry import entry_point
 from swarmctl.sim.kernel_params import pack, pack_column, schedule, tables
 from swarmctl.sim.kernels import Runner, compiled_runner, run_lanes
 from swarmctl.sim.onboard import (
@@ -94,6 +95,8 @@ class SimSwarm:
         self._schedule = schedule(params)
         self._tables = tables(params)
         self._runner: Runner = compiled_runner() if compiled else run_lanes
+        self._run: Runner | None = None
+        """``_runner`` bound to our argument types on the first ``advance`` (``jit_entry``)."""
         self._rng = np.random.default_rng(seed)
         self._quiet = np.zeros((1, n, 6))
         self._tick = 0
@@ -133,7 +136,13 @@ class SimSwarm:
         while remaining > 0:
             ticks = min(remaining, _CHUNK_TICKS)
             noise = self._noise(ticks)
-            self._runner(self._p, self._schedule, self._tables, self._s, noise, self._tick, ticks)
+            args = (self._p, self._schedule, self._tables, self._s, noise, self._tick, ticks)
+            if self._run is None:  # first call: the dispatcher loads the code, then bind it
+                self._runner(*args)
+                # The arrays are never replaced and noise is always (ticks, N, 6) float64.
+                self._run = entry_point(self._runner, *args)
+            else:
+                self._run(*args)
             self._tick += ticks
             remaining -= ticks
         return done
@@ -479,7 +488,7 @@ class SimSwarm:
     # ------------------------------------------------------------ internals
 
     def _check(self, i: int) -> None:
-        if not 0 <= i < self.n:
+        if not 0 <= i < self._s.shape[1]:
             raise SwarmctlError(f"sim: vehicle index {i} outside 0..{self.n - 1}")
 
     def _setpoint(self, i: int, mode: int, now: float) -> None:

@@ -68,6 +68,7 @@ _ACCESS = (-3, errno.EACCES, "Access denied (insufficient permissions)")
 _INVALID = (-2, errno.EINVAL, "Invalid parameter")
 _TYPE_MASK, _TYPE_STANDARD, _TYPE_VENDOR = 0x60, 0x00, 0x40
 _GET_DESCRIPTOR = 0x06
+_REQUEST_CACHE_SIZE = 256
 
 
 def _raise(code: tuple[int, int, str]) -> NoReturn:
@@ -136,6 +137,7 @@ class SimUsbBackend(usb.backend.IBackend):  # type: ignore[misc]  # pyusb ships 
         self.clock = clock
         self._lock = threading.RLock()
         self._slots: list[_Slot] = []
+        self._requests: dict[tuple[int, int, int, int, bytes], ControlRequest] = {}
         for index, spec in enumerate(dongles):
             timing = spec.timing or timing_for(spec.model)
             rng = random.Random(f"{seed}/{index}")  # str seeds are stable across runs
@@ -357,13 +359,21 @@ class SimUsbBackend(usb.backend.IBackend):  # type: ignore[misc]  # pyusb ships 
         if kind != _TYPE_VENDOR:
             self._standard(dev_handle)
             _raise(_LIBUSB[UsbFailure.STALL])
-        with self._lock:
-            now = self.clock.now()
-            slot = self._live(dev_handle, now)
+        # A PA switching between its vehicles sends the same few requests over and over, and a
+        # request record is immutable: build each distinct one once.
+        key = (bmRequestType, bRequest, wValue, wIndex, bytes(data))
+        request = self._requests.get(key)
+        if request is None:
+            if len(self._requests) >= _REQUEST_CACHE_SIZE:
+                self._requests.clear()  # a software scan walks every channel: stay bounded
             if bmRequestType & 0x80:
                 request = ControlRequest.vendor_in(bRequest, len(data), wValue, wIndex)
             else:
-                request = ControlRequest.vendor_out(bRequest, wValue, wIndex, bytes(data))
+                request = ControlRequest.vendor_out(bRequest, wValue, wIndex, key[4])
+            self._requests[key] = request
+        with self._lock:
+            now = self.clock.now()
+            slot = self._live(dev_handle, now)
             done = slot.dongle.vendor_request(request, now)
         answered = self._complete(done)
         if request.is_in:

@@ -20,7 +20,7 @@ from __future__ import annotations
 import enum
 from collections import Counter, deque
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 from swarmctl.errors import DecodeError
 from swarmctl.model import DEFAULT_ADDRESS, DataRate
@@ -66,9 +66,12 @@ class UsbFailure(enum.Enum):
     OVERFLOW = "overflow"
 
 
-@dataclass(frozen=True, slots=True)
-class Completion:
-    """When a transfer ends and what it returned."""
+class Completion(NamedTuple):
+    """When a transfer ends and what it returned.
+
+    A ``NamedTuple`` rather than a frozen dataclass: every simulated transfer makes one, and a
+    tuple is built several times faster (it is just as immutable).
+    """
 
     end: float
     failure: UsbFailure | None = None
@@ -122,6 +125,7 @@ class SimDongle:
         # Every transaction needs the settings; they change only on a vendor request or an
         # inline frame, so they are built once per distinct register combination.
         self._settings_cache: dict[tuple[int, DataRate, int, int, int], RadioSettings] = {}
+        self._status_bytes: dict[tuple[bool, bool, int], bytes] = {}
 
     # -- presence ----------------------------------------------------------------------------
 
@@ -323,13 +327,14 @@ class SimDongle:
             return start
         result = self.radio.transmit(self._settings(), packet, start)
         done = start + result.duration_s
-        status = RadioAck(
-            result.acked,
-            result.acked and self.rssi_dbm > -64,
-            result.retries if result.acked else 0,
-            result.ack_payload,
-        )
-        self._queue_result(result, done, status.encode(), _NO_ACK)
+        acked = result.acked
+        # The status byte takes a handful of values: encode each once. The transceiver
+        # never returns an ack payload over 32 bytes, the one thing ``encode`` would refuse.
+        key = (acked, acked and self.rssi_dbm > -64, result.retries if acked else 0)
+        status = self._status_bytes.get(key)
+        if status is None:
+            status = self._status_bytes[key] = RadioAck(*key).encode()
+        self._queue_result(result, done, status + result.ack_payload, _NO_ACK)
         return done
 
     def _inline_out(self, data: bytes, start: float) -> float:

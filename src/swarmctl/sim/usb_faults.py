@@ -79,7 +79,8 @@ class DongleFaults:
 
     def for_pipe(self, pipe: RadioPipe) -> LinkFaults:
         """The faults of one pipe (none when it is not listed)."""
-        return self.links.get(pipe, _NO_FAULTS)
+        links = self.links  # asked for every radio packet: most dongles have no link faults
+        return links.get(pipe, _NO_FAULTS) if links else _NO_FAULTS
 
     def with_link(self, pipe: RadioPipe, faults: LinkFaults) -> DongleFaults:
         """A copy with ``faults`` added to ``pipe``."""

@@ -17,7 +17,7 @@ Pure computation with ``now`` arguments; the caller holds the lock that serialis
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 from swarmctl.model import BROADCAST_ADDRESS, DataRate
 from swarmctl.protocol.crazyradio import MAX_RADIO_PAYLOAD
@@ -48,9 +48,8 @@ class RadioSettings:
         object.__setattr__(self, "pipe", RadioPipe(self.channel, self.datarate, self.address))
 
 
-@dataclass(frozen=True, slots=True)
-class Transmission:
-    """What one acked transmission produced."""
+class Transmission(NamedTuple):
+    """What one acked transmission produced (a ``NamedTuple``: one per transaction, cheap)."""
 
     acked: bool
     retries: int
@@ -61,10 +60,12 @@ class Transmission:
     extra_latency_s: float = 0.0
 
 
-@dataclass(frozen=True, slots=True)
-class _Attempt:
+class _Attempt(NamedTuple):
     ack: bytes | None
     ack_delay_s: float = 0.0
+
+
+_FAILED = _Attempt(None)
 
 
 class Transceiver:
@@ -86,6 +87,7 @@ class Transceiver:
         """Extra per-attempt uplink loss set by the CR2 packet-loss request (0x30)."""
         self.ack_loss_override = 0.0
         self.radio_packets = 0
+        self._largest_ack: dict[tuple[DataRate, float], int] = {}
         """Packets put on the air, retransmissions included."""
 
     def _attempt_time(self, datarate: DataRate, size: int) -> float:
@@ -158,7 +160,7 @@ class Transceiver:
     ) -> _Attempt:
         self.radio_packets += 1
         if self._uplink_lost(link, arrival):
-            return _Attempt(None)
+            return _FAILED
         listeners = self._air.listeners(settings.channel, settings.datarate, settings.address)
         answers: list[bytes] = []
         delay = 0.0
@@ -172,9 +174,9 @@ class Transceiver:
             or (len(answers) > 1 and any(a != answers[0] for a in answers))
             or len(answers[0]) > MAX_RADIO_PAYLOAD
         ):
-            return _Attempt(None)
+            return _FAILED
         if self._ack_lost(link, arrival) or not self._fits(settings, answers[0], delay):
-            return _Attempt(None)
+            return _FAILED
         return _Attempt(answers[0], delay)
 
     def _fits(self, settings: RadioSettings, ack: bytes, delay: float) -> bool:
@@ -183,4 +185,12 @@ class Transceiver:
             needed = delay + self._attempt_time(settings.datarate, len(ack))
             return needed <= self._timing.fixed_ack_window_s
         window_us = (settings.ack_window_s - delay) * 1e6
-        return len(ack) <= datasheet_max_ack_bytes(settings.datarate, window_us + 1e-6)
+        key = (settings.datarate, window_us)
+        largest = self._largest_ack.get(key)  # the window hardly ever changes: look it up once
+        if largest is None:
+            if len(self._largest_ack) >= 256:
+                self._largest_ack.clear()  # vehicle pacing delays vary: stay bounded
+            largest = self._largest_ack[key] = datasheet_max_ack_bytes(
+                settings.datarate, window_us + 1e-6
+            )
+        return len(ack) <= largest

@@ -371,13 +371,19 @@ class SimVrpnServer:
     def _send(self, stamp: float, samples: list[TrackerSample], period: float) -> None:
         for sample in samples:
             self._devices.setdefault(sample.device)
+        # The usual case: one batch of Pos_Quat messages per frame (the same bytes).
+        reports = [(s.device, s.sensor, s.position, s.quaternion) for s in samples]
         for connection in list(self._connections):
             endpoint = connection.endpoint
             if endpoint.state is not EndpointState.CONNECTED:
                 continue
-            for s in samples:
-                endpoint.send_tracker_report(s.device, s.sensor, s.position, s.quaternion, stamp)
-                if self.send_velocity:
+            if not self.send_velocity:
+                endpoint.send_tracker_reports(reports, stamp)
+            else:
+                for s in samples:
+                    endpoint.send_tracker_report(
+                        s.device, s.sensor, s.position, s.quaternion, stamp
+                    )
                     endpoint.send_velocity(
                         s.device, s.sensor, s.velocity, IDENTITY_QUAT, period, stamp
                     )

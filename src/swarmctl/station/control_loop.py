@@ -14,6 +14,7 @@ import time
 from collections import deque
 from typing import TYPE_CHECKING
 
+from swarmctl.control.kernel import OUT_OUTPUT, OUT_TERMS
 from swarmctl.flight.gestures import GestureDetector, HandPose, gesture_event
 from swarmctl.flight.machine import AIRBORNE
 from swarmctl.flight.pilot import SwarmPilot
@@ -27,10 +28,11 @@ from swarmctl.flight.states import (
     StateChanged,
 )
 from swarmctl.model import Alert, VehicleSnapshot
-from swarmctl.protocol import Rpyt, to_packet
+from swarmctl.protocol import Rpyt, rpyt_packet, to_packet
 from swarmctl.radio.link import LinkState
 from swarmctl.recording.records import EventKind, EventRecord, TickRows
 from swarmctl.station.timing import LoopTimer
+from swarmctl.station.vehicles import LinkHealth, link_health
 
 if TYPE_CHECKING:
     import asyncio
@@ -42,7 +44,6 @@ if TYPE_CHECKING:
     from swarmctl.mocap.bodies import BodyPose
     from swarmctl.mocap.client import VrpnClient
     from swarmctl.model import Vec3
-    from swarmctl.radio.link_stats import LinkStatistics
     from swarmctl.recording.records import Record
     from swarmctl.station.vehicles import VehicleRuntime
     from swarmctl.vehicle.telemetry import TelemetrySample
@@ -55,8 +56,14 @@ _Telemetry = tuple[float | None, float | None, float | None, float | None]
 #: Alerts kept for the UI.
 ALERT_HISTORY = 50
 _STOP_PACKET = to_packet(Rpyt.from_host(0.0, 0.0, 0.0, 0))
-#: Setpoints flown with the controller's RPYT command (a tuple: isinstance on a union is slower).
-_FLOWN = (PositionSetpoint, LevelDescendSetpoint)
+#: Setpoints flown with the controller's RPYT command.
+_FLOWN = frozenset((PositionSetpoint, LevelDescendSetpoint))
+_LOST = LinkState.LOST  # an Enum member looked up on its class costs ~0.1 µs every time
+#: The PID terms' columns in ``PilotTick.packed`` (x_p … yaw_d, in the log's order).
+_TERMS = slice(OUT_TERMS, OUT_OUTPUT)
+_DEGREES = 180.0 / math.pi
+_NO_POSE: tuple[None, ...] = (None,) * 4
+_NO_SETPOINT: tuple[None, ...] = (None,) * 4
 
 
 class ControlLoop:
@@ -87,7 +94,7 @@ class ControlLoop:
         self._bodies = tuple(v.config.body for v in self.vehicles)
         self._last_seq = [-1] * len(self.vehicles)
         self._misses = [0] * len(self.vehicles)
-        self._link_stats: list[LinkStatistics | None] = [None] * len(self.vehicles)
+        self._link_stats: list[LinkHealth | None] = [None] * len(self.vehicles)
         self._telemetry_seen: list[TelemetrySample | None] = [None] * len(self.vehicles)
         self._telemetry_values: list[_Telemetry | None] = [None] * len(self.vehicles)
 
@@ -129,13 +136,13 @@ class ControlLoop:
         return pose is not None and now - pose.received_at <= self.config.flight.mocap_hold_after_s
 
     def refresh_link_statistics(self) -> None:
-        """Refresh each vehicle's link statistics (read ~10 Hz: they cost percentiles)."""
+        """Refresh what is shown of each vehicle's link (read ~10 Hz: it costs a percentile)."""
         lost = self.config.flight.link_lost_after
         for i, vehicle in enumerate(self.vehicles):
-            stats = vehicle.link.statistics()
-            self._link_stats[i] = stats
+            counters = vehicle.link.engine.counters
+            self._link_stats[i] = link_health(counters)
             lost_now = vehicle.link.state is LinkState.LOST
-            self._misses[i] = lost if lost_now else stats.consecutive_failures
+            self._misses[i] = lost if lost_now else counters.consecutive_failures
 
     def _gesture(self, now: float, leader_pose: BodyPose | None) -> None:
         if self.gestures is None:
@@ -181,31 +188,26 @@ class ControlLoop:
             leader=None if leader_pose is None else leader_pose.position,
         )
         period = now - self.last_tick_t
-        commands = list(
-            zip(
-                result.roll.tolist(),
-                result.pitch.tolist(),
-                result.yawrate.tolist(),
-                result.thrust.tolist(),
-                strict=True,
-            )
-        )
+        # The controller's whole output block as plain floats in one conversion: commands
+        # first, then the PID terms in flight-log order (``PilotTick.packed``).
+        outputs = result.packed.tolist()
+        commands = [(o[0], o[1], o[2], int(o[3])) for o in outputs]
         actions, states, setpoints = result.actions, result.states, result.setpoints
+        airborne = AIRBORNE
         for i, vehicle in enumerate(self.vehicles):
             if actions[i]:
                 self.carry_out(now, i, actions[i])
-            pose = poses[i]
-            self._yaw_check(now, i, states[i], None if pose is None else pose.yaw_rad)
-            if isinstance(setpoints[i], _FLOWN):
-                roll, pitch, yawrate, thrust = commands[i]
-                packet = to_packet(Rpyt.from_host(roll, pitch, yawrate, thrust))
-            else:
-                packet = _STOP_PACKET
-            if vehicle.link.state is not LinkState.LOST:
-                vehicle.link.set_setpoint(packet)
+            pose, readings = poses[i], telemetry[i]
+            if pose is not None and readings is not None:
+                self._yaw_check(now, i, states[i] in airborne, pose.yaw_rad, readings)
+            flown = type(setpoints[i]) in _FLOWN
+            packet = rpyt_packet(*commands[i]) if flown else _STOP_PACKET
+            link = vehicle.link
+            if link.state is not _LOST:
+                link.set_setpoint(packet)
         compute_s = time.perf_counter() - started
         self.timer.record(now, deadline, now + compute_s)
-        self._record(now, result, period, compute_s, poses, telemetry, commands)
+        self._record(now, result, period, compute_s, poses, telemetry, commands, outputs)
         self.last_tick, self.last_tick_t = result, now
         return result
 
@@ -240,10 +242,10 @@ class ControlLoop:
         return samples
 
     def _yaw_check(
-        self, now: float, index: int, state: FlightState, mocap_yaw_rad: float | None
+        self, now: float, index: int, airborne: bool, mocap_yaw_rad: float, readings: _Telemetry
     ) -> None:
         vehicle = self.vehicles[index]
-        if vehicle.sync_yaw(now, mocap_yaw_rad, state in AIRBORNE):
+        if vehicle.sync_yaw(now, mocap_yaw_rad, airborne, readings[3]):
             self.alert(
                 now,
                 "error",
@@ -261,33 +263,27 @@ class ControlLoop:
         poses: Sequence[BodyPose | None],
         telemetry: Sequence[_Telemetry | None],
         commands: Sequence[tuple[float, float, float, int]],
+        outputs: Sequence[Sequence[float]],
     ) -> None:
-        terms = result.control.terms
-        # One conversion per array per tick instead of twelve numpy scalar reads per vehicle.
-        p_terms, i_terms, d_terms = terms.p.tolist(), terms.i.tolist(), terms.d.tolist()
         per_vehicle_us = compute_s * 1e6 / max(1, len(self.vehicles))
         period_ms = None if math.isnan(period) else period * 1e3
         states, setpoints = result.states, result.setpoints
         rows = []
-        sp_x: float | None
-        sp_y: float | None
-        sp_z: float | None
-        sp_yaw: float | None
+        sp: tuple[float | None, ...]
         for i, vehicle in enumerate(self.vehicles):
             pose = poses[i]
             setpoint = setpoints[i]
             readings = telemetry[i]
             link = self._link_stats[i]
-            p_v, i_v, d_v = p_terms[i], i_terms[i], d_terms[i]
-            if isinstance(setpoint, PositionSetpoint):
-                (sp_x, sp_y, sp_z), sp_yaw = setpoint.target, setpoint.yaw_deg
+            if type(setpoint) is PositionSetpoint:
+                sp = (*setpoint.target, setpoint.yaw_deg)
             else:
-                sp_x = sp_y = sp_z = sp_yaw = None
+                sp = _NO_SETPOINT
             if pose is None:
-                x = y = z = yaw_deg = age_ms = seq = None
+                measured: tuple[float | None, ...] = _NO_POSE
+                age_ms = seq = None
             else:
-                x, y, z = pose.position
-                yaw_deg = math.degrees(pose.yaw_rad)
+                measured = (*pose.position, pose.yaw_rad * _DEGREES)
                 age_ms = (now - pose.received_at) * 1e3
                 seq = pose.sequence
             if readings is None:
@@ -297,15 +293,15 @@ class ControlLoop:
             # In TICK_COLUMNS order (tests/station/test_control_loop.py reads them back by name).
             rows.append(
                 (
-                    now, vehicle.name, states[i].name,
-                    x, y, z, yaw_deg, sp_x, sp_y, sp_z, sp_yaw,
+                    now, vehicle.name, states[i]._name_,  # Enum.name is a slow property
+                    *measured,  # x_m, y_m, z_m, yaw_deg
+                    *sp,  # sp_x_m, sp_y_m, sp_z_m, sp_yaw_deg
                     *commands[i],  # roll_cmd_deg, pitch_cmd_deg, yawrate_cmd_dps, thrust_cmd
                     vbat,
                     None if link is None else link.ack_rate,
                     None if link is None else link.latency_p95_ms,
                     age_ms,
-                    p_v[0], i_v[0], d_v[0], p_v[1], i_v[1], d_v[1],  # x_p_deg … y_d_deg
-                    p_v[2], i_v[2], d_v[2], p_v[3], i_v[3], d_v[3],  # z_p_counts … yaw_d_dps
+                    *outputs[i][_TERMS],  # x_p_deg, x_i_deg, x_d_deg, … yaw_d_dps
                     cf_roll, cf_pitch, cf_yaw, vehicle.yaw_offset_deg,
                     period_ms, per_vehicle_us,
                     None, None,  # link_acked, link_retries: not known at the tick
@@ -323,7 +319,7 @@ class ControlLoop:
         stats = {s.name: s for s in self.mocap.snapshot(now)}
         snaps = []
         for i, vehicle in enumerate(self.vehicles):
-            link = self._link_stats[i] or vehicle.link.statistics()
+            link = self._link_stats[i] or link_health(vehicle.link.engine.counters)
             body = stats.get(vehicle.config.body)
             pose = None if body is None else body.pose
             state = FlightState.GROUNDED if tick is None else tick.states[i]

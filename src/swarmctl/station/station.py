@@ -231,16 +231,18 @@ class Station:
             # Tick as soon as a frame arrives, so the pose used is as fresh as it gets. A frame
             # that comes much sooner than the control period (a 240 Hz mocap, or the first
             # frame after start-up) is skipped rather than waited out: waiting would lock the
-            # tick into a phase several milliseconds behind every later frame.
+            # tick into a phase several milliseconds behind every later frame. Without frames
+            # the fallback timer wakes the same wait 1.5 periods after the last tick (a timer
+            # handle per tick costs less than an ``asyncio.timeout`` context every 10 ms).
+            fallback = loop.call_at(last + 1.5 * period, frames.set)
             try:
-                async with asyncio.timeout_at(last + 1.5 * period):
-                    while True:
-                        await frames.wait()
-                        frames.clear()
-                        if loop.time() - last >= MIN_TICK_SPACING * period:
-                            break
-            except TimeoutError:
-                pass
+                while True:
+                    await frames.wait()
+                    frames.clear()
+                    if loop.time() - last >= MIN_TICK_SPACING * period:
+                        break
+            finally:
+                fallback.cancel()
             now = loop.time()
             result = control.tick(now, deadline=last + period)
             last = now

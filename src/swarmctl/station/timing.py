@@ -10,10 +10,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import numpy.typing as npt
 
 from swarmctl.model import LoopTiming
 
-__all__ = ["LoopTimer"]
+__all__ = ["LoopTimer", "percentile_rows"]
 
 
 class LoopTimer:
@@ -48,13 +49,38 @@ class LoopTimer:
         n = min(self._count - 1, len(self._periods))
         if n <= 0:
             return LoopTiming(ticks=self._count, late_ticks=self._late)
-        periods = self._periods[:n] * 1e3
-        computes = self._computes[:n] * 1e6
+        # Both windows at once, scaled to ms and µs: the snapshot is built ~10 times a second.
+        samples = np.stack((self._periods[:n], self._computes[:n])) * _SCALE
+        means = samples.mean(axis=1).tolist()
+        p99s = percentile_rows(samples, 99.0)
         return LoopTiming(
             ticks=self._count,
-            period_mean_ms=float(periods.mean()),
-            period_p99_ms=float(np.percentile(periods, 99)),
-            compute_mean_us=float(computes.mean()),
-            compute_p99_us=float(np.percentile(computes, 99)),
+            period_mean_ms=means[0],
+            period_p99_ms=p99s[0],
+            compute_mean_us=means[1],
+            compute_p99_us=p99s[1],
             late_ticks=self._late,
         )
+
+
+#: ms per s for the periods, µs per s for the compute times.
+_SCALE = np.array([[1e3], [1e6]])
+
+
+def percentile_rows(samples: npt.NDArray[np.float64], q: float) -> list[float]:
+    """``np.percentile(samples, q, axis=1)`` (its default, linear method), as plain floats.
+
+    A partial sort around the two neighbouring ranks instead of ``np.percentile``, whose
+    general machinery cost ~50 µs a call here — most of a snapshot.
+    """
+    n = samples.shape[1]
+    index = q / 100.0 * (n - 1)
+    below = int(index)
+    above = min(below + 1, n - 1)
+    part = np.partition(samples, (below, above), axis=1)
+    low, high = part[:, below], part[:, above]
+    t = index - below
+    # numpy's _lerp: from the nearer end, so that t = 1 gives exactly ``high``.
+    diff = high - low
+    values = low + diff * t if t < 0.5 else high - diff * (1.0 - t)
+    return [float(v) for v in values]

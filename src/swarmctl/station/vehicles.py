@@ -13,6 +13,7 @@ from __future__ import annotations
 import asyncio
 import logging
 import math
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from swarmctl.control.yaw_sync import YawDisagreement, yaw_offset_deg
@@ -24,10 +25,11 @@ from swarmctl.vehicle.telemetry import open_telemetry
 if TYPE_CHECKING:
     from swarmctl.config.schema import VehicleConfig
     from swarmctl.radio.link import VehicleLink
+    from swarmctl.radio.link_stats import LinkCounters
     from swarmctl.vehicle.telemetry import Telemetry, TelemetrySample
     from swarmctl.vehicle.toc_cache import TocCache
 
-__all__ = ["VehicleRuntime"]
+__all__ = ["LinkHealth", "VehicleRuntime", "link_health"]
 
 _log = logging.getLogger("swarmctl.station")
 
@@ -35,6 +37,32 @@ _log = logging.getLogger("swarmctl.station")
 TELEMETRY_PERIOD_MS = 100
 #: Pause between connect attempts after a failure.
 RECONNECT_DELAY_S = 1.0
+
+
+@dataclass(frozen=True, slots=True)
+class LinkHealth:
+    """What the station shows and logs of a link: ``LinkStatistics.ack_rate`` and
+    ``latency_p95_ms``, with the same values."""
+
+    ack_rate: float | None
+    latency_p95_ms: float | None
+
+
+def link_health(counters: LinkCounters) -> LinkHealth:
+    """The ack rate and p95 transaction latency of ``counters``, as ``counters.snapshot`` has them.
+
+    Only these two are shown (and logged) ~10 times a second; a whole ``LinkStatistics`` sorts
+    three 500-sample windows and computes four rates per vehicle each time. The p95 is the same
+    element of the window (``link_stats._percentiles_ms``: rank ``round(0.95 × last)`` of the
+    sorted window).
+    """
+    outcomes, latencies = counters.outcomes, counters.latencies
+    ack_rate = sum(outcomes) / len(outcomes) if outcomes else None
+    p95 = None
+    if latencies:
+        last = len(latencies) - 1
+        p95 = sorted(latencies)[min(last, round(0.95 * last))] * 1000.0
+    return LinkHealth(ack_rate, p95)
 
 
 class VehicleRuntime:
@@ -96,14 +124,16 @@ class VehicleRuntime:
             return f"mocap body {self.config.body!r} is not fresh"
         return None
 
-    def sync_yaw(self, now: float, mocap_yaw_rad: float | None, airborne: bool) -> bool:
+    def sync_yaw(
+        self, now: float, mocap_yaw_rad: float | None, airborne: bool, reported: float | None
+    ) -> bool:
         """Do the seed's yaw sync while grounded; in flight, check it still holds.
 
-        Returns True when, in flight, the vehicle's yaw and the mocap yaw disagree for longer
-        than the check tolerates (a mis-assigned body or a broken gyro).
+        ``reported`` is the yaw of the newest telemetry sample (degrees; None if not known),
+        which the control tick has already read. Returns True when, in flight, the vehicle's
+        yaw and the mocap yaw disagree for longer than the check tolerates (a mis-assigned
+        body or a broken gyro).
         """
-        sample = self.sample
-        reported = None if sample is None else sample.yaw_deg
         if reported is None or mocap_yaw_rad is None or not math.isfinite(reported):
             return False
         if not airborne:

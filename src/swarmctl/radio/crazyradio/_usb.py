@@ -37,6 +37,7 @@ if TYPE_CHECKING:
     from collections.abc import Callable, Iterator
 
 __all__ = [
+    "PYUSB_ERRORS",
     "UDEV_RULE",
     "CrazyradioInfo",
     "default_backend",
@@ -45,6 +46,7 @@ __all__ = [
     "find_devices",
     "select_device",
     "still_present",
+    "translate_error",
     "translated",
 ]
 
@@ -104,15 +106,30 @@ def _usb_error(exc: usb.core.USBError, what: str, present: Callable[[], bool]) -
     return RadioError(f"{what}: USB error {exc}")
 
 
+#: The pyusb exceptions ``translate_error`` turns into ``RadioError``s.
+PYUSB_ERRORS = (usb.core.USBError, usb.core.NoBackendError)
+
+
+def translate_error(
+    exc: BaseException, what: str, present: Callable[[], bool] = lambda: True
+) -> RadioError:
+    """The ``RadioError`` for one of ``PYUSB_ERRORS`` (raise it ``from exc``).
+
+    The per-transfer paths of the driver catch ``PYUSB_ERRORS`` themselves and call this: a
+    ``with translated(...)`` block costs a generator and a context manager per transfer.
+    """
+    if isinstance(exc, usb.core.USBError):
+        return _usb_error(exc, what, present)
+    return RadioNotFound(f"{what}: no USB backend available")
+
+
 @contextmanager
 def translated(what: str, present: Callable[[], bool] = lambda: True) -> Iterator[None]:
     """Turn pyusb errors raised inside the block into ``RadioError``s (design.md lesson 11)."""
     try:
         yield
-    except usb.core.USBError as exc:
-        raise _usb_error(exc, what, present) from exc
-    except usb.core.NoBackendError as exc:
-        raise RadioNotFound(f"{what}: no USB backend available") from exc
+    except PYUSB_ERRORS as exc:
+        raise translate_error(exc, what, present) from exc
 
 
 def _read_string(device: Any, index: int) -> str | None:

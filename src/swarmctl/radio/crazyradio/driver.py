@@ -43,10 +43,12 @@ from swarmctl.protocol.crazyradio import (
     encode_address,
 )
 from swarmctl.radio.crazyradio._usb import (
+    PYUSB_ERRORS,
     CrazyradioInfo,
     default_backend,
     select_device,
     still_present,
+    translate_error,
     translated,
 )
 
@@ -63,9 +65,15 @@ DRAIN_TIMEOUT_MS = 1
 #: After an IN timeout the late reply may still be on its way: wait out a worst-case transaction.
 _STALE_TIMEOUT_MS = 20
 _MAX_DRAIN_FRAMES = 64
-#: What a failed vendor request is called in its error ("Crazyradio SET_RADIO_ADDRESS"), made
-#: once rather than for every request (most vehicle switches send one).
+#: What a failed vendor request is called in its error ("Crazyradio SET_RADIO_ADDRESS").
 _REQUEST_WHAT = {int(request): f"Crazyradio {request.name}" for request in VendorRequest}
+#: Distinct vendor requests / addresses a driver keeps built (one per vehicle, normally).
+_REQUEST_CACHE_SIZE = 256
+
+
+def _request_what(code: int) -> str:
+    what = _REQUEST_WHAT.get(code)
+    return what if what is not None else f"Crazyradio {VendorRequest(code).name}"
 
 
 @dataclass(frozen=True, slots=True)
@@ -99,6 +107,12 @@ class Crazyradio:
         self._needs_drain = False
         self._last_timed_out = False
         self._counts = {f.name: 0 for f in fields(CrazyradioStatistics)}
+        self._requests: dict[tuple[VendorRequest, int, bytes], ControlRequest] = {}
+        """Vendor requests already built, by (request, value, data)."""
+        self._addresses: dict[int, bytes] = {}
+        self._acks: dict[bytes, RadioAck] = {}
+        """Legacy IN transfers already decoded (records are immutable, answers repeat)."""
+        """Addresses already checked and encoded (the vehicles of this dongle, normally)."""
 
     # -- opening and closing -----------------------------------------------------------------
 
@@ -167,10 +181,9 @@ class Crazyradio:
 
     def _control(self, request: ControlRequest) -> bytes:
         device = self._live_device()
-        what = _REQUEST_WHAT.get(request.request)
-        if what is None:
-            what = f"Crazyradio {VendorRequest(request.request).name}"
-        with translated(what, self._present):
+        # Plain try/except rather than ``translated``: a vehicle switch on a PA sends one of
+        # these per transaction, and the generator context manager cost more than the rest.
+        try:
             self._counts["control_transfers"] += 1
             if request.is_in:
                 answer = device.ctrl_transfer(
@@ -182,6 +195,8 @@ class Crazyradio:
                 request.request_type, request.request, request.value, request.index,
                 request.data, self.timeout_ms,
             )  # fmt: skip
+        except PYUSB_ERRORS as exc:
+            raise translate_error(exc, _request_what(request.request), self._present) from exc
         return b""
 
     def _set(self, request: VendorRequest, value: int = 0, data: bytes = b"") -> bool:
@@ -191,7 +206,15 @@ class Crazyradio:
             self._counts["skipped_requests"] += 1
             return False
         self._cache.pop(request, None)  # unknown until the request succeeds
-        self._control(ControlRequest.vendor_out(request, value, 0, data))
+        # Settings repeat (two vehicles on a dongle alternate two addresses), and a request
+        # record is immutable: build each distinct one once.
+        key = (request, value, data)
+        control = self._requests.get(key)
+        if control is None:
+            if len(self._requests) >= _REQUEST_CACHE_SIZE:
+                self._requests.clear()  # a software scan walks every channel: stay bounded
+            control = self._requests[key] = ControlRequest.vendor_out(request, value, 0, data)
+        self._control(control)
         self._cache[request] = wanted
         if request in _LEAVES_INLINE_MODE:
             self._cache[VendorRequest.SET_INLINE_MODE] = self._inline = InlineMode.OFF
@@ -204,9 +227,17 @@ class Crazyradio:
         self._target = (channel, self._target[1], self._target[2])
         return sent
 
+    def _encoded_address(self, address: int) -> bytes:
+        encoded = self._addresses.get(address)
+        if encoded is None:
+            if len(self._addresses) >= _REQUEST_CACHE_SIZE:
+                self._addresses.clear()
+            encoded = self._addresses[address] = encode_address(address)
+        return encoded
+
     def set_address(self, address: int) -> bool:
         """Select a 40-bit address (sent most significant byte first)."""
-        sent = self._set(VendorRequest.SET_RADIO_ADDRESS, data=encode_address(address))
+        sent = self._set(VendorRequest.SET_RADIO_ADDRESS, data=self._encoded_address(address))
         self._target = (self._target[0], self._target[1], address)
         return sent
 
@@ -311,9 +342,20 @@ class Crazyradio:
         """
         if self._inline is not InlineMode.OFF:
             _check_channel(channel)
-            encode_address(address)
+            self._encoded_address(address)
             self._target = (channel, DataRate(datarate), address)
             return 0
+        target = self._target
+        if target[0] == channel and target[1] == datarate:
+            cache = self._cache
+            if (
+                cache.get(VendorRequest.SET_RADIO_CHANNEL) == channel
+                and cache.get(VendorRequest.SET_DATA_RATE) == datarate
+            ):
+                # The usual switch between the vehicles of one dongle: only the address may
+                # differ. The two skipped requests count as ``set_*`` would count them.
+                self._counts["skipped_requests"] += 2
+                return self.set_address(address)
         sent = self.set_datarate(datarate) + self.set_channel(channel)
         return sent + self.set_address(address)
 
@@ -321,14 +363,18 @@ class Crazyradio:
 
     def _write(self, data: bytes) -> None:
         device = self._live_device()
-        with translated("Crazyradio bulk OUT", self._present):
+        try:
             device.write(ENDPOINT_OUT, data, self.timeout_ms)
+        except PYUSB_ERRORS as exc:
+            raise translate_error(exc, "Crazyradio bulk OUT", self._present) from exc
         self._counts["packets"] += 1
 
     def _read(self, timeout_ms: int) -> bytes:
         device = self._live_device()
-        with translated("Crazyradio bulk IN", self._present):
+        try:
             return bytes(device.read(ENDPOINT_IN, USB_MAX_PACKET, timeout_ms))
+        except PYUSB_ERRORS as exc:
+            raise translate_error(exc, "Crazyradio bulk IN", self._present) from exc
 
     def _inline_frame(self, packet: bytes, ack: bool) -> bytes:
         channel, rate, address = self._target
@@ -336,7 +382,7 @@ class Crazyradio:
         # The firmware keeps a frame's settings as if they had been set by request (§1.9).
         self._cache[VendorRequest.SET_RADIO_CHANNEL] = channel
         self._cache[VendorRequest.SET_DATA_RATE] = int(rate)
-        self._cache[VendorRequest.SET_RADIO_ADDRESS] = encode_address(address)
+        self._cache[VendorRequest.SET_RADIO_ADDRESS] = self._encoded_address(address)
         self._cache[VendorRequest.ACK_ENABLE] = int(ack)
         return frame
 
@@ -368,7 +414,12 @@ class Crazyradio:
             raise
         try:
             if inline is InlineMode.OFF:
-                result = RadioAck.decode(answer)
+                # Most answers repeat (an empty ack, a safelink toggle): decode each once.
+                result = self._acks.get(answer)
+                if result is None:
+                    if len(self._acks) >= _REQUEST_CACHE_SIZE:
+                        self._acks.clear()  # telemetry payloads vary: stay bounded
+                    result = self._acks[answer] = RadioAck.decode(answer)
             else:
                 with_rssi = inline is InlineMode.ON_WITH_RSSI
                 result = InlineAckFrame.decode(answer, with_rssi=with_rssi).to_radio_ack()
