@@ -42,13 +42,16 @@ if TYPE_CHECKING:
     from swarmctl.recording.records import Record
     from swarmctl.vehicle.toc_cache import TocCache
 
-__all__ = ["Backends", "Station", "StationResult", "UiRunner"]
+__all__ = ["MIN_TICK_SPACING", "Backends", "Station", "StationResult", "UiRunner", "next_tick"]
 
 _log = logging.getLogger("swarmctl.station")
 
 SNAPSHOT_PERIOD_S = 0.1
-#: A mocap frame triggers a tick only this many control periods after the previous one.
-MIN_TICK_SPACING = 0.8
+#: A mocap frame triggers a tick only this many control periods after the previous one. Half a
+#: period still keeps a 240 Hz mocap from ticking at 240 Hz, and lets the frame that follows a
+#: late one (network or mocap-PC jitter: 3 ms late, the next one on time) tick at once; at 0.8
+#: that frame was skipped and its pose used 8 ms old by the fallback tick.
+MIN_TICK_SPACING = 0.5
 #: After a graceful quit (``q``, end of ``--duration``), stop the motors anyway after this long.
 QUIT_LANDING_TIMEOUT_S = 20.0
 _SETTLED = frozenset({ev.FlightState.GROUNDED, ev.FlightState.EMERGENCY})
@@ -228,22 +231,7 @@ class Station:
         period = 1.0 / self.config.mocap.rate_hz
         last = loop.time()
         while True:
-            # Tick as soon as a frame arrives, so the pose used is as fresh as it gets. A frame
-            # that comes much sooner than the control period (a 240 Hz mocap, or the first
-            # frame after start-up) is skipped rather than waited out: waiting would lock the
-            # tick into a phase several milliseconds behind every later frame. Without frames
-            # the fallback timer wakes the same wait 1.5 periods after the last tick (a timer
-            # handle per tick costs less than an ``asyncio.timeout`` context every 10 ms).
-            fallback = loop.call_at(last + 1.5 * period, frames.set)
-            try:
-                while True:
-                    await frames.wait()
-                    frames.clear()
-                    if loop.time() - last >= MIN_TICK_SPACING * period:
-                        break
-            finally:
-                fallback.cancel()
-            now = loop.time()
+            now = await next_tick(frames, last, period)
             result = control.tick(now, deadline=last + period)
             last = now
             for event in control.take_gesture_events():
@@ -332,6 +320,29 @@ class Station:
             follow=self.operator.follow,
             quitting=self.operator.quit is not QuitMode.RUNNING or self.done.is_set(),
         )
+
+
+async def next_tick(frames: asyncio.Event, last: float, period: float) -> float:
+    """Wait until the control tick after the one at ``last`` is due; return the loop time.
+
+    Tick as soon as a frame arrives, so the pose used is as fresh as it gets. A frame that comes
+    much sooner than the control period (a 240 Hz mocap, or the first frame after start-up) is
+    skipped rather than waited out: waiting would lock the tick into a phase several
+    milliseconds behind every later frame. Without frames the fallback timer wakes the same
+    wait 1.5 periods after the last tick, so a silent mocap cannot stall the loop (a timer
+    handle per tick costs less than an ``asyncio.timeout`` context every 10 ms).
+    """
+    loop = asyncio.get_running_loop()
+    fallback = loop.call_at(last + 1.5 * period, frames.set)
+    try:
+        while True:
+            await frames.wait()
+            frames.clear()
+            now = loop.time()
+            if now - last >= MIN_TICK_SPACING * period:
+                return now
+    finally:
+        fallback.cancel()
 
 
 async def _watch_frames(mocap: VrpnClient, frames: asyncio.Event) -> None:
