@@ -172,13 +172,7 @@ def _compile_plan(specs: tuple[tuple[str, Column], ...], types: tuple[type, ...]
     fixes = tuple((text, text[1:]) for text in sorted(negative_zeros))
 
     def plan(rows: Sequence[tuple[Any, ...]]) -> list[tuple[str, ...]]:
-        if len(rows) == 1:
-            text = template % pick(rows[0])
-        else:
-            numbers: list[Any] = []
-            for values in rows:
-                numbers += pick(values)
-            text = (template * len(rows)) % tuple(numbers)
+        text = _fill(template, pick, rows)
         if "-0" in text:
             for minus_zero, zero in fixes:
                 text = text.replace(minus_zero, zero)
@@ -196,6 +190,20 @@ def _compile_plan(specs: tuple[tuple[str, Column], ...], types: tuple[type, ...]
         return written
 
     return plan
+
+
+def _fill(
+    template: str,
+    pick: Callable[[tuple[Any, ...]], tuple[Any, ...]],
+    rows: Sequence[tuple[Any, ...]],
+) -> str:
+    """``template`` once per row, filled with every row's picked values in one ``%`` call."""
+    if len(rows) == 1:
+        return template % pick(rows[0])
+    numbers: list[Any] = []
+    for values in rows:
+        numbers += pick(values)
+    return (template * len(rows)) % tuple(numbers)
 
 
 def _compile_lines_plan(
@@ -235,13 +243,7 @@ def _compile_lines_plan(
             for index in texts:
                 if not plain(values[index]):
                     return csv_text(cells(rows))
-        if len(rows) == 1:
-            text = template % pick(rows[0])
-        else:
-            numbers: list[Any] = []
-            for values in rows:
-                numbers += pick(values)
-            text = (template * len(rows)) % tuple(numbers)
+        text = _fill(template, pick, rows)
         if "-0" in text:
             text = _MINUS_ZERO.sub("", text)
         return text
