@@ -33,8 +33,14 @@ def test_flight_passes_its_expectations(
 ) -> None:
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     code = main(["fly", "--sim", "--lockstep", "--script", str(flight), "--log-dir", str(tmp_path)])
-    out = capsys.readouterr().out
+    captured = capsys.readouterr()
+    out = captured.out
     assert code == 0, out
+    factor = re.search(
+        r"lockstep: [\d.]+ s simulated in [\d.]+ s wall, ([\d.]+)x real time", captured.err
+    )
+    assert factor is not None, captured.err
+    assert float(factor.group(1)) > 1.0  # lockstep never waits for the wall clock
     verdict = re.search(r"expectations: (\d+)/(\d+) passed", out)
     assert verdict is not None, out
     assert verdict.group(1) == verdict.group(2) != "0"

@@ -18,6 +18,7 @@ import logging
 import os
 import signal
 import sys
+import time
 from contextlib import AsyncExitStack
 from datetime import datetime
 from pathlib import Path
@@ -185,6 +186,7 @@ def run_fly(args: argparse.Namespace) -> int:
         raise ConfigError("give a CONFIG, or a --script whose 'config:' names one")
     config = load(config_path)
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    started = time.perf_counter()
     try:
         if args.lockstep:
             result, tick_path, origin = run_lockstep(_fly(args, config, script))
@@ -194,6 +196,15 @@ def run_fly(args: argparse.Namespace) -> int:
         print("swarmctl: terminated; every vehicle was sent stop setpoints", file=sys.stderr)
         return EXIT_TERMINATED
     _summary(result)
+    if args.lockstep:
+        # Issue #7 asks for the speed factor of every lockstep flight: simulated seconds per
+        # wall second, station start-up and shut-down included (imports are not).
+        wall_s = max(time.perf_counter() - started, 1e-9)
+        print(
+            f"lockstep: {result.duration_s:.1f} s simulated in {wall_s:.2f} s wall, "
+            f"{result.duration_s / wall_s:.1f}x real time",
+            file=sys.stderr,
+        )
     if script is not None:
         return _judge(script, tick_path, origin)
     return EXIT_OK
