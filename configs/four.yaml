@@ -75,7 +75,7 @@ vehicles:
     start: [0.5, 0.5, 0.0]
     yaw_deg: 0
     # Per-vehicle retune on top of the chosen profile, e.g. a heavier frame:
-    # gains: {hover_thrust: 41000, z: {ki: 3500}}
+    # gains: {hover_thrust: 41000, z: {ki: 1500}}
 
 # --- Flight ---------------------------------------------------------------------------------
 flight:

@@ -29,9 +29,7 @@ control:
       # Softer, better damped X/Y (the seed's kp 20 / kd 22 / ki 10 overshoot 28 %, sim.md §4):
       # less integral means less wind-up while the goto ramps. i_limit keeps 5° of trim.
       xy: {kp: 6.0, kd: 35.0, ki: 1.3, i_limit: 3.8}
-      # Z: more damping, a tenth of the seed's integral (far under the Routh bound ≈ 5050);
-      # i_limit keeps the default's 7500 counts of integral authority.
-      z: {kp: 9600.0, kd: 15000.0, ki: 1100.0, i_limit: 6.8}
+      # Z: the search's Z loop (kp 9600, kd 15000, ki 1100) is the default's own now.
 
 vehicles:
   # The factory radio settings of a Crazyflie: channel 80, 2M, address E7E7E7E7E7.

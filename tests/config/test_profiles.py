@@ -26,11 +26,12 @@ def test_default_is_the_retuned_profile() -> None:
         10.0,
     )
     assert (DEFAULT.z.kp, DEFAULT.z.ki, DEFAULT.z.kd, DEFAULT.z.d_filter_hz) == (
-        10_000.0,
-        3_000.0,
-        6_000.0,
+        9_600.0,
+        1_100.0,
+        15_000.0,
         10.0,
     )
+    assert DEFAULT.z.ki * DEFAULT.z.i_limit == pytest.approx(7_500.0)  # integral authority
     assert (DEFAULT.yaw.kp, DEFAULT.yaw.ki, DEFAULT.yaw.kd) == (3.0, 0.0, 0.0)
 
 
@@ -98,7 +99,7 @@ def test_custom_profiles_derive_from_a_base_and_from_each_other() -> None:
     )
     stiff, softer = config.profiles["stiff"], config.profiles["softer"]
     assert stiff.z == PidGains(
-        kp=12000.0, ki=3000.0, kd=6000.0, i_limit=2.5, out_limit=20000.0, d_filter_hz=10.0
+        kp=12000.0, ki=1100.0, kd=15000.0, i_limit=7500 / 1100, out_limit=20000.0, d_filter_hz=10.0
     )
     assert stiff.hover_thrust == 40_000
     assert (softer.xy.kp, softer.z.kp, softer.hover_thrust) == (15.0, 12000.0, 40_000)

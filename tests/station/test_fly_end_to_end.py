@@ -67,7 +67,7 @@ def test_the_overshoot_after_takeoff_stays_bounded(flight: Flight) -> None:
     for name in NAMES:
         overshoot = flight.hover_error_m(name, flight.marks["hover"], flight.marks["settled"])
         print(f"{name}: overshoot after take-off {overshoot * 100:.1f} cm")
-        assert overshoot < 0.15
+        assert overshoot < 0.03  # the default Z loop ends the take-off ramp within 1 cm
 
 
 def test_hover_is_at_start_spot_plus_takeoff_height(flight: Flight) -> None:

@@ -8,8 +8,9 @@ changes one module. Two profiles ship:
   29 g Crazyflie and grows into a ground-bouncing limit cycle (sim.md §4).
 * ``default`` — the profile meant to fly: the seed's X/Y gains with a 10 Hz derivative filter
   (raw 100 Hz differences turn 0.1 mm of mocap noise into 0.34° of tilt noise, sim.md §4), Z
-  retuned to kp 10000, kd 6000, ki 3000 (rise 0.88 s, 6.8 cm overshoot on a 0.2 m step, sim.md
-  §4), and a soft yaw P loop.
+  retuned to kp 9600, kd 15000, ki 1100 (the Z loop of the gain search in docs/seed-gains.md
+  §3: the take-off ends within 1 cm of the hover height, rise 1.09 s on the Fig. 6.3 step), and
+  a soft yaw P loop.
 
 Units (seed.md, Table 4.1): X/Y metres → degrees of tilt; Z metres → thrust counts added to
 ``hover_thrust``; yaw degrees → deg/s of yaw rate. ``i_limit`` clamps the integral of the error,
@@ -104,11 +105,15 @@ SEED = GainProfile(
 DEFAULT = GainProfile(
     name=DEFAULT_PROFILE_NAME,
     xy=dataclasses.replace(SEED.xy, d_filter_hz=10.0),
+    # Z from the gain search of docs/seed-gains.md §3: well damped (ζ ≈ 1.2 on the 29 g
+    # model), so the take-off ramp ends within 1 cm of the hover height instead of 11 cm above
+    # it (the earlier kp 10000 / kd 6000 / ki 3000 had ζ ≈ 0.5), and ki far under the Routh
+    # bound kp·kd·S/m; i_limit keeps 7500 counts of integral authority.
     z=PidGains(
-        kp=10_000.0,
-        ki=3_000.0,
-        kd=6_000.0,
-        i_limit=_Z_INTEGRAL_AUTHORITY_COUNTS / 3_000.0,
+        kp=9_600.0,
+        ki=1_100.0,
+        kd=15_000.0,
+        i_limit=_Z_INTEGRAL_AUTHORITY_COUNTS / 1_100.0,
         out_limit=_Z_OUT_LIMIT_COUNTS,
         d_filter_hz=10.0,
     ),
