@@ -290,6 +290,8 @@ def frame_uses(rows: list[TickRecord], vehicle: str) -> list[FrameUse]:
     for r in rows:
         if r.vehicle != vehicle or r.mocap_age_ms is None or r.mocap_seq == last_seq:
             continue
+        if r.state == "GROUNDED":
+            continue  # connecting (TOC download) or landed: flight latency is what counts
         last_seq = r.mocap_seq
         compute_s = (r.compute_us or 0.0) * per_tick[r.t_s] / 1e6
         uses.append(FrameUse(r.t_s, r.t_s - r.mocap_age_ms / 1e3, r.t_s + compute_s))
@@ -320,6 +322,7 @@ def report_latency(hover_s: float) -> None:
     station: list[float] = []
     queued: list[float] = []
     total: list[float] = []
+    queued_by_vehicle: dict[str, list[float]] = {}
     for vehicle in config.vehicles:
         uses = frame_uses(rows, vehicle.name)
         station.extend((u.handed_t - u.received_t) * 1e3 for u in uses)
@@ -331,6 +334,7 @@ def report_latency(hover_s: float) -> None:
                 continue  # before the first frame, or a later send of the same setpoint
             sent_for.add(k)
             queued.append(max(0.0, sent - uses[k].handed_t) * 1e3)
+            queued_by_vehicle.setdefault(vehicle.name, []).append(queued[-1])
             total.append((sent - uses[k].received_t) * 1e3)
     n = len(config.vehicles)
     print(f"(b) latency of a mocap frame, real time, {n} vehicles on {len(config.radios)} dongles"
@@ -338,6 +342,8 @@ def report_latency(hover_s: float) -> None:
     print(_percentiles("received → handed to the scheduler (station)", station))
     print(_percentiles("handed → on the dongle (RadioLink.send)", queued))
     print(_percentiles("received → on the dongle (total)", total))
+    for name, values in queued_by_vehicle.items():  # the 2nd vehicle of a dongle waits for the 1st
+        print(_percentiles(f"  {name}: handed → on the dongle", values))
 
 
 # -- (c) lockstep speed ---------------------------------------------------------------------
