@@ -17,7 +17,7 @@ import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from operator import itemgetter
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
 
 __all__ = [
     "Column",
@@ -77,6 +77,8 @@ def format_cell(value: object, column: Column) -> str:
 #: Most differently-typed rows a record class keeps a compiled plan for (a flight has a few:
 #: grounded, airborne, before/after the first telemetry); past it the cache starts afresh.
 _MAX_PLANS = 256
+
+_Plan = TypeVar("_Plan")
 
 #: Rows of cell values, each in column order → their CSV cells.
 RowsCells = Callable[[Sequence[tuple[Any, ...]]], list[tuple[str, ...]]]
@@ -269,28 +271,39 @@ def lines_formatter(specs: tuple[tuple[str, Column], ...]) -> RowsText:
     plain = _plain_test()
     plans: dict[tuple[type, ...], RowsText] = {}
 
+    def compile_plan(types: tuple[type, ...]) -> RowsText:
+        return _compile_lines_plan(specs, types, cells, plain)
+
     def rows_text(rows: Sequence[tuple[Any, ...]]) -> str:
-        chunks: list[str] = []
-        group: list[tuple[Any, ...]] = []
-        group_plan: RowsText | None = None
-        for values in rows:
-            types = tuple(map(type, values))
-            plan = plans.get(types)
-            if plan is None:
-                if len(plans) >= _MAX_PLANS:
-                    plans.clear()
-                plan = plans[types] = _compile_lines_plan(specs, types, cells, plain)
-            if plan is group_plan:
-                group.append(values)
-                continue
-            if group_plan is not None:
-                chunks.append(group_plan(group))
-            group, group_plan = [values], plan
-        if group_plan is not None:
-            chunks.append(group_plan(group))
+        chunks = [plan(group) for plan, group in _runs(rows, plans, compile_plan)]
         return chunks[0] if len(chunks) == 1 else "".join(chunks)
 
     return rows_text
+
+
+def _runs(
+    rows: Sequence[tuple[Any, ...]],
+    plans: dict[tuple[type, ...], _Plan],
+    compile_plan: Callable[[tuple[type, ...]], _Plan],
+) -> list[tuple[_Plan, list[tuple[Any, ...]]]]:
+    """Split ``rows`` into runs of consecutive rows with one pattern of types, with its plan.
+
+    Plans are compiled on first sight and kept in ``plans`` (at most ``_MAX_PLANS``: a log whose
+    patterns never repeat must not grow without bound).
+    """
+    runs: list[tuple[_Plan, list[tuple[Any, ...]]]] = []
+    for values in rows:
+        types = tuple(map(type, values))
+        plan = plans.get(types)
+        if plan is None:
+            if len(plans) >= _MAX_PLANS:
+                plans.clear()
+            plan = plans[types] = compile_plan(types)
+        if runs and runs[-1][0] is plan:
+            runs[-1][1].append(values)
+        else:
+            runs.append((plan, [values]))
+    return runs
 
 
 def cells_formatter(specs: tuple[tuple[str, Column], ...]) -> RowsCells:
@@ -303,25 +316,13 @@ def cells_formatter(specs: tuple[tuple[str, Column], ...]) -> RowsCells:
     """
     plans: dict[tuple[type, ...], RowsCells] = {}
 
+    def compile_plan(types: tuple[type, ...]) -> RowsCells:
+        return _compile_plan(specs, types)
+
     def rows_cells(rows: Sequence[tuple[Any, ...]]) -> list[tuple[str, ...]]:
         written: list[tuple[str, ...]] = []
-        group: list[tuple[Any, ...]] = []
-        group_plan: RowsCells | None = None
-        for values in rows:
-            types = tuple(map(type, values))
-            plan = plans.get(types)
-            if plan is None:
-                if len(plans) >= _MAX_PLANS:
-                    plans.clear()
-                plan = plans[types] = _compile_plan(specs, types)
-            if plan is group_plan:
-                group.append(values)
-                continue
-            if group_plan is not None:
-                written += group_plan(group)
-            group, group_plan = [values], plan
-        if group_plan is not None:
-            written += group_plan(group)
+        for plan, group in _runs(rows, plans, compile_plan):
+            written += plan(group)
         return written
 
     return rows_cells
