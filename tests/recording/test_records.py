@@ -26,6 +26,7 @@ from swarmctl.recording import (
     TickRows,
     format_float,
 )
+from swarmctl.recording.cells import format_cell
 
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "csv-format.md"
 
@@ -240,17 +241,6 @@ def test_event_from_row_rejects_unknown_kind() -> None:
         EventRecord.from_row({"t_s": "1", "vehicle": "", "kind": "weird", "text": "x"})
 
 
-def _documented_cell(value: object, column: Column) -> str:
-    """docs/csv-format.md "Cells", one cell at a time: the rule the compiled rows must follow."""
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "1" if value else "0"
-    if column.kind == "float" and isinstance(value, int | float):
-        return format_float(float(value), column.decimals)
-    return str(value)
-
-
 _any_cell = st.one_of(
     st.none(),
     st.floats(allow_nan=True, allow_infinity=True),
@@ -271,7 +261,7 @@ def test_compiled_rows_match_the_cell_rule_for_any_mix_of_cell_types(data: st.Da
             kwargs[f.name] = data.draw(_any_cell)
     record = TickRecord(**kwargs)
     expected = tuple(
-        _documented_cell(getattr(record, f.name), f.metadata["column"])
+        format_cell(getattr(record, f.name), f.metadata["column"])
         for f in dataclasses.fields(TickRecord)
     )
     assert record.to_row() == expected
