@@ -165,17 +165,29 @@ class LinkCounters:
         sent = _rate(self.setpoint_times, now, window)
         return sent, _rate(self.setpoint_submit_times, now, window)
 
+    def ack_rate(self) -> float | None:
+        """Share of the window's transactions that were acknowledged (None before the first)."""
+        outcomes = self.outcomes
+        return sum(outcomes) / len(outcomes) if outcomes else None
+
+    def latency_p95_ms(self) -> float | None:
+        """95th percentile of the window's transaction durations, ms (as ``snapshot`` has it).
+
+        The station shows only this and ``ack_rate`` ~10 times a second, so it reads them
+        without building a whole snapshot (three sorts and four rates per vehicle).
+        """
+        return _percentiles_ms(self.latencies, 0.95)[0]
+
     def snapshot(self, now: float, state: str, lost_reason: str | None) -> LinkStatistics:
         """The frozen statistics at ``now``."""
         window = self.rate_window_s
-        outcomes = self.outcomes
         p50, p95 = _percentiles_ms(self.latencies, 0.50, 0.95)
         (request_p95,) = _percentiles_ms(self.request_latencies, 0.95)
         return LinkStatistics(
             state=state,
             transactions=self.transactions,
             acks=self.acks,
-            ack_rate=sum(outcomes) / len(outcomes) if outcomes else None,
+            ack_rate=self.ack_rate(),
             radio_retries=self.radio_retries,
             resends=self.resends,
             consecutive_failures=self.consecutive_failures,

@@ -51,18 +51,10 @@ class LinkHealth:
 def link_health(counters: LinkCounters) -> LinkHealth:
     """The ack rate and p95 transaction latency of ``counters``, as ``counters.snapshot`` has them.
 
-    Only these two are shown (and logged) ~10 times a second; a whole ``LinkStatistics`` sorts
-    three 500-sample windows and computes four rates per vehicle each time. The p95 is the same
-    element of the window (``link_stats._percentiles_ms``: rank ``round(0.95 × last)`` of the
-    sorted window).
+    Only these two are shown (and logged) ~10 times a second, so the station reads them without
+    a whole ``LinkStatistics`` snapshot.
     """
-    outcomes, latencies = counters.outcomes, counters.latencies
-    ack_rate = sum(outcomes) / len(outcomes) if outcomes else None
-    p95 = None
-    if latencies:
-        last = len(latencies) - 1
-        p95 = sorted(latencies)[min(last, round(0.95 * last))] * 1000.0
-    return LinkHealth(ack_rate, p95)
+    return LinkHealth(counters.ack_rate(), counters.latency_p95_ms())
 
 
 class VehicleRuntime:
