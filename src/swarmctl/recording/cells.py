@@ -142,6 +142,13 @@ def _pick(indices: Sequence[int]) -> Callable[[tuple[Any, ...]], tuple[Any, ...]
     return itemgetter(*indices)
 
 
+#: The sign of a numeric cell that rounded to zero (``-0.000`` before a comma or a line end).
+#: A numeric cell holds a ``-`` only as its first character and plain text never holds
+#: ``-0``, so in a line of plain text this matches exactly those cells — in one scan of the
+#: text, rather than one per number of decimals.
+_MINUS_ZERO = re.compile(r"-(?=0(?:\.0*)?[,\r])")
+
+
 def _compile_plan(specs: tuple[tuple[str, Column], ...], types: tuple[type, ...]) -> RowsCells:
     """The cells function for rows whose values have exactly these ``types``.
 
@@ -149,21 +156,18 @@ def _compile_plan(specs: tuple[tuple[str, Column], ...], types: tuple[type, ...]
     rows given at once (one C call for a whole tick of ~40 cells per vehicle, instead of one
     ``format()`` per cell); None cells are empty in that string already, and the few text
     cells are put in after splitting it (they may hold commas, so they are never part of the
-    string that is split). Numeric text never holds a comma or a ``-`` after its first
-    character, so ``"-0.000,"`` found in it is exactly a cell that rounded to minus zero.
+    string that is split), so ``_MINUS_ZERO`` finds exactly the cells that rounded to minus
+    zero.
     """
     pattern: list[str] = []
     numeric: list[int] = []
     texts: list[int] = []
     others: list[tuple[int, Column]] = []
-    negative_zeros: set[str] = set()
     for index, ((_, column), value_type) in enumerate(zip(specs, types, strict=True)):
         spec = None if value_type is type(None) else _numeric_spec(value_type, column)
         pattern.append("" if spec is None else spec)
         if spec is not None:
             numeric.append(index)
-            if spec != "%d":
-                negative_zeros.add(format_float(-0.0, column.decimals).join("-,"))
         elif value_type is str:
             texts.append(index)  # a str is its own cell
         elif value_type is not type(None):
@@ -171,13 +175,11 @@ def _compile_plan(specs: tuple[tuple[str, Column], ...], types: tuple[type, ...]
     template = ",".join(pattern) + ","
     width = len(pattern)
     pick = _pick(numeric)
-    fixes = tuple((text, text[1:]) for text in sorted(negative_zeros))
 
     def plan(rows: Sequence[tuple[Any, ...]]) -> list[tuple[str, ...]]:
         text = _fill(template, pick, rows)
         if "-0" in text:
-            for minus_zero, zero in fixes:
-                text = text.replace(minus_zero, zero)
+            text = _MINUS_ZERO.sub("", text)
         cells = text.split(",")  # width cells per row, then the "" after the last comma
         written: list[tuple[str, ...]] = []
         start = 0
@@ -251,13 +253,6 @@ def _compile_lines_plan(
         return text
 
     return plan
-
-
-#: The sign of a numeric cell that rounded to zero (``-0.000`` before a comma or a line end).
-#: A numeric cell holds a ``-`` only as its first character and plain text never holds
-#: ``-0``, so in a line of plain text this matches exactly those cells — in one scan of the
-#: text, rather than one per number of decimals.
-_MINUS_ZERO = re.compile(r"-(?=0(?:\.0*)?[,\r])")
 
 
 def lines_formatter(specs: tuple[tuple[str, Column], ...]) -> RowsText:
