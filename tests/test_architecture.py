@@ -19,15 +19,7 @@ PURE_PREFIXES = (
     "swarmctl.protocol",
     "swarmctl.control",
     "swarmctl.flight",
-    "swarmctl.mocap.codec",
-    # the codec is split over flat sibling modules (codec_*.py), all sans-IO
-    "swarmctl.mocap.codec_endpoint",
-    "swarmctl.mocap.codec_events",
-    "swarmctl.mocap.codec_outbox",
-    "swarmctl.mocap.codec_payloads",
-    "swarmctl.mocap.codec_router",
-    "swarmctl.mocap.codec_stream",
-    "swarmctl.mocap.codec_wire",
+    "swarmctl.mocap.codec",  # the package and its private modules
     "swarmctl.mocap.frames",
     "swarmctl.mocap.bodies",
     "swarmctl.mocap.session",  # one client connection's logic, sans-IO
@@ -35,12 +27,12 @@ PURE_PREFIXES = (
     "swarmctl.radio.budget",  # the radio budget estimate is arithmetic over a config
     "swarmctl.config.profiles",
     # the simulated dongle's firmware, radio, timing and fault models take ``now`` arguments;
-    # only sim/usb.py (the pyusb backend) touches pyusb, a lock and the clock
-    "swarmctl.sim.usb_descriptors",
-    "swarmctl.sim.usb_dongle",
-    "swarmctl.sim.usb_faults",
-    "swarmctl.sim.usb_radio",
-    "swarmctl.sim.usb_timing",
+    # only sim/usb/backend.py (the pyusb backend) touches pyusb, a lock and the clock
+    "swarmctl.sim.usb.descriptors",
+    "swarmctl.sim.usb.dongle",
+    "swarmctl.sim.usb.faults",
+    "swarmctl.sim.usb.radio",
+    "swarmctl.sim.usb.timing",
     "swarmctl.sim.dynamics",
     "swarmctl.sim.onboard",
     # the rest of the simulated vehicle (physics, firmware control, supervisor, numba glue):
@@ -55,30 +47,17 @@ PURE_PREFIXES = (
     "swarmctl.sim.supervisor",
     "swarmctl.sim.swarm",
     "swarmctl.sim.telemetry",
-    "swarmctl.sim.firmware",
-    # the simulated firmware's services and the fleet around them (engineer D): ``now`` only
-    "swarmctl.sim.firmware_commander",
-    "swarmctl.sim.firmware_effects",
-    "swarmctl.sim.firmware_hl",
-    "swarmctl.sim.firmware_localization",
-    "swarmctl.sim.firmware_log",
-    "swarmctl.sim.firmware_nrf",
-    "swarmctl.sim.firmware_param_table",
-    "swarmctl.sim.firmware_params",
-    "swarmctl.sim.firmware_platform",
-    "swarmctl.sim.firmware_stats",
-    "swarmctl.sim.firmware_supervisor",
-    "swarmctl.sim.firmware_timeline",
+    "swarmctl.sim.firmware",  # the simulated firmware's services: ``now`` only
     "swarmctl.sim.fleet",
     "swarmctl.model",
     "swarmctl.errors",
-    # scripted flights and flight reports (engineer M): arithmetic over records and times
+    # scripted flights and flight reports: arithmetic over records and times
     "swarmctl.scripts.schema",
     "swarmctl.scripts.hand",
     "swarmctl.scripts.expectations",
     "swarmctl.report.metrics",
     "swarmctl.report.analysis",
-    # classroom exercises (engineer N): numpy maths, randomness from an injected Generator
+    # classroom exercises: numpy maths, randomness from an injected Generator
     "swarmctl.lab",
 )
 BANNED_IN_PURE = (
@@ -97,7 +76,7 @@ BANNED_IN_PURE = (
 #: External module → the only module prefixes allowed to import it.
 SOLE_IMPORTERS: dict[str, tuple[str, ...]] = {
     # sim.shim (sim exec) points other programs' pyusb backend lookups at the simulated dongles
-    "usb": ("swarmctl.radio.crazyradio", "swarmctl.sim.usb", "swarmctl.sim.shim"),
+    "usb": ("swarmctl.radio.crazyradio", "swarmctl.sim.usb.backend", "swarmctl.sim.shim"),
     "libusb_package": ("swarmctl.radio.crazyradio", "swarmctl.sim.shim"),
     "socket": ("swarmctl.mocap.client", "swarmctl.sim.vrpn_server"),
     "yaml": ("swarmctl.config.loader", "swarmctl.scripts.loader"),
@@ -106,7 +85,7 @@ SOLE_IMPORTERS: dict[str, tuple[str, ...]] = {
     "csv": ("swarmctl.recording", "swarmctl.report"),
     "threading": (
         "swarmctl.radio.crazyradio",
-        "swarmctl.sim.usb",
+        "swarmctl.sim.usb.backend",
         "swarmctl.sim.clock",
         "swarmctl.sim.shim",  # the sim exec child runs the simulated world on a daemon thread
     ),

@@ -15,7 +15,7 @@ from swarmctl.model import DEFAULT_ADDRESS
 from swarmctl.protocol.crazyradio import RadioModel
 from swarmctl.sim.air import Air
 from swarmctl.sim.clock import ManualClock
-from swarmctl.sim.usb import SimDongleSpec, SimUsbBackend
+from swarmctl.sim.usb.backend import SimDongleSpec, SimUsbBackend
 from swarmctl.ui.scan_view import DongleRow, FoundRow, ScanProgressBar, print_scan
 from tests.vehicle.fakes import SafelinkPeer
 

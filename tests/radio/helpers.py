@@ -11,13 +11,13 @@ from swarmctl.protocol.crazyradio import CRAZYRADIO_PRODUCT_ID, CRAZYRADIO_VENDO
 from swarmctl.radio.crazyradio import Crazyradio
 from swarmctl.sim.air import Air
 from swarmctl.sim.clock import ManualClock
-from swarmctl.sim.usb import SimDongleSpec, SimUsbBackend
+from swarmctl.sim.usb.backend import SimDongleSpec, SimUsbBackend
 from tests.radio.peers import LinkPeer
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
 
-    from swarmctl.sim.usb_dongle import SimDongle
+    from swarmctl.sim.usb.dongle import SimDongle
 
 
 @dataclass

@@ -13,7 +13,7 @@ from swarmctl.radio.crazyradio import AsyncCrazyradio, open_crazyradio
 from swarmctl.runtime import VirtualTimeLoop, run_lockstep
 from swarmctl.sim.air import Air
 from swarmctl.sim.clock import ManualClock
-from swarmctl.sim.usb import SimUsbBackend
+from swarmctl.sim.usb.backend import SimUsbBackend
 from tests.radio.peers import LinkPeer
 
 

@@ -11,7 +11,7 @@ from swarmctl.protocol.crazyradio import RadioModel
 from swarmctl.radio.crazyradio import Crazyradio
 from swarmctl.sim.air import Air
 from swarmctl.sim.clock import ManualClock
-from swarmctl.sim.usb import SimDongleSpec, SimUsbBackend
+from swarmctl.sim.usb.backend import SimDongleSpec, SimUsbBackend
 from tests.radio.conformance import CHECKS, Rig, Target, run_check
 from tests.radio.peers import LinkPeer
 

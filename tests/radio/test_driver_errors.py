@@ -20,7 +20,7 @@ from swarmctl.model import DataRate
 from swarmctl.protocol.crazyradio import RadioModel
 from swarmctl.radio.crazyradio import UDEV_RULE, Crazyradio, find_crazyradios
 from swarmctl.radio.crazyradio._usb import translated
-from swarmctl.sim.usb import SimDongleSpec
+from swarmctl.sim.usb.backend import SimDongleSpec
 from tests.radio.helpers import sim_bus
 
 

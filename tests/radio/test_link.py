@@ -22,7 +22,7 @@ from swarmctl.radio.scheduler import open_scheduler
 from swarmctl.runtime import run_lockstep
 from swarmctl.sim.air import Air
 from swarmctl.sim.clock import ManualClock
-from swarmctl.sim.usb import SimUsbBackend
+from swarmctl.sim.usb.backend import SimUsbBackend
 from tests.vehicle.fakes import SafelinkPeer, echo, make_rig, schedulers
 
 ECHO_ANY = reply_to(Port.LINK, 0)

@@ -15,8 +15,8 @@ import pytest
 from swarmctl.model import DataRate
 from swarmctl.protocol.crazyradio import InlineMode, RadioModel
 from swarmctl.radio.crazyradio import Crazyradio
-from swarmctl.sim.usb import SimDongleSpec
-from swarmctl.sim.usb_faults import DongleFaults, LinkFaults
+from swarmctl.sim.usb.backend import SimDongleSpec
+from swarmctl.sim.usb.faults import DongleFaults, LinkFaults
 from tests.radio.helpers import sim_bus
 from tests.radio.peers import ECHO_HEADER, LinkPeer
 

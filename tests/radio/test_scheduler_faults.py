@@ -16,8 +16,8 @@ from swarmctl.radio.executors import InlineExecutor
 from swarmctl.radio.link import LinkConfig, LinkState, reply_to
 from swarmctl.radio.scheduler import open_scheduler
 from swarmctl.runtime import run_lockstep
-from swarmctl.sim.usb import SimDongleSpec
-from swarmctl.sim.usb_faults import DongleFaults, LinkFaults
+from swarmctl.sim.usb.backend import SimDongleSpec
+from swarmctl.sim.usb.faults import DongleFaults, LinkFaults
 from tests.vehicle.fakes import SafelinkPeer, echo, make_rig, schedulers
 
 ECHO_ANY = reply_to(Port.LINK, 0)

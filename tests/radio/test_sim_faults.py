@@ -22,8 +22,8 @@ from swarmctl.protocol.crazyradio import RadioModel
 from swarmctl.radio.crazyradio import find_crazyradios
 from swarmctl.sim.air import Air, RadioPipe
 from swarmctl.sim.clock import ManualClock
-from swarmctl.sim.usb import SimDongleSpec, sim_backend_from_config
-from swarmctl.sim.usb_faults import DongleFaults, LinkFaults, dongle_faults_from_config
+from swarmctl.sim.usb.backend import SimDongleSpec, sim_backend_from_config
+from swarmctl.sim.usb.faults import DongleFaults, LinkFaults, dongle_faults_from_config
 from tests.radio.helpers import sim_bus
 from tests.radio.peers import LinkPeer
 

@@ -9,8 +9,8 @@ from swarmctl.protocol.crazyradio import InlineMode, RadioModel
 from swarmctl.radio.crazyradio import Crazyradio
 from swarmctl.sim.air import Air
 from swarmctl.sim.clock import WallClock
-from swarmctl.sim.usb import SimUsbBackend
-from swarmctl.sim.usb_timing import PA_TIMING, datasheet_max_ack_bytes, on_air_s
+from swarmctl.sim.usb.backend import SimUsbBackend
+from swarmctl.sim.usb.timing import PA_TIMING, datasheet_max_ack_bytes, on_air_s
 from tests.radio.helpers import sim_bus
 from tests.radio.peers import LinkPeer
 

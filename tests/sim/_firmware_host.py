@@ -17,14 +17,14 @@ import numpy as np
 from swarmctl import protocol as p
 from swarmctl.model import DataRate
 from swarmctl.sim.air import RadioPipe
-from swarmctl.sim.firmware import SimCrazyflie
+from swarmctl.sim.firmware.crazyflie import SimCrazyflie
 from swarmctl.sim.params import VehicleParams
 from swarmctl.sim.swarm import SimSwarm
 
 if TYPE_CHECKING:
     from collections.abc import Callable
 
-    from swarmctl.sim.firmware_param_table import FirmwareBuild
+    from swarmctl.sim.firmware.param_table import FirmwareBuild
 
 ADDRESS = 0xE7E7E7E707
 PIPE = RadioPipe(80, DataRate.RATE_2M, ADDRESS)

@@ -28,7 +28,7 @@ from tests.sim._firmware_host import HostLink, make_vehicle
 if TYPE_CHECKING:
     from collections.abc import Callable
 
-    from swarmctl.sim.firmware import SimCrazyflie
+    from swarmctl.sim.firmware.crazyflie import SimCrazyflie
 
 QUIET_POLLS = 8
 

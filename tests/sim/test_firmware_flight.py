@@ -8,9 +8,9 @@ import pytest
 
 from swarmctl import protocol as p
 from swarmctl.sim.air import RadioPipe
-from swarmctl.sim.firmware import SimCrazyflie
-from swarmctl.sim.firmware_stats import IgnoreReason
-from swarmctl.sim.firmware_timeline import FirmwareTimeline
+from swarmctl.sim.firmware.crazyflie import SimCrazyflie
+from swarmctl.sim.firmware.stats import IgnoreReason
+from swarmctl.sim.firmware.timeline import FirmwareTimeline
 from swarmctl.sim.supervisor import FLYING, LOCKED, WARNING_LEVEL_OUT
 from tests.sim._firmware_host import HOVER, PIPE, HostLink, make_vehicle, packet
 

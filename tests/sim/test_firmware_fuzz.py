@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from swarmctl import protocol as p
 from swarmctl.errors import DecodeError
 from swarmctl.sim.air import RadioPipe
-from swarmctl.sim.firmware import SimCrazyflie
+from swarmctl.sim.firmware.crazyflie import SimCrazyflie
 from tests.sim._firmware_host import HOVER, PIPE, make_vehicle
 
 if TYPE_CHECKING:

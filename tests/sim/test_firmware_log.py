@@ -10,7 +10,7 @@ import struct
 import pytest
 
 from swarmctl import protocol as p
-from swarmctl.sim.firmware_log import convert_log_value
+from swarmctl.sim.firmware.log import convert_log_value
 from tests.sim._firmware_host import HOVER, HostLink, make_vehicle, packet
 
 FLOAT = p.LogType.FLOAT

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from swarmctl import protocol as p
-from swarmctl.sim.firmware_stats import IgnoreReason
+from swarmctl.sim.firmware.stats import IgnoreReason
 from tests.sim._firmware_host import HOVER, HostLink, make_vehicle, packet
 
 VALUES = {

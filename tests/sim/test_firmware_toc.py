@@ -11,8 +11,8 @@ from __future__ import annotations
 import pytest
 
 from swarmctl import protocol as p
-from swarmctl.sim.firmware_param_table import FirmwareBuild
-from swarmctl.sim.firmware_stats import IgnoreReason
+from swarmctl.sim.firmware.param_table import FirmwareBuild
+from swarmctl.sim.firmware.stats import IgnoreReason
 from tests.sim._firmware_host import PARAMS, HostLink, make_vehicle, packet
 
 

@@ -24,7 +24,7 @@ from swarmctl.protocol.crazyradio import (
 from swarmctl.sim.air import RadioPipe
 from swarmctl.sim.clock import ManualClock
 from swarmctl.sim.fleet import SimFleet
-from swarmctl.sim.usb import sim_backend_from_config
+from swarmctl.sim.usb.backend import sim_backend_from_config
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 

@@ -22,7 +22,7 @@ from swarmctl.radio.base import RadioTarget, open_radio
 from swarmctl.radio.executors import InlineExecutor, LoopClock
 from swarmctl.radio.scheduler import RadioScheduler, open_scheduler
 from swarmctl.sim.air import Air, AirPeer, RadioPipe
-from swarmctl.sim.usb import SimDongleSpec, SimUsbBackend
+from swarmctl.sim.usb.backend import SimDongleSpec, SimUsbBackend
 
 if TYPE_CHECKING:
     from collections.abc import AsyncIterator, Mapping, Sequence

@@ -311,7 +311,7 @@ def report_latency(hover_s: float) -> None:
 
     Two stages, because they have different owners: the station (decode, wake, tick, compute)
     and the dongle's queue (a PA carries one transaction per ≈2 ms, so the second vehicle of a
-    dongle waits for the first one's transfer: crtp.md §1, sim/usb_timing.py).
+    dongle waits for the first one's transfer: crtp.md §1, sim/usb/timing.py).
     """
     config = load(CONFIG_PATH)
     log = SendLog({})

@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     from swarmctl.sim.air import Air
     from swarmctl.sim.clock import SimClock
     from swarmctl.sim.fleet import SimFleet
-    from swarmctl.sim.usb import SimUsbBackend
+    from swarmctl.sim.usb.backend import SimUsbBackend
 
 __all__ = ["SimRadios", "open_schedulers", "simulated_radios", "vehicle_targets"]
 
@@ -104,7 +104,7 @@ def simulated_radios(
     """
     from swarmctl.sim.clock import WallClock
     from swarmctl.sim.fleet import SimFleet
-    from swarmctl.sim.usb import sim_backend_from_config
+    from swarmctl.sim.usb.backend import sim_backend_from_config
 
     fleet = SimFleet.from_config(config, compiled=compiled)
     executor: InlineExecutor | None

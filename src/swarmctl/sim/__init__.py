@@ -12,10 +12,10 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from swarmctl.sim.firmware import SimCrazyflie
-    from swarmctl.sim.firmware_param_table import FirmwareBuild
-    from swarmctl.sim.firmware_stats import FirmwareStatistics, IgnoreReason
-    from swarmctl.sim.firmware_timeline import FirmwareTimeline
+    from swarmctl.sim.firmware.crazyflie import SimCrazyflie
+    from swarmctl.sim.firmware.param_table import FirmwareBuild
+    from swarmctl.sim.firmware.stats import FirmwareStatistics, IgnoreReason
+    from swarmctl.sim.firmware.timeline import FirmwareTimeline
     from swarmctl.sim.fleet import SimFleet
     from swarmctl.sim.onboard import cflib_rpyt_to_wire, wire_rpyt_to_internal
     from swarmctl.sim.params import VehicleParams
@@ -40,11 +40,11 @@ __all__ = [
 _HOMES = MappingProxyType(
     {
         "LOG_VARIABLES": "swarmctl.sim.telemetry",
-        "FirmwareBuild": "swarmctl.sim.firmware_param_table",
-        "FirmwareStatistics": "swarmctl.sim.firmware_stats",
-        "FirmwareTimeline": "swarmctl.sim.firmware_timeline",
-        "IgnoreReason": "swarmctl.sim.firmware_stats",
-        "SimCrazyflie": "swarmctl.sim.firmware",
+        "FirmwareBuild": "swarmctl.sim.firmware.param_table",
+        "FirmwareStatistics": "swarmctl.sim.firmware.stats",
+        "FirmwareTimeline": "swarmctl.sim.firmware.timeline",
+        "IgnoreReason": "swarmctl.sim.firmware.stats",
+        "SimCrazyflie": "swarmctl.sim.firmware.crazyflie",
         "SimFleet": "swarmctl.sim.fleet",
         "SimSwarm": "swarmctl.sim.swarm",
         "VehicleParams": "swarmctl.sim.params",

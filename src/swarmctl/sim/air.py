@@ -1,9 +1,9 @@
 """The simulated air between simulated Crazyradio dongles and simulated Crazyflies.
 
-A dongle (``swarmctl.sim.usb``) transmits one radio packet at a time on a (channel, data rate,
+A dongle (``sim.usb``) transmits one radio packet at a time on a (channel, data rate,
 address); every peer listening there may answer with an ack payload. This module only defines
 the contract and a registry; loss, latency and late-ack faults are the dongle's business, and
-the firmware behaviour is the peer's (``swarmctl.sim.firmware``).
+the firmware behaviour is the peer's (``swarmctl.sim.firmware.crazyflie``).
 """
 
 from __future__ import annotations

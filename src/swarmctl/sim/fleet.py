@@ -33,8 +33,8 @@ import numpy as np
 
 from swarmctl.errors import ConfigError
 from swarmctl.sim.air import Air, RadioPipe
-from swarmctl.sim.firmware import SimCrazyflie
-from swarmctl.sim.firmware_timeline import FirmwareTimeline
+from swarmctl.sim.firmware.crazyflie import SimCrazyflie
+from swarmctl.sim.firmware.timeline import FirmwareTimeline
 from swarmctl.sim.params import VehicleParams
 from swarmctl.sim.swarm import SimSwarm
 
@@ -43,7 +43,7 @@ if TYPE_CHECKING:
 
     from swarmctl.config.schema import FaultConfig, StationConfig
     from swarmctl.model import Vec3
-    from swarmctl.sim.firmware_param_table import FirmwareBuild
+    from swarmctl.sim.firmware.param_table import FirmwareBuild
 
 __all__ = ["VEHICLE_FAULT_KINDS", "BodyPose", "SimFleet"]
 

@@ -21,7 +21,7 @@ from swarmctl.errors import SwarmctlError
 
 if TYPE_CHECKING:
     from swarmctl.config.schema import StationConfig
-    from swarmctl.sim.usb import SimUsbBackend
+    from swarmctl.sim.usb.backend import SimUsbBackend
 
 __all__ = ["InstalledSimulation", "install"]
 

@@ -30,7 +30,7 @@ import usb.backend
 import usb.core
 
 from swarmctl.protocol.crazyradio import ENDPOINT_IN, ENDPOINT_OUT, ControlRequest, RadioModel
-from swarmctl.sim.usb_descriptors import (
+from swarmctl.sim.usb.descriptors import (
     ENDPOINTS,
     ConfigurationDescriptor,
     DeviceDescriptor,
@@ -41,10 +41,10 @@ from swarmctl.sim.usb_descriptors import (
     get_descriptor,
     interface_descriptor,
 )
-from swarmctl.sim.usb_dongle import Completion, SimDongle, UsbFailure
-from swarmctl.sim.usb_faults import DongleFaults, dongle_faults_from_config
-from swarmctl.sim.usb_radio import Transceiver
-from swarmctl.sim.usb_timing import DongleTiming, timing_for
+from swarmctl.sim.usb.dongle import Completion, SimDongle, UsbFailure
+from swarmctl.sim.usb.faults import DongleFaults, dongle_faults_from_config
+from swarmctl.sim.usb.radio import Transceiver
+from swarmctl.sim.usb.timing import DongleTiming, timing_for
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -91,7 +91,7 @@ class SimDongleSpec:
     rssi_dbm: int = -45
     """Signal strength of every ack (above −64 dBm sets the power-detector bit)."""
     timing: DongleTiming | None = None
-    """None = the model's calibrated timing (``swarmctl.sim.usb_timing``)."""
+    """None = the model's calibrated timing (``swarmctl.sim.usb.timing``)."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -13,9 +13,9 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from swarmctl.errors import ProtocolError
-from swarmctl.mocap.codec_payloads import NamePayload, UdpHostPayload
-from swarmctl.mocap.codec_stream import DatagramPacker, MessageEncoder
-from swarmctl.mocap.codec_wire import (
+from swarmctl.mocap.codec._payloads import NamePayload, UdpHostPayload
+from swarmctl.mocap.codec._stream import DatagramPacker, MessageEncoder
+from swarmctl.mocap.codec._wire import (
     CONNECTION_EVENT_TYPES,
     CONTROL_SENDER,
     HEADER_SIZE,
@@ -56,7 +56,7 @@ class _LocalNames:
 class OutgoingQueue:
     """Frame, number and buffer everything one endpoint sends (vrpn.md §4, §5, §8).
 
-    The queue only produces bytes; :class:`~swarmctl.mocap.codec_endpoint.VrpnEndpoint` decides
+    The queue only produces bytes; :class:`~swarmctl.mocap.codec._endpoint.VrpnEndpoint` decides
     *when* sending is allowed. Timestamps are header ``(sec, usec)`` pairs.
     """
 

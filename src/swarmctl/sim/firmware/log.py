@@ -50,12 +50,12 @@ from swarmctl.protocol import (
     decode_log_control_request,
     toc_crc,
 )
-from swarmctl.sim.firmware_stats import IgnoreReason, Outcome
+from swarmctl.sim.firmware.stats import IgnoreReason, Outcome
 
 if TYPE_CHECKING:
     from collections.abc import Callable
 
-    from swarmctl.sim.firmware_param_table import FirmwareBuild
+    from swarmctl.sim.firmware.param_table import FirmwareBuild
 
 __all__ = ["LogService", "LogVariable", "convert_log_value", "log_variables"]
 

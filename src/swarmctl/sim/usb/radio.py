@@ -22,12 +22,12 @@ from typing import TYPE_CHECKING, NamedTuple
 from swarmctl.model import BROADCAST_ADDRESS, DataRate
 from swarmctl.protocol.crazyradio import MAX_RADIO_PAYLOAD
 from swarmctl.sim.air import Air, AirPeer, RadioPipe
-from swarmctl.sim.usb_timing import DongleTiming, datasheet_max_ack_bytes, on_air_s
+from swarmctl.sim.usb.timing import DongleTiming, datasheet_max_ack_bytes, on_air_s
 
 if TYPE_CHECKING:
     import random
 
-    from swarmctl.sim.usb_faults import DongleFaults, LinkFaults
+    from swarmctl.sim.usb.faults import DongleFaults, LinkFaults
 
 __all__ = ["RadioSettings", "Transceiver", "Transmission"]
 

@@ -1,4 +1,4 @@
-"""High-level events a :class:`~swarmctl.mocap.codec_endpoint.VrpnEndpoint` reports (h11 style).
+"""High-level events a :class:`~swarmctl.mocap.codec._endpoint.VrpnEndpoint` reports (h11 style).
 
 Every event that comes from a user message already carries *names*, resolved through the
 peer's own sender and type descriptions (vrpn.md §7), and the header time (``sec``/``usec``,
@@ -12,8 +12,8 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, TypeAlias
 
 if TYPE_CHECKING:
-    from swarmctl.mocap.codec_payloads import Quat, TextSeverity
-    from swarmctl.mocap.codec_wire import Cookie
+    from swarmctl.mocap.codec._payloads import Quat, TextSeverity
+    from swarmctl.mocap.codec._wire import Cookie
     from swarmctl.model import Vec3
 
 __all__ = [

@@ -38,7 +38,7 @@ from swarmctl.protocol import (
     VelocityWorldSetpoint,
     decode_generic_setpoint,
 )
-from swarmctl.sim.firmware_stats import IgnoreReason, Outcome
+from swarmctl.sim.firmware.stats import IgnoreReason, Outcome
 from swarmctl.sim.onboard import wire_rpyt_to_internal
 
 if TYPE_CHECKING:

@@ -28,7 +28,7 @@ from swarmctl.sim.supervisor import STATE_NAMES
 if TYPE_CHECKING:
     from collections.abc import Iterable
 
-    from swarmctl.sim.firmware_params import ParamStore
+    from swarmctl.sim.firmware.params import ParamStore
     from swarmctl.sim.swarm import SimSwarm
 
 __all__ = ["ParamEffects", "apply_param_effects"]

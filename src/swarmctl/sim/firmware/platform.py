@@ -34,14 +34,14 @@ from swarmctl.protocol import (
     SourceReply,
     VersionCommand,
 )
-from swarmctl.sim.firmware_stats import IgnoreReason, Outcome, reply_packet
+from swarmctl.sim.firmware.stats import IgnoreReason, Outcome, reply_packet
 
 if TYPE_CHECKING:
     from collections.abc import Callable
 
     from swarmctl.protocol import ParamValue
-    from swarmctl.sim.firmware_param_table import FirmwareBuild
-    from swarmctl.sim.firmware_supervisor import Supervisor
+    from swarmctl.sim.firmware.param_table import FirmwareBuild
+    from swarmctl.sim.firmware.supervisor import Supervisor
 
 __all__ = ["PlatformServices", "boot_banner", "console_packets"]
 

@@ -2,7 +2,7 @@
 
 It is an :class:`~swarmctl.sim.air.AirPeer` holding a lane of the shared
 :class:`~swarmctl.sim.swarm.SimSwarm`. Every packet first advances the shared
-:class:`~swarmctl.sim.firmware_timeline.FirmwareTimeline` to its arrival time (which fires due
+:class:`~swarmctl.sim.firmware.timeline.FirmwareTimeline` to its arrival time (which fires due
 log blocks, planner ticks and delayed echoes at their own times), then goes through the nRF
 (``firmware_nrf``: safelink, side channel) and, if it reaches the STM32, to the service on its
 port. Replies join the STM32's bounded CRTP TX queue (overflow is counted); for every radio
@@ -36,23 +36,23 @@ from swarmctl.protocol import (
     Port,
     SupervisorFlag,
 )
-from swarmctl.sim.firmware_commander import Commander
-from swarmctl.sim.firmware_effects import apply_param_effects
-from swarmctl.sim.firmware_hl import HighLevelCommander
-from swarmctl.sim.firmware_localization import Localization
-from swarmctl.sim.firmware_log import LogService
-from swarmctl.sim.firmware_nrf import NrfAction, NrfRadio, SideChannel
-from swarmctl.sim.firmware_param_table import FirmwareBuild, param_specs
-from swarmctl.sim.firmware_params import ParamService, ParamStore
-from swarmctl.sim.firmware_platform import PlatformServices, boot_banner, console_packets
-from swarmctl.sim.firmware_stats import (
+from swarmctl.sim.firmware.commander import Commander
+from swarmctl.sim.firmware.effects import apply_param_effects
+from swarmctl.sim.firmware.hl import HighLevelCommander
+from swarmctl.sim.firmware.localization import Localization
+from swarmctl.sim.firmware.log import LogService
+from swarmctl.sim.firmware.nrf import NrfAction, NrfRadio, SideChannel
+from swarmctl.sim.firmware.param_table import FirmwareBuild, param_specs
+from swarmctl.sim.firmware.params import ParamService, ParamStore
+from swarmctl.sim.firmware.platform import PlatformServices, boot_banner, console_packets
+from swarmctl.sim.firmware.stats import (
     FirmwareCounters,
     FirmwareStatistics,
     IgnoreReason,
     Outcome,
 )
-from swarmctl.sim.firmware_supervisor import Supervisor
-from swarmctl.sim.firmware_timeline import FirmwareTimeline
+from swarmctl.sim.firmware.supervisor import Supervisor
+from swarmctl.sim.firmware.timeline import FirmwareTimeline
 
 if TYPE_CHECKING:
     from swarmctl.protocol import ParamValue

@@ -14,7 +14,7 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 from swarmctl.errors import DecodeError
-from swarmctl.mocap.codec_events import (
+from swarmctl.mocap.codec._events import (
     AccelerationReport,
     Event,
     LogRequested,
@@ -29,7 +29,7 @@ from swarmctl.mocap.codec_events import (
     UserMessage,
     VelocityReport,
 )
-from swarmctl.mocap.codec_payloads import (
+from swarmctl.mocap.codec._payloads import (
     POS_QUAT_STRUCT,
     AccelerationPayload,
     LogNamesPayload,
@@ -40,7 +40,7 @@ from swarmctl.mocap.codec_payloads import (
     check_empty,
     check_size,
 )
-from swarmctl.mocap.codec_wire import (
+from swarmctl.mocap.codec._wire import (
     ACCELERATION_TYPE,
     MAX_NAMES_PER_SIDE,
     PING_TYPE,
@@ -52,7 +52,7 @@ from swarmctl.mocap.codec_wire import (
 )
 
 if TYPE_CHECKING:
-    from swarmctl.mocap.codec_stream import Frame
+    from swarmctl.mocap.codec._stream import Frame
 
 __all__ = ["IncomingRouter"]
 
@@ -131,7 +131,7 @@ class IncomingRouter:
 
     One router per connection: a new connection starts with empty tables, because ids may
     change after any reconnect (vrpn.md §11). The counters are plain attributes that
-    :class:`~swarmctl.mocap.codec_endpoint.VrpnEndpoint` folds into its statistics.
+    :class:`~swarmctl.mocap.codec._endpoint.VrpnEndpoint` folds into its statistics.
 
     Args:
         tcp_only: ignore the peer's UDP descriptions, as a ``tcp://`` endpoint does (§2.2).

@@ -23,7 +23,7 @@ import struct
 from typing import Final
 
 from swarmctl.errors import DecodeError, ProtocolError
-from swarmctl.mocap.codec_wire import (
+from swarmctl.mocap.codec._wire import (
     COOKIE_SIZE,
     DESCRIPTION_MAX_PAYLOAD,
     HEADER_SIZE,

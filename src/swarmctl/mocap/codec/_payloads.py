@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Final
 
 from swarmctl.errors import DecodeError, ProtocolError
-from swarmctl.mocap.codec_wire import DESCRIPTION_MAX_PAYLOAD
+from swarmctl.mocap.codec._wire import DESCRIPTION_MAX_PAYLOAD
 
 if TYPE_CHECKING:
     from swarmctl.model import Vec3

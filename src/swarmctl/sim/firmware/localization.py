@@ -24,7 +24,7 @@ from swarmctl.protocol import (
     PackedExternalPosition,
     decode_localization_generic,
 )
-from swarmctl.sim.firmware_stats import IgnoreReason, Outcome
+from swarmctl.sim.firmware.stats import IgnoreReason, Outcome
 
 if TYPE_CHECKING:
     from swarmctl.sim.swarm import SimSwarm

@@ -39,13 +39,13 @@ from swarmctl.protocol import (
     TocItemRequest,
     toc_crc,
 )
-from swarmctl.sim.firmware_param_table import EXTENDED_PERSISTENT
-from swarmctl.sim.firmware_stats import IgnoreReason, Outcome
+from swarmctl.sim.firmware.param_table import EXTENDED_PERSISTENT
+from swarmctl.sim.firmware.stats import IgnoreReason, Outcome
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
 
-    from swarmctl.sim.firmware_param_table import ParamSpec
+    from swarmctl.sim.firmware.param_table import ParamSpec
 
 __all__ = ["ParamOutcome", "ParamService", "ParamStore"]
 

@@ -38,9 +38,9 @@ import struct
 from typing import TYPE_CHECKING
 
 from swarmctl.errors import DecodeError, ProtocolError
-from swarmctl.mocap.codec_events import CookieReceived, EndpointStatistics, Event, MalformedMessage
-from swarmctl.mocap.codec_outbox import OutgoingQueue
-from swarmctl.mocap.codec_payloads import (
+from swarmctl.mocap.codec._events import CookieReceived, EndpointStatistics, Event, MalformedMessage
+from swarmctl.mocap.codec._outbox import OutgoingQueue
+from swarmctl.mocap.codec._payloads import (
     POS_QUAT_STRUCT,
     AccelerationPayload,
     PosQuatPayload,
@@ -48,9 +48,9 @@ from swarmctl.mocap.codec_payloads import (
     TextSeverity,
     VelocityPayload,
 )
-from swarmctl.mocap.codec_router import IncomingRouter
-from swarmctl.mocap.codec_stream import StreamDecoder, split_datagram
-from swarmctl.mocap.codec_wire import (
+from swarmctl.mocap.codec._router import IncomingRouter
+from swarmctl.mocap.codec._stream import StreamDecoder, split_datagram
+from swarmctl.mocap.codec._wire import (
     ACCELERATION_TYPE,
     PING_TYPE,
     PONG_TYPE,
@@ -64,7 +64,7 @@ from swarmctl.mocap.codec_wire import (
 if TYPE_CHECKING:
     from collections.abc import Iterable, Mapping
 
-    from swarmctl.mocap.codec_payloads import Quat
+    from swarmctl.mocap.codec._payloads import Quat
     from swarmctl.model import Vec3
 
 __all__ = ["EndpointState", "VrpnEndpoint"]

@@ -7,7 +7,7 @@ its channel ≤ 100 and no-250K limits, its fixed ack window and its packet-loss
 ARD by time or by ack size, and its every-second-channel firmware scan at 2 Mbps.
 
 It never blocks and never raises: every call takes ``now`` and returns a ``Completion`` saying
-when the transfer ends and whether USB reported a failure. ``swarmctl.sim.usb`` turns that into
+when the transfer ends and whether USB reported a failure. ``sim.usb.backend`` turns that into
 pyusb return values, ``USBError`` and sleeps on the injected clock.
 
 The IN endpoint is a FIFO of (ready time, bytes). A read returns the head once it is ready; a
@@ -42,10 +42,10 @@ from swarmctl.protocol.crazyradio import (
     decode_address,
     pa_ard_delay_for_ack_bytes,
 )
-from swarmctl.sim.usb_radio import RadioSettings, Transceiver, Transmission
+from swarmctl.sim.usb.radio import RadioSettings, Transceiver, Transmission
 
 if TYPE_CHECKING:
-    from swarmctl.sim.usb_timing import DongleTiming
+    from swarmctl.sim.usb.timing import DongleTiming
 
 __all__ = ["Completion", "DongleRegisters", "SimDongle", "UsbFailure"]
 

@@ -38,14 +38,14 @@ from swarmctl.protocol import (
     HlTakeoff,
     decode_high_level_command,
 )
-from swarmctl.sim.firmware_commander import PRIORITY_HIGH_LEVEL
-from swarmctl.sim.firmware_stats import IgnoreReason, Outcome
+from swarmctl.sim.firmware.commander import PRIORITY_HIGH_LEVEL
+from swarmctl.sim.firmware.stats import IgnoreReason, Outcome
 
 if TYPE_CHECKING:
     from collections.abc import Callable
 
     from swarmctl.protocol import ParamValue
-    from swarmctl.sim.firmware_commander import Commander
+    from swarmctl.sim.firmware.commander import Commander
     from swarmctl.sim.swarm import SimSwarm
 
 __all__ = ["HL_RATE_HZ", "HighLevelCommander", "PlannerState"]

@@ -39,11 +39,11 @@ from swarmctl.protocol import (
     SupervisorQuery,
     decode_supervisor_command,
 )
-from swarmctl.sim.firmware_hl import PlannerState
-from swarmctl.sim.firmware_stats import IgnoreReason, Outcome
+from swarmctl.sim.firmware.hl import PlannerState
+from swarmctl.sim.firmware.stats import IgnoreReason, Outcome
 
 if TYPE_CHECKING:
-    from swarmctl.sim.firmware_hl import HighLevelCommander
+    from swarmctl.sim.firmware.hl import HighLevelCommander
     from swarmctl.sim.swarm import SimSwarm
 
 __all__ = ["Supervisor"]

@@ -33,8 +33,8 @@ Typical client loop (``tcp://`` mode)::
 
 from __future__ import annotations
 
-from swarmctl.mocap.codec_endpoint import EndpointState, VrpnEndpoint
-from swarmctl.mocap.codec_events import (
+from swarmctl.mocap.codec._endpoint import EndpointState, VrpnEndpoint
+from swarmctl.mocap.codec._events import (
     AccelerationReport,
     CookieReceived,
     EndpointStatistics,
@@ -51,8 +51,8 @@ from swarmctl.mocap.codec_events import (
     UserMessage,
     VelocityReport,
 )
-from swarmctl.mocap.codec_outbox import OutgoingQueue
-from swarmctl.mocap.codec_payloads import (
+from swarmctl.mocap.codec._outbox import OutgoingQueue
+from swarmctl.mocap.codec._payloads import (
     AccelerationPayload,
     LogNamesPayload,
     NamePayload,
@@ -65,8 +65,8 @@ from swarmctl.mocap.codec_payloads import (
     check_empty,
     check_size,
 )
-from swarmctl.mocap.codec_router import IncomingRouter
-from swarmctl.mocap.codec_stream import (
+from swarmctl.mocap.codec._router import IncomingRouter
+from swarmctl.mocap.codec._stream import (
     DatagramPacker,
     Frame,
     MessageEncoder,
@@ -74,7 +74,7 @@ from swarmctl.mocap.codec_stream import (
     decode_datagram,
     split_datagram,
 )
-from swarmctl.mocap.codec_wire import (
+from swarmctl.mocap.codec._wire import (
     ACCELERATION_TYPE,
     CONNECTION_EVENT_TYPES,
     CONTROL_SENDER,
