@@ -108,8 +108,12 @@ def test_the_events_file_has_state_changes_commands_and_the_safety_stop(flight: 
     commands = flight.event_texts("command")
     assert commands == ["Takeoff", "Land", "Quit"]
     notes = flight.event_texts("note")
-    assert any(n.startswith("safety stop") for n in notes)
-    assert sum(1 for n in notes if n.startswith("stopped ")) == 2  # one report per dongle
+    assert "safety stop: stop setpoints to cf1, cf2, cf3, cf4" in notes
+    assert any(
+        n.startswith("safety stop: stop setpoints acked by cf1, cf2, cf3, cf4 (4 of 4)")
+        for n in notes
+    )
+    assert any(n.startswith("safety stop: no e-stop broadcast") for n in notes)
 
 
 def test_the_safety_stop_reached_every_vehicle(flight: Flight) -> None:
@@ -117,5 +121,9 @@ def test_the_safety_stop_reached_every_vehicle(flight: Flight) -> None:
     assert flight.reached() == set(NAMES)
     for report in flight.result.stop_reports:
         assert report.unreached == ()
-        assert report.broadcast
+        assert not report.broadcast  # every vehicle had landed: no e-stop
+    stop = flight.result.safety_stop
+    assert stop is not None
+    assert stop.confirmed
+    assert not stop.plan.needed
     assert flight.result.timing.late_ticks == 0

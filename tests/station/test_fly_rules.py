@@ -82,10 +82,13 @@ def test_a_failing_station_task_still_stops_every_vehicle(tmp_path: Path) -> Non
     flight = fly(two_config(), tmp_path, fail_while_hovering)
     assert isinstance(flight.error, InjectedError)
     notes = flight.event_texts("note")
-    assert "safety stop: stop setpoints + e-stop to all" in notes
-    assert "stopped cf1 in" in " ".join(notes)
-    assert "stopped cf2 in" in " ".join(notes)
-    assert not any("NOT reached" in n for n in notes)
+    assert "safety stop: stop setpoints to cf1, cf2" in notes
+    assert any(
+        n.startswith("safety stop: stop setpoints acked by cf1, cf2 (2 of 2)") for n in notes
+    )
+    assert not any("NOT confirmed" in n for n in notes)
+    # Both were in the air: the e-stop goes out on both channels.
+    assert any(n.startswith("safety stop: e-stop broadcast on 80/2M, 90/2M") for n in notes)
     assert any(r["state"] == "HOVER" for r in flight.ticks)
 
 
@@ -109,5 +112,5 @@ def test_a_failing_station_task_is_one_line_from_the_cli(
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1] == "swarmctl: error: injected fault"
     events = next(tmp_path.glob("*.events.csv")).read_text()
-    assert "safety stop: stop setpoints + e-stop to all" in events
-    assert "stopped cf1 in" in events
+    assert "safety stop: stop setpoints to cf1" in events
+    assert "safety stop: stop setpoints acked by cf1 (1 of 1)" in events

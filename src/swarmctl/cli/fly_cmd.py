@@ -5,9 +5,11 @@ configuration and run in this process; the station reaches them through its real
 the simulated pyusb backend) and its real VRPN client (over loopback). ``--lockstep`` runs the
 same code on a virtual clock, as fast as the CPU allows (it implies ``--headless``).
 
-Exit codes: 0 after a normal quit, 1 for a one-line error, 130 after Ctrl-C, 143 after SIGTERM.
-Every one of them comes after the safety stop (stop setpoints and the emergency-stop broadcast
-to every vehicle).
+Exit codes: 0 after a normal quit, 1 for a one-line error, 128 + the signal's number after a
+signal (130 SIGINT/Ctrl-C, 143 SIGTERM, 129 SIGHUP, 131 SIGQUIT; the rule is in
+``cli.fly_signals``). Every one of them comes after the safety stop: stop setpoints to every
+vehicle, and the emergency-stop broadcast only where a vehicle is not confirmed landed with its
+motors stopped.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from swarmctl.cli import EXIT_ERROR, EXIT_OK, add_common_options
+from swarmctl.cli.fly_signals import SignalExits
 
 if TYPE_CHECKING:
     import argparse
@@ -66,7 +69,7 @@ def _hand_poses(script: Script | None, config: StationConfig, origin: float) -> 
 
 
 async def _fly(
-    args: argparse.Namespace, config: StationConfig, script: Script | None = None
+    args: argparse.Namespace, config: StationConfig, script: Script | None, exits: SignalExits
 ) -> tuple[StationResult, Path | None, float]:
     """Fly; return how it ended, the tick log's path and the script's time origin."""
     from swarmctl.mocap.client import open_vrpn
@@ -78,7 +81,7 @@ async def _fly(
     loop = asyncio.get_running_loop()
     task = asyncio.current_task()
     if task is not None:
-        loop.add_signal_handler(signal.SIGTERM, task.cancel)
+        exits.install(loop, task)
     origin = loop.time()
     extras: list[Callable[[Station], Coroutine[Any, Any, None]]] = []
     if script is not None:
@@ -122,9 +125,10 @@ async def _fly(
             toc_cache=TocCache(toc_cache_directory()),
             sink=sink,
             duration_s=args.duration if script is None else None,
-            ui=_ui(args, config),
+            ui=_ui(args, config, exits),
             extras=extras,
         )
+        exits.station = station
         # Everything imported and built so far (numba, numpy, the simulator) lives for the
         # whole flight: keep it out of the cyclic collector, whose full passes over it stalled
         # the event loop for 50-75 ms, close to the 100 ms mocap-stale failsafe.
@@ -133,7 +137,7 @@ async def _fly(
         return await station.run(), sink.tick_path, origin
 
 
-def _ui(args: argparse.Namespace, config: StationConfig) -> UiRunner:
+def _ui(args: argparse.Namespace, config: StationConfig, exits: SignalExits) -> UiRunner:
     """The terminal UI, or plain log lines with ``--headless`` (or when not on a terminal)."""
     from swarmctl.ui import ViewThresholds, run_headless, run_ui
 
@@ -143,7 +147,11 @@ def _ui(args: argparse.Namespace, config: StationConfig) -> UiRunner:
             snapshots, sys.stdout, done=done, thresholds=thresholds
         )
     return lambda snapshots, commands, done: run_ui(
-        snapshots, commands, done=done, thresholds=thresholds
+        snapshots,
+        commands,
+        done=done,
+        thresholds=thresholds,
+        on_interrupt=lambda: exits.handle(signal.SIGINT),
     )
 
 
@@ -156,9 +164,11 @@ def _summary(result: StationResult) -> None:
         f"{timing.late_ticks} late",
         file=sys.stderr,
     )
-    for report in result.stop_reports:
-        unreached = f"; NOT reached: {', '.join(report.unreached)}" if report.unreached else ""
-        print(f"safety stop: reached {', '.join(report.reached)}{unreached}", file=sys.stderr)
+    if result.safety_stop is not None:
+        from swarmctl.station.stop_plan import stop_lines
+
+        for line in stop_lines(result.safety_stop):
+            print(f"safety stop: {line}", file=sys.stderr)
 
 
 def run_fly(args: argparse.Namespace) -> int:
@@ -187,14 +197,18 @@ def run_fly(args: argparse.Namespace) -> int:
     config = load(config_path)
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     started = time.perf_counter()
+    exits = SignalExits()
     try:
         if args.lockstep:
-            result, tick_path, origin = run_lockstep(_fly(args, config, script))
+            result, tick_path, origin = run_lockstep(_fly(args, config, script, exits))
         else:
-            result, tick_path, origin = run_realtime(_fly(args, config, script))
+            result, tick_path, origin = run_realtime(_fly(args, config, script, exits))
     except asyncio.CancelledError:
-        print("swarmctl: terminated; every vehicle was sent stop setpoints", file=sys.stderr)
-        return EXIT_TERMINATED
+        # A signal before the station flew (nothing was airborne), or a cancellation held off
+        # until the safety stop had finished (its lines are in the events file and above).
+        when = f"{exits.first_name} before any vehicle flew" if exits.first_name else "cancelled"
+        print(f"swarmctl: {when}: exit", file=sys.stderr)
+        return exits.exit_code or EXIT_TERMINATED
     _summary(result)
     if args.lockstep:
         # Issue #7 asks for the speed factor of every lockstep flight: simulated seconds per
@@ -205,6 +219,9 @@ def run_fly(args: argparse.Namespace) -> int:
             f"{result.duration_s / wall_s:.1f}x real time",
             file=sys.stderr,
         )
+    if exits.exit_code is not None:
+        print(f"swarmctl: ended by {exits.first_name}: exit {exits.exit_code}", file=sys.stderr)
+        return exits.exit_code
     if script is not None:
         return _judge(script, tick_path, origin)
     return EXIT_OK
@@ -236,8 +253,11 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="fly the swarm of a configuration (real hardware, or --sim)",
         description=(
             "Connect to every vehicle and the mocap of CONFIG and fly them from the keyboard "
-            "(t take off, l land, space emergency stop, q quit). Every exit sends stop setpoints "
-            "and an emergency-stop broadcast to every vehicle."
+            "(t take off, l land, space emergency stop, q quit). q, the end of --duration and a "
+            "first SIGINT/SIGTERM/SIGHUP/SIGQUIT land every vehicle (at most "
+            "flight.quit_timeout_s), a second one stops the motors at once. Every exit sends "
+            "stop setpoints to every vehicle, and the emergency-stop broadcast only where one "
+            "is not confirmed landed with its motors stopped."
         ),
     )
     add_common_options(parser)

@@ -52,6 +52,7 @@ _FLIGHT_KEYS = (
     "geofence",
     "link_lost_after",
     "gesture",
+    "quit_timeout_s",
 )
 _GESTURE_KEYS = ("body", "takeoff_above_m", "land_below_m", "tilt_threshold_deg")
 
@@ -319,6 +320,7 @@ def read_flight(top: Table) -> FlightConfig:
         geofence=_read_geofence(table, d.geofence),
         link_lost_after=table.integer("link_lost_after", d.link_lost_after, 1, 10_000),
         gesture=_read_gesture(table),
+        quit_timeout_s=table.positive("quit_timeout_s", d.quit_timeout_s),
     )
     if flight.cutoff_height_m >= flight.takeoff_height_m:
         raise table.at("cutoff_height_m").error(
@@ -329,6 +331,13 @@ def read_flight(top: Table) -> FlightConfig:
         raise table.at("mocap_hold_after_s").error(
             f"{flight.mocap_hold_after_s:g} s must be below mocap_land_after_s "
             f"{flight.mocap_land_after_s:g} s"
+        )
+    landing_s = flight.takeoff_height_m / flight.landing_speed_mps
+    if flight.quit_timeout_s < landing_s:
+        raise table.at("quit_timeout_s").error(
+            f"{flight.quit_timeout_s:g} s is too short to land from takeoff_height_m "
+            f"{flight.takeoff_height_m:g} m at landing_speed_mps {flight.landing_speed_mps:g} "
+            f"({landing_s:.1f} s)"
         )
     # One LiPo cell: 3.0 V is empty and 4.2 V full (sim.md §1.6).
     if not 3.0 <= flight.low_battery_v <= 4.2:

@@ -159,6 +159,9 @@ class FlightConfig:
     link_lost_after: int = 20
     """Consecutive unacknowledged packets after which a link counts as lost."""
     gesture: GestureConfig | None = None
+    quit_timeout_s: float = 5.0
+    """A graceful quit (``q``, end of ``--duration``, a first signal) lands every vehicle; the
+    motors of any still airborne after this long are stopped."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -38,15 +38,16 @@ from swarmctl.radio.base import RadioTarget
 from swarmctl.radio.link import VehicleLink
 from swarmctl.radio.link_config import JobKind, LinkConfig, Priority
 from swarmctl.radio.service_order import Broadcast, ServiceOrder
-from swarmctl.radio.stopping import StopReport, send_stop
+from swarmctl.radio.stopping import StopProgress, StopReport, pipe_of, send_stop
 
 if TYPE_CHECKING:
-    from collections.abc import AsyncIterator, Callable, Mapping
+    from collections.abc import AsyncIterator, Callable, Collection, Mapping
 
     from swarmctl.model import DataRate
     from swarmctl.protocol import CrtpPacket
     from swarmctl.radio.base import Ack, RadioLink, RadioStatistics
     from swarmctl.radio.link_stats import LinkStatistics
+    from swarmctl.radio.stopping import Pipe
 
 __all__ = ["RadioScheduler", "SchedulerStatistics", "StopReport", "open_scheduler"]
 
@@ -68,8 +69,10 @@ class SchedulerStatistics:
 
 @dataclass(slots=True)
 class _StopRequest:
+    links: tuple[VehicleLink, ...]
+    pipes: tuple[Pipe, ...]
     repeats: int
-    estop: bool
+    progress: StopProgress
     done: asyncio.Future[StopReport]
 
 
@@ -223,7 +226,7 @@ class RadioScheduler:
                 stop = self._stop
                 if stop is not None:
                     self._stop = None
-                    report = await self._send_stop(stop.repeats, stop.estop)
+                    report = await self._send_stop(stop)
                     if not stop.done.done():
                         stop.done.set_result(report)
                     continue
@@ -322,7 +325,7 @@ class RadioScheduler:
                 job.done.set_exception(error)
         stop, self._stop = self._stop, None
         if stop is not None and not stop.done.done():
-            stop.done.set_result(StopReport.failed(tuple(self._links), 0.0, str(error)))
+            stop.done.set_result(stop.progress.report(self._clock(), str(error)))
 
     # -- the safety path ---------------------------------------------------------------------
 
@@ -336,41 +339,72 @@ class RadioScheduler:
         """Stop every vehicle now, bypassing every queue; bounded in time; never raises.
 
         Each vehicle gets stop setpoints ``repeats`` times, then (``estop_broadcast``) the
-        emergency stops are broadcast — see ``swarmctl.radio.stopping``. Setpoints submitted
-        afterwards are ignored until ``resume_setpoints()``. Gives up after ``timeout``
-        (``stop_timeout_s``); problems are logged and listed in the report.
+        emergency stops are broadcast on every pipe of this dongle's vehicles — see
+        ``swarmctl.radio.stopping``. Setpoints submitted afterwards are ignored until
+        ``resume_setpoints()``. Gives up after ``timeout`` (``stop_timeout_s``) with what was
+        confirmed by then; problems are logged and listed in the report.
         """
-        repeats = self.config.stop_repeats if repeats is None else repeats
-        timeout = self.config.stop_timeout_s if timeout is None else timeout
-        names = tuple(self._links)
         for link in self._order:
             link.engine.halt_setpoints(True)
-        started = self._clock()
+        pipes = tuple(dict.fromkeys(pipe_of(link.target) for link in self._order))
+        return await self._request_stop(
+            self.links, pipes if estop_broadcast else (), repeats, timeout
+        )
+
+    async def broadcast_estop(
+        self,
+        pipes: Collection[Pipe],
+        *,
+        repeats: int | None = None,
+        timeout: float | None = None,  # noqa: ASYNC109 - a bound that ends in a report
+    ) -> StopReport:
+        """Broadcast the emergency stops on ``pipes`` now, bypassing every queue; never raises.
+
+        Every Crazyflie listening on those channels/rates locks until it is power-cycled, the
+        vehicles of other dongles on the same channel included. ``reached`` stays empty (a
+        broadcast is never acked); ``broadcast`` says whether every one went out.
+        """
+        return await self._request_stop((), tuple(dict.fromkeys(pipes)), repeats, timeout)
+
+    async def _request_stop(
+        self,
+        links: tuple[VehicleLink, ...],
+        pipes: tuple[Pipe, ...],
+        repeats: int | None,
+        timeout: float | None,  # noqa: ASYNC109 - a bound that ends in a report
+    ) -> StopReport:
+        repeats = self.config.stop_repeats if repeats is None else repeats
+        timeout = self.config.stop_timeout_s if timeout is None else timeout
+        progress = StopProgress(tuple(link.name for link in links), self._clock())
+        if self.error is not None:
+            return progress.report(self._clock(), str(self.error))
         future: asyncio.Future[StopReport] = asyncio.get_running_loop().create_future()
+        stop = _StopRequest(links, pipes, repeats, progress, future)
         try:
             async with asyncio.timeout(timeout):
-                if self.error is not None:
-                    return StopReport.failed(names, 0.0, str(self.error))
+                while self._stop is not None:  # one already waiting: let it go first
+                    await asyncio.shield(self._stop.done)
                 if not self._running:
-                    return await self._send_stop(repeats, estop_broadcast)
-                self._stop = _StopRequest(repeats, estop_broadcast, future)
+                    return await self._send_stop(stop)
+                self._stop = stop
                 self._wake_event.set()
                 return await asyncio.shield(future)
         except TimeoutError:
-            _log.error("stop_all: not finished after %.2f s", timeout)
-            return StopReport.failed(names, self._clock() - started, "timed out")
+            _log.error("radio %d: stop not finished after %.2f s", self.radio.info.index, timeout)
+            return progress.report(self._clock(), f"timed out after {timeout:.2f} s")
 
     def resume_setpoints(self) -> None:
         """Accept setpoints again after ``stop_all``."""
         for link in self._order:
             link.engine.halt_setpoints(False)
 
-    async def _send_stop(self, repeats: int, estop: bool) -> StopReport:
+    async def _send_stop(self, stop: _StopRequest) -> StopReport:
         start = self._clock()
         try:
             return await send_stop(
-                self.radio, self._order, repeats=repeats, estop_broadcast=estop, clock=self._clock
-            )
+                self.radio, stop.links, repeats=stop.repeats, pipes=stop.pipes,
+                clock=self._clock, progress=stop.progress,
+            )  # fmt: skip
         finally:
             self._busy_s += self._clock() - start
 

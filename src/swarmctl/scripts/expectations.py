@@ -82,16 +82,16 @@ def _states_after(events: Sequence[EventRecord], vehicle: str) -> list[tuple[flo
     return changes
 
 
+_ACKED = "safety stop: stop setpoints acked by "
+
+
 def _stop_reached(events: Sequence[EventRecord]) -> set[str]:
-    """Vehicles the safety stop reached, from its ``stopped a, b in … s`` notes."""
+    """Vehicles that acked the safety stop, from its ``safety stop: stop setpoints acked by a,
+    b (2 of 4) in … s`` note (``station.stop_plan.stop_lines``)."""
     reached: set[str] = set()
     for event in events:
-        if (
-            event.kind is EventKind.NOTE
-            and event.text.startswith("stopped ")
-            and " in " in event.text
-        ):
-            names = event.text[len("stopped ") : event.text.index(" in ")]
+        if event.kind is EventKind.NOTE and event.text.startswith(_ACKED) and " (" in event.text:
+            names = event.text[len(_ACKED) : event.text.index(" (")]
             reached.update(name for name in names.split(", ") if name != "none")
     return reached
 

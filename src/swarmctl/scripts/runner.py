@@ -15,7 +15,6 @@ from typing import TYPE_CHECKING
 from swarmctl import commands as cmd
 from swarmctl.recording.records import EventKind
 from swarmctl.scripts.schema import CommandStep, MocapFaultStep
-from swarmctl.station.station import QUIT_LANDING_TIMEOUT_S
 
 if TYPE_CHECKING:
     from swarmctl.scripts.schema import Script
@@ -94,6 +93,4 @@ async def play_script(
             _note(station, f"fault {fault.kind} on {target} (scheduled in the simulator)")
     await _sleep_until(origin + script.duration_s)
     _note(station, "end of script: quit")
-    await station.commands.put(cmd.Quit())
-    await asyncio.sleep(QUIT_LANDING_TIMEOUT_S)
-    await station.commands.put(cmd.Quit(immediate=True))
+    await station.commands.put(cmd.Quit())  # the station bounds the landing (quit_timeout_s)

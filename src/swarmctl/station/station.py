@@ -4,9 +4,15 @@
 dongle (through the injected ``Backends`` — real hardware or the simulated lab, the station
 cannot tell), then runs every long-lived task as a child of one ``asyncio.TaskGroup``: a
 session per vehicle, the 100 Hz control tick, the operator's commands, the snapshot publisher,
-the recorder and the UI. Whatever ends the flight — ``q``, ``--duration``, Ctrl-C, SIGTERM, a
-dongle unplugged, a bug — the ``finally`` sends every vehicle stop setpoints and an
-emergency-stop broadcast before the radios close, and the records of that stop reach the CSV.
+the recorder and the UI. Whatever ends the flight — ``q``, ``--duration``, a signal, a dongle
+unplugged, a bug — the ``finally`` runs the safety stop before the radios close: stop setpoints
+to every vehicle, and the e-stop broadcast only where a vehicle is not confirmed landed with its
+motors stopped (``station.stop_plan``), shielded from cancellation and bounded in time
+(``station.safety_stop``); the records of that stop reach the CSV.
+
+A graceful quit (``q``, the end of ``--duration``, a first signal through ``request_quit``)
+lands every airborne vehicle and exits once all are down, or after ``flight.quit_timeout_s``
+with the motors of the rest stopped; a second quit stops the motors at once.
 
 The control tick follows the mocap: each new frame triggers a tick, and a timer fallback at 1.5
 periods keeps the loop going (and the failsafes watching) when the mocap falls silent.
@@ -23,10 +29,13 @@ from swarmctl.commands import Quit
 from swarmctl.errors import IllegalTransition, SwarmctlError
 from swarmctl.flight import states as ev
 from swarmctl.model import LoopTiming, SwarmSnapshot
+from swarmctl.radio.stopping import pipe_of
 from swarmctl.recording.csv_sink import run_sink
 from swarmctl.recording.records import EventKind
 from swarmctl.station.control_loop import ControlLoop
 from swarmctl.station.operator import Operator, QuitMode
+from swarmctl.station.safety_stop import run_safety_stop
+from swarmctl.station.stop_plan import VehicleAtStop, stop_lines
 from swarmctl.station.vehicles import VehicleRuntime
 
 if TYPE_CHECKING:
@@ -40,6 +49,7 @@ if TYPE_CHECKING:
     from swarmctl.radio.scheduler import RadioScheduler, StopReport
     from swarmctl.recording.csv_sink import CsvSink
     from swarmctl.recording.records import Record
+    from swarmctl.station.stop_plan import SafetyStopReport
     from swarmctl.vehicle.toc_cache import TocCache
 
 __all__ = ["MIN_TICK_SPACING", "Backends", "Station", "StationResult", "UiRunner", "next_tick"]
@@ -52,8 +62,6 @@ SNAPSHOT_PERIOD_S = 0.1
 #: late one (network or mocap-PC jitter: 3 ms late, the next one on time) tick at once; at 0.8
 #: that frame was skipped and its pose used 8 ms old by the fallback tick.
 MIN_TICK_SPACING = 0.5
-#: After a graceful quit (``q``, end of ``--duration``), stop the motors anyway after this long.
-QUIT_LANDING_TIMEOUT_S = 20.0
 _SETTLED = frozenset({ev.FlightState.GROUNDED, ev.FlightState.EMERGENCY})
 
 #: ``ui(snapshots, commands, done)``: the terminal UI, the headless logger, or a test's driver.
@@ -78,8 +86,11 @@ class StationResult:
     duration_s: float
     final_states: Mapping[str, str]
     stop_reports: tuple[StopReport, ...]
+    """Each dongle's report of the stop setpoints."""
     alerts: tuple[Alert, ...]
     timing: LoopTiming
+    safety_stop: SafetyStopReport | None = None
+    """What the safety stop confirmed (None when the radios never opened)."""
 
 
 class _Finished(Exception):  # noqa: N818 - a control-flow signal, not an error
@@ -112,6 +123,9 @@ class Station:
         self.operator = Operator([v.name for v in config.vehicles])
         self.control: ControlLoop | None = None
         self._snapshot: SwarmSnapshot | None = None
+        self._flew: set[int] = set()
+        self._quit_deadline: asyncio.TimerHandle | None = None
+        self._stop_report: SafetyStopReport | None = None
 
     def snapshot(self) -> SwarmSnapshot | None:
         """The newest snapshot (None until the first one): what the UI renders."""
@@ -148,6 +162,7 @@ class Station:
             stop_reports=tuple(reports),
             alerts=() if control is None else tuple(control.alerts),
             timing=control.timer.snapshot() if control is not None else LoopTiming(),
+            safety_stop=self._stop_report,
         )
 
     async def _consume(self, records: asyncio.Queue[Record | None]) -> None:
@@ -186,27 +201,90 @@ class Station:
             except* _Finished:
                 pass
             finally:
-                reports.extend(await self._safety_stop(control, radios))
+                if self._quit_deadline is not None:
+                    self._quit_deadline.cancel()
+                report = await self._safety_stop(control, radios)
+                reports.extend(report.dongles)
                 self._publish(control)
                 self.done.set()
+                if report.interruptions:
+                    raise asyncio.CancelledError  # held off until the stop had finished
 
     async def _safety_stop(
         self, control: ControlLoop, radios: Mapping[int, RadioScheduler]
-    ) -> list[StopReport]:
-        """Stop setpoints and the e-stop broadcast to every vehicle on every dongle."""
+    ) -> SafetyStopReport:
+        """Stop setpoints to all, the e-stop where needed; every fact it confirms on record."""
         loop = asyncio.get_running_loop()
-        control.event(loop.time(), EventKind.NOTE, "safety stop: stop setpoints + e-stop to all")
-        results = await asyncio.gather(*(sched.stop_all() for sched in radios.values()))
-        for report in results:
-            text = f"stopped {', '.join(report.reached) or 'none'} in {report.duration_s:.3f} s"
-            if report.unreached:
-                text += f"; NOT reached: {', '.join(report.unreached)}"
-            if report.errors:
-                text += f"; {'; '.join(report.errors)}"
-            control.event(loop.time(), EventKind.NOTE, text)
-            level = "warning" if report.unreached else "info"
-            getattr(_log, level)("safety stop: %s", text)
-        return list(results)
+        vehicles = [
+            VehicleAtStop(
+                v.name, control.pilot.machines[i].state, i in self._flew, pipe_of(v.link.target)
+            )
+            for i, v in enumerate(control.vehicles)
+        ]
+        names = ", ".join(v.name for v in vehicles)
+        control.event(loop.time(), EventKind.NOTE, f"safety stop: stop setpoints to {names}")
+        report = await run_safety_stop(radios, vehicles)
+        self._stop_report = report
+        for line in stop_lines(report):
+            control.event(loop.time(), EventKind.NOTE, f"safety stop: {line}")
+            level = logging.INFO if report.confirmed else logging.WARNING
+            _log.log(level, "safety stop: %s", line)
+        return report
+
+    # -- quitting ---------------------------------------------------------------------------
+
+    def request_quit(self, *, immediate: bool, reason: str) -> bool:
+        """Quit from outside the station's tasks (a signal handler); False before it flies.
+
+        Not ``immediate``: land every airborne vehicle, then exit (bounded by
+        ``flight.quit_timeout_s``). ``immediate``: stop the motors now. Once the station has
+        begun to stop, a request only adds a note. Before the control loop exists (connecting)
+        nothing has flown and the caller may simply cancel.
+        """
+        control = self.control
+        if control is None:
+            return False
+        now = asyncio.get_running_loop().time()
+        if self.done.is_set():
+            control.event(now, EventKind.NOTE, f"{reason}: already stopping")
+            return True
+        if not immediate:
+            try:
+                self.commands.put_nowait(Quit())
+            except asyncio.QueueFull:
+                immediate = True
+            else:
+                limit = self.config.flight.quit_timeout_s
+                control.event(now, EventKind.NOTE, f"{reason}: landing (at most {limit:g} s)")
+                return True
+        control.event(now, EventKind.NOTE, f"{reason}: stopping the motors now")
+        self.operator.quit = QuitMode.NOW
+        self.done.set()
+        return True
+
+    def _arm_quit_deadline(self, control: ControlLoop) -> None:
+        """The landing of a graceful quit ends after ``flight.quit_timeout_s`` at the latest."""
+        if self._quit_deadline is not None:
+            return
+        limit = self.config.flight.quit_timeout_s
+
+        def expired() -> None:
+            now = asyncio.get_running_loop().time()
+            airborne = [
+                f"{v.name} {control.pilot.machines[i].state.name}"
+                for i, v in enumerate(control.vehicles)
+                if control.pilot.machines[i].state not in _SETTLED
+            ]
+            control.event(
+                now,
+                EventKind.NOTE,
+                f"quit: not landed after {limit:g} s ({', '.join(airborne) or 'none'}): "
+                "stopping the motors now",
+            )
+            self.operator.quit = QuitMode.NOW
+            self.done.set()
+
+        self._quit_deadline = asyncio.get_running_loop().call_later(limit, expired)
 
     async def _finish_when_done(self) -> None:
         await self.done.wait()
@@ -215,8 +293,6 @@ class Station:
     async def _end_after(self, duration_s: float) -> None:
         await asyncio.sleep(duration_s)
         await self.commands.put(Quit())
-        await asyncio.sleep(QUIT_LANDING_TIMEOUT_S)
-        await self.commands.put(Quit(immediate=True))
 
     async def _problems(self, control: ControlLoop, vehicle: VehicleRuntime) -> None:
         loop = asyncio.get_running_loop()
@@ -236,6 +312,9 @@ class Station:
             last = now
             for event in control.take_gesture_events():
                 self._swarm_event(control, event, now)
+            for index, state in enumerate(result.states):
+                if state is not ev.FlightState.GROUNDED:
+                    self._flew.add(index)
             quit_mode = self.operator.quit
             settled = all(state in _SETTLED for state in result.states)
             if quit_mode is QuitMode.NOW or (quit_mode is QuitMode.LANDING and settled):
@@ -256,6 +335,8 @@ class Station:
                 self._swarm_event(control, decision.broadcast, now)
             for index, event in decision.events:
                 self._give(control, index, event, now, quiet=False)
+            if self.operator.quit is QuitMode.LANDING:
+                self._arm_quit_deadline(control)
             if self.operator.quit is QuitMode.NOW:
                 self.done.set()
 

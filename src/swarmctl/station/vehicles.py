@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 
 from swarmctl.control.yaw_sync import YawDisagreement, yaw_offset_deg
 from swarmctl.errors import SwarmctlError
+from swarmctl.protocol import SupervisorFlag
 from swarmctl.radio.link import LinkState
 from swarmctl.vehicle.connect import VehicleConnection
 from swarmctl.vehicle.telemetry import open_telemetry
@@ -112,6 +113,10 @@ class VehicleRuntime:
         reason = self.progress
         if reason:
             return reason
+        sample = self.sample
+        info = None if sample is None else sample.supervisor_info
+        if info is not None and info & SupervisorFlag.IS_LOCKED:
+            return "its supervisor is locked (emergency stop): power-cycle it"
         if not mocap_fresh:
             return f"mocap body {self.config.body!r} is not fresh"
         return None

@@ -37,7 +37,7 @@ from swarmctl.ui.views import ViewThresholds, swarm_view, waiting_view
 
 if TYPE_CHECKING:
     import asyncio
-    from collections.abc import Iterator
+    from collections.abc import Callable, Iterator
 
     from prompt_toolkit.input import Input
     from prompt_toolkit.key_binding import KeyPressEvent
@@ -50,9 +50,9 @@ if TYPE_CHECKING:
 __all__ = ["KEY_BINDINGS", "LiveView", "run_ui"]
 
 #: prompt_toolkit key → the key name ``parse_key`` understands. Letters in both cases (caps
-#: lock must not disable the keys). Ctrl-C (and a SIGINT sent from outside) asks to quit like
-#: ``q``: the terminal is in raw mode, so Ctrl-C is a key press, and a first quit lands the
-#: vehicles instead of dropping them (the station turns a second one into an immediate stop).
+#: lock must not disable the keys). Ctrl-C is a key press in raw mode: it goes to
+#: ``on_interrupt`` (the CLI's signal rule, exactly as a SIGINT from outside), or without one
+#: asks to quit like ``q``. A SIGINT from outside is left to whoever handles it on the loop.
 KEY_BINDINGS: tuple[tuple[str, str], ...] = (
     *((letter, letter) for letter in "tlqfa"),
     *((letter.upper(), letter) for letter in "tlqfa"),
@@ -65,7 +65,6 @@ KEY_BINDINGS: tuple[tuple[str, str], ...] = (
     ("pageup", "pageup"),
     ("pagedown", "pagedown"),
     ("c-c", "q"),
-    ("<sigint>", "q"),
 )
 
 #: Narrowest width the view is rendered at (the table is cropped to the terminal; panels and
@@ -133,11 +132,16 @@ class _CommandForwarder:
             self._backlog.popleft()
 
 
-def _key_bindings(forwarder: _CommandForwarder) -> KeyBindings:
+def _key_bindings(
+    forwarder: _CommandForwarder, on_interrupt: Callable[[], None] | None
+) -> KeyBindings:
     bindings = KeyBindings()
     for key, name in KEY_BINDINGS:
 
-        def handler(event: KeyPressEvent, name: str = name) -> None:
+        def handler(event: KeyPressEvent, key: str = key, name: str = name) -> None:
+            if key == "c-c" and on_interrupt is not None:
+                on_interrupt()
+                return
             command = parse_key(name)
             if command is not None:
                 forwarder.send(command)
@@ -247,6 +251,7 @@ async def run_ui(
     terminal_output: Output | None = None,
     refresh_hz: float = 10.0,
     thresholds: ViewThresholds | None = None,
+    on_interrupt: Callable[[], None] | None = None,
 ) -> None:
     """Show the live view and forward keys as commands until ``done`` is set or cancelled.
 
@@ -261,6 +266,8 @@ async def run_ui(
             terminal.
         refresh_hz: redraw rate.
         thresholds: when values turn red or yellow.
+        on_interrupt: what Ctrl-C does (``fly`` passes its signal rule: the same as a SIGINT);
+            without it, Ctrl-C quits like ``q``.
 
     The terminal is restored on every exit path, cancellation included; the last view stays
     on screen above the shell prompt.
@@ -277,7 +284,7 @@ async def run_ui(
     with create_app_session(input=terminal_input, output=terminal_output) as session:
         app: Application[None] = Application(
             layout=Layout(Window(control, wrap_lines=False)),
-            key_bindings=_key_bindings(forwarder),
+            key_bindings=_key_bindings(forwarder, on_interrupt),
             full_screen=True,
             refresh_interval=1.0 / refresh_hz,
         )
@@ -289,7 +296,8 @@ async def run_ui(
 
         try:
             with _logs_in_the_pane(pane):
-                await app.run_async(pre_run=watch_done)
+                # SIGINT stays with the loop's owner (``fly``'s signal rule), not prompt_toolkit.
+                await app.run_async(pre_run=watch_done, handle_sigint=False)
         finally:
             # The alternate screen is gone: leave the outcome on the terminal.
             columns = session.output.get_size().columns
