@@ -76,13 +76,27 @@ class EstopPlan:
     """(vehicle, why) for every vehicle that needs it."""
     pipes: tuple[Pipe, ...]
     """Their pipes, in configuration order."""
-    latched: tuple[str, ...]
-    """Every configured vehicle on those pipes: all of them lock until power-cycled."""
+    members: tuple[tuple[str, Pipe], ...] = ()
+    """(vehicle, pipe) of every configured vehicle."""
 
     @property
     def needed(self) -> bool:
         """Whether any broadcast must go out."""
         return bool(self.pipes)
+
+    @property
+    def latched(self) -> tuple[str, ...]:
+        """Every vehicle on the pipes of the plan: all of them lock until power-cycled."""
+        return self.on(self.pipes)
+
+    def on(self, pipes: Collection[Pipe]) -> tuple[str, ...]:
+        """The vehicles listening on ``pipes`` (what a broadcast there reaches)."""
+        return tuple(name for name, pipe in self.members if pipe in pipes)
+
+    def why(self, pipes: Collection[Pipe]) -> str:
+        """The reasons of the vehicles on ``pipes`` that need the broadcast."""
+        names = set(self.on(pipes))
+        return "; ".join(f"{name} {text}" for name, text in self.reasons if name in names)
 
 
 def plan_estop(vehicles: Sequence[VehicleAtStop], acked: Collection[str]) -> EstopPlan:
@@ -94,8 +108,7 @@ def plan_estop(vehicles: Sequence[VehicleAtStop], acked: Collection[str]) -> Est
             reasons.append((vehicle.name, why))
     needing = {name for name, _ in reasons}
     pipes = tuple(dict.fromkeys(v.pipe for v in vehicles if v.name in needing))
-    latched = tuple(v.name for v in vehicles if v.pipe in pipes)
-    return EstopPlan(tuple(reasons), pipes, latched)
+    return EstopPlan(tuple(reasons), pipes, tuple((v.name, v.pipe) for v in vehicles))
 
 
 @dataclass(frozen=True, slots=True)
@@ -147,16 +160,18 @@ def stop_lines(report: SafetyStopReport) -> list[str]:
             "(the next flight needs no power cycle)"
         )
     else:
-        why = "; ".join(f"{name} {text}" for name, text in plan.reasons)
-        sent = [format_pipe(p) for p in report.broadcast_pipes]
-        missing = [format_pipe(p) for p in plan.pipes if p not in report.broadcast_pipes]
+        sent = [p for p in plan.pipes if p in report.broadcast_pipes]
+        missing = [p for p in plan.pipes if p not in report.broadcast_pipes]
         if sent:
             lines.append(
-                f"e-stop broadcast on {', '.join(sent)} ({why}): "
-                f"{_names(plan.latched)} stay locked until power-cycled"
+                f"e-stop broadcast on {', '.join(map(format_pipe, sent))} ({plan.why(sent)}): "
+                f"{_names(plan.on(sent))} stay locked until power-cycled"
             )
         if missing:
-            lines.append(f"e-stop broadcast NOT sent on {', '.join(missing)} ({why})")
+            lines.append(
+                f"e-stop broadcast NOT sent on {', '.join(map(format_pipe, missing))} "
+                f"({plan.why(missing)})"
+            )
     lines.extend(f"error: {error}" for error in report.errors)
     if not report.complete:
         lines.append(f"gave up after {report.duration_s:.2f} s: the stop's time limit")
