@@ -20,20 +20,26 @@ SWARMCTL = (sys.executable, "-m", "swarmctl")
 
 
 def hover_script(
-    directory: Path, config: str = "configs/one.yaml", land_at: float | None = None
+    directory: Path,
+    config: str = "configs/one.yaml",
+    land_at: float | None = None,
+    duration_s: float = 60,
+    takeoff_until: int = 9,
 ) -> Path:
     """A script that takes every vehicle off as soon as it can (and lands them at ``land_at``).
 
     Scripts act at fixed times, and a take-off before the vehicle is ready is refused (the
     readiness rule): on a busy machine the first attempts can come too early, so the script
-    asks again every second from 3 s to 9 s. A take-off while already flying is ignored.
+    asks again every second from 3 s to ``takeoff_until`` (a cold TOC cache on a loaded
+    machine can take longer than 9 s to connect four). A take-off while flying is ignored.
     """
-    steps = "".join(f"  - {{at: {t}, takeoff: all}}\n" for t in range(3, 10))
+    steps = "".join(f"  - {{at: {t}, takeoff: all}}\n" for t in range(3, takeoff_until + 1))
     if land_at is not None:
         steps += f"  - {{at: {land_at}, land: all}}\n"
     path = directory / "hover.yaml"
     path.write_text(
-        f"description: take off and hover\nconfig: {REPO / config}\nduration_s: 60\nsteps:\n{steps}"
+        f"description: take off and hover\nconfig: {REPO / config}\n"
+        f"duration_s: {duration_s:g}\nsteps:\n{steps}"
     )
     return path
 
@@ -95,6 +101,16 @@ class Fly:
         """Wait for the exit; the exit code, the rest of stdout and all of stderr."""
         out, err = self.process.communicate(timeout=timeout_s)
         return self.process.returncode, out.decode(errors="replace"), err.decode(errors="replace")
+
+    def reap(self) -> None:
+        """Kill the child if it still runs and wait for it (for ``finally``: a failed test
+        must not leave a process, or its pipes, behind)."""
+        if self.process.poll() is None:
+            self.process.kill()
+        self.process.wait()
+        for stream in (self.process.stdout, self.process.stderr):
+            if stream is not None:
+                stream.close()
 
 
 def station_time(line: str) -> float:

@@ -1,4 +1,5 @@
-"""``swarmctl fly --sim`` as a real process: a clean run, Ctrl-C, SIGTERM and SIGKILL.
+"""``swarmctl fly --sim`` as a real process: a clean run and SIGKILL (the other signals:
+``test_fly_signals.py``).
 
 Every signal test first waits (on the child's own log lines, never a fixed sleep) until the
 vehicle hovers, so the signal hits a flying station.
@@ -14,7 +15,7 @@ from typing import TYPE_CHECKING
 import pytest
 
 from swarmctl.cli import main
-from swarmctl.recording.records import EVENT_COLUMNS, TICK_COLUMNS, EventRecord, TickRecord
+from swarmctl.recording.records import TICK_COLUMNS, TickRecord
 from tests.cli.fly_process import REPO, Fly, hover_script, station_time
 from tests.station.flying import read_csv
 
@@ -49,38 +50,20 @@ def test_four_vehicles_headless_for_5_s_exit_0(tmp_path: Path, cache: Path) -> N
         REPO,
         cache,
     )
-    code, _out, err = fly.finish(60)
+    try:
+        code, _out, err = fly.finish(120)
+    finally:
+        fly.reap()
     assert code == 0, err
     assert "flight ended after" in err
+    # Nothing flew: stop setpoints only, no e-stop that would latch the vehicles.
+    assert "safety stop: stop setpoints acked by cf1, cf2, cf3, cf4 (4 of 4)" in err
+    assert "safety stop: no e-stop broadcast" in err
     ticks, _events = logs(tmp_path)
     header, rows = read_csv(ticks)
     assert tuple(header) == TICK_COLUMNS
     assert {r["vehicle"] for r in rows} == {"cf1", "cf2", "cf3", "cf4"}
     assert float(rows[-1]["t_s"]) >= 5.0
-
-
-@pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-def test_a_signal_while_flying_ends_with_the_safety_stop(
-    tmp_path: Path, cache: Path, signum: int, code: int
-) -> None:
-    script = hover_script(tmp_path)
-    fly = Fly.start(
-        ["--sim", "--headless", "--script", str(script), "--log-dir", str(tmp_path / "logs")],
-        REPO,
-        cache,
-    )
-    fly.wait_for("-> HOVER")
-    fly.process.send_signal(signum)
-    exit_code, _out, err = fly.finish()
-    assert exit_code == code, err
-    _ticks, events_path = logs(tmp_path / "logs")
-    header, events = read_csv(events_path)
-    assert tuple(header) == EVENT_COLUMNS
-    notes = [EventRecord.from_row(e).text for e in events if e["kind"] == "note"]
-    assert "safety stop: stop setpoints + e-stop to all" in notes
-    stopped = [n for n in notes if n.startswith("stopped ")]
-    assert stopped == [n for n in stopped if "NOT reached" not in n]
-    assert any(n.startswith("stopped cf1 in") for n in stopped)
 
 
 def test_sigkill_loses_at_most_half_a_second_of_rows(tmp_path: Path, cache: Path) -> None:

@@ -158,7 +158,9 @@ class Station:
             duration_s=loop.time() - started,
             final_states={}
             if control is None or control.last_tick is None
-            else {v.name: control.last_tick.states[i].name for i, v in enumerate(control.vehicles)},
+            else {
+                v.name: control.pilot.machines[i].state.name for i, v in enumerate(control.vehicles)
+            },
             stop_reports=tuple(reports),
             alerts=() if control is None else tuple(control.alerts),
             timing=control.timer.snapshot() if control is not None else LoopTiming(),
