@@ -1,8 +1,11 @@
-"""``swarmctl fly`` in a real pseudo-terminal: ``t`` takes off, ``q`` lands and exits 0.
+"""``swarmctl fly`` in a real pseudo-terminal: ``t`` takes off, ``q`` lands and exits 0, Ctrl-C
+lands and exits 130 (the signal rule, as in headless mode).
 
 The child's stdin/stdout/stderr are the slave side of a pty with a real window size, so the
 full-screen UI runs as it would for an operator. Waiting is on the child's screen output
-(``select`` on the master side) with the flight log checked whenever the screen refreshes.
+(``select`` on the master side) with the flight log checked whenever the screen refreshes;
+the bounds are generous (a loaded 2-core machine, maybe a kernel compile), and the child is
+killed and reaped even when the test fails.
 """
 
 from __future__ import annotations
@@ -18,78 +21,112 @@ import termios
 import time
 from typing import TYPE_CHECKING
 
+import pytest
+
 from tests.cli.fly_process import REPO, child_env
 from tests.station.flying import read_csv
 
 if TYPE_CHECKING:
-    from collections.abc import Callable
+    from collections.abc import Callable, Iterator
     from pathlib import Path
 
+#: Start-up on a loaded machine, a cold TOC cache and perhaps a kernel compile included.
+START_S = 180.0
+STEP_S = 60.0
 
-def test_t_then_q_in_a_real_terminal(tmp_path: Path) -> None:
-    master, slave = pty.openpty()
-    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
-    logs = tmp_path / "logs"
-    env = child_env(tmp_path / "cache")
-    env["TERM"] = "xterm"
-    process = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "swarmctl",
-            "fly",
-            "configs/one.yaml",
-            "--sim",
-            "--log-dir",
-            str(logs),
-        ],
-        cwd=REPO,
-        env=env,
-        stdin=slave,
-        stdout=slave,
-        stderr=slave,
-        start_new_session=True,
-    )
-    os.close(slave)
-    screen = bytearray()
 
-    def pump_until(done: Callable[[], bool], what: str, timeout_s: float = 30.0) -> None:
+class Terminal:
+    """A ``swarmctl fly configs/one.yaml --sim`` child on a pty, and its flight log."""
+
+    def __init__(self, tmp_path: Path) -> None:
+        self.logs = tmp_path / "logs"
+        self.master, slave = pty.openpty()
+        fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
+        env = child_env(tmp_path / "cache")
+        env["TERM"] = "xterm"
+        command = [sys.executable, "-m", "swarmctl", "fly", "configs/one.yaml", "--sim"]
+        self.process = subprocess.Popen(
+            [*command, "--log-dir", str(self.logs)],
+            cwd=REPO,
+            env=env,
+            stdin=slave,
+            stdout=slave,
+            stderr=slave,
+            start_new_session=True,
+        )
+        os.close(slave)
+        self.screen = bytearray()
+
+    def pump_until(self, done: Callable[[], bool], what: str, timeout_s: float) -> None:
         deadline = time.monotonic() + timeout_s
         with selectors.DefaultSelector() as selector:
-            selector.register(master, selectors.EVENT_READ)
+            selector.register(self.master, selectors.EVENT_READ)
             while not done():
                 left = deadline - time.monotonic()
-                assert left > 0, f"timed out waiting for {what}: {sorted(set(states()))}"
+                assert left > 0, f"timed out waiting for {what}: {sorted(set(self.states()))}"
                 if selector.select(min(left, 1.0)):
                     try:
-                        screen.extend(os.read(master, 65536))
+                        self.screen.extend(os.read(self.master, 65536))
                     except OSError:  # the child closed the terminal
                         return
 
-    def rows() -> list[dict[str, str]]:
-        ticks = [p for p in logs.glob("flight-*.csv") if not p.name.endswith(".events.csv")]
+    def rows(self) -> list[dict[str, str]]:
+        ticks = [p for p in self.logs.glob("flight-*.csv") if not p.name.endswith(".events.csv")]
         return read_csv(ticks[0])[1] if ticks else []
 
-    def states() -> list[str]:
-        return [row["state"] for row in rows()]
+    def states(self) -> list[str]:
+        return [row["state"] for row in self.rows()]
 
-    def ready() -> bool:
+    def notes(self) -> list[str]:
+        (events,) = self.logs.glob("flight-*.events.csv")
+        return [row["text"] for row in read_csv(events)[1] if row["kind"] == "note"]
+
+    def ready(self) -> bool:
         """Yaw synced (so connected, telemetry flowing) and a pose in the newest row."""
-        last = rows()[-1:]
+        last = self.rows()[-1:]
         return bool(last) and last[0]["yaw_offset_deg"] != "" and last[0]["x_m"] != ""
 
+    def take_off(self) -> None:
+        self.pump_until(self.ready, "the vehicle ready", START_S)
+        os.write(self.master, b"t")
+        self.pump_until(lambda: "HOVER" in self.states(), "HOVER in the flight log", STEP_S)
+
+    def exit_code(self) -> int:
+        self.pump_until(lambda: self.process.poll() is not None, "the exit", STEP_S)
+        return self.process.wait(STEP_S)
+
+    def close(self) -> None:
+        if self.process.poll() is None:
+            self.process.kill()
+        self.process.wait()
+        os.close(self.master)
+
+
+@pytest.fixture
+def terminal(tmp_path: Path) -> Iterator[Terminal]:
+    term = Terminal(tmp_path)
     try:
-        pump_until(ready, "the vehicle ready")
-        os.write(master, b"t")
-        pump_until(lambda: "TAKEOFF" in states(), "TAKEOFF (airborne) in the flight log")
-        os.write(master, b"q")
-        pump_until(lambda: process.poll() is not None, "the exit")
-        assert process.wait(30) == 0, bytes(screen[-600:])
+        yield term
     finally:
-        if process.poll() is None:
-            process.kill()
-            process.wait()
-        os.close(master)
-    final = states()
+        term.close()
+
+
+def test_t_then_q_in_a_real_terminal(terminal: Terminal) -> None:
+    terminal.take_off()
+    os.write(terminal.master, b"q")
+    assert terminal.exit_code() == 0, bytes(terminal.screen[-600:])
+    final = terminal.states()
     assert "TAKEOFF" in final
     assert final[-1] == "GROUNDED"
+    assert any(n.startswith("safety stop: no e-stop broadcast") for n in terminal.notes())
+
+
+def test_ctrl_c_in_a_real_terminal_lands_and_exits_130(terminal: Terminal) -> None:
+    terminal.take_off()
+    os.write(terminal.master, b"\x03")  # raw mode: a key press, handed to the signal rule
+    assert terminal.exit_code() == 130, bytes(terminal.screen[-600:])
+    assert terminal.states()[-1] == "GROUNDED"
+    notes = terminal.notes()
+    assert "SIGINT: landing (at most 5 s)" in notes
+    assert any(n.startswith("safety stop: stop setpoints acked by cf1 (1 of 1)") for n in notes)
+    assert any(n.startswith("safety stop: no e-stop broadcast") for n in notes)

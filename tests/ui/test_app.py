@@ -102,6 +102,33 @@ async def test_other_keys_digits_capitals_and_ctrl_c(pipe: PipeInput) -> None:
     ]
 
 
+async def test_ctrl_c_goes_to_on_interrupt_instead_of_the_queue(pipe: PipeInput) -> None:
+    """``fly`` hands Ctrl-C to its signal rule, so it acts exactly as a SIGINT from outside."""
+    commands: asyncio.Queue[Command] = asyncio.Queue()
+    done = asyncio.Event()
+    interrupts: list[int] = []
+
+    def interrupted() -> None:
+        interrupts.append(1)
+        done.set()
+
+    ui = asyncio.ensure_future(
+        run_ui(
+            lambda: BUSY,
+            commands,
+            done=done,
+            terminal_input=pipe,
+            terminal_output=DummyOutput(),
+            on_interrupt=interrupted,
+        )
+    )
+    pipe.send_text("t" + CTRL_C)
+    assert await asyncio.wait_for(commands.get(), 10) == Takeoff()
+    await asyncio.wait_for(ui, 10)
+    assert interrupts == [1]
+    assert commands.empty()
+
+
 async def test_a_full_queue_delays_but_never_drops_or_reorders(pipe: PipeInput) -> None:
     got = await type_keys(pipe, "tlf 3a", 6, maxsize=1)
     assert got == [Takeoff(), Land(), ToggleFollow(), EmergencyStop(), Select(3), Select(None)]

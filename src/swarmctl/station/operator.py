@@ -118,5 +118,6 @@ class Operator:
             return Decision(notes=("quit: stopping the motors now",))
         self.quit = QuitMode.LANDING
         return Decision(
-            broadcast=ev.Land(), notes=("quit: landing everything, press q again to stop now",)
+            broadcast=ev.Land(),
+            notes=("quit: landing everything; quit again (q, or the signal again) to stop now",),
         )
