@@ -51,6 +51,7 @@ PURE_PREFIXES = (
     "swarmctl.sim.fleet",
     "swarmctl.model",
     "swarmctl.errors",
+    "swarmctl.lazy",
     # scripted flights and flight reports: arithmetic over records and times
     "swarmctl.scripts.schema",
     "swarmctl.scripts.hand",

@@ -7,9 +7,9 @@ See docs/sim.md for the model and its API.
 
 from __future__ import annotations
 
-import importlib
-from types import MappingProxyType
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from swarmctl.lazy import lazy_exports
 
 if TYPE_CHECKING:
     from swarmctl.sim.firmware.crazyflie import SimCrazyflie
@@ -37,26 +37,19 @@ __all__ = [
 ]
 
 #: Exported name → the submodule that defines it.
-_HOMES = MappingProxyType(
-    {
-        "LOG_VARIABLES": "swarmctl.sim.telemetry",
-        "FirmwareBuild": "swarmctl.sim.firmware.param_table",
-        "FirmwareStatistics": "swarmctl.sim.firmware.stats",
-        "FirmwareTimeline": "swarmctl.sim.firmware.timeline",
-        "IgnoreReason": "swarmctl.sim.firmware.stats",
-        "SimCrazyflie": "swarmctl.sim.firmware.crazyflie",
-        "SimFleet": "swarmctl.sim.fleet",
-        "SimSwarm": "swarmctl.sim.swarm",
-        "VehicleParams": "swarmctl.sim.params",
-        "cflib_rpyt_to_wire": "swarmctl.sim.onboard",
-        "wire_rpyt_to_internal": "swarmctl.sim.onboard",
-    }
-)
+_HOMES = {
+    "LOG_VARIABLES": "swarmctl.sim.telemetry",
+    "FirmwareBuild": "swarmctl.sim.firmware.param_table",
+    "FirmwareStatistics": "swarmctl.sim.firmware.stats",
+    "FirmwareTimeline": "swarmctl.sim.firmware.timeline",
+    "IgnoreReason": "swarmctl.sim.firmware.stats",
+    "SimCrazyflie": "swarmctl.sim.firmware.crazyflie",
+    "SimFleet": "swarmctl.sim.fleet",
+    "SimSwarm": "swarmctl.sim.swarm",
+    "VehicleParams": "swarmctl.sim.params",
+    "cflib_rpyt_to_wire": "swarmctl.sim.onboard",
+    "wire_rpyt_to_internal": "swarmctl.sim.onboard",
+}
 
 
-def __getattr__(name: str) -> Any:
-    """Import an exported name from its submodule on first use (PEP 562)."""
-    home = _HOMES.get(name)
-    if home is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return getattr(importlib.import_module(home), name)
+__getattr__ = lazy_exports(__name__, _HOMES)

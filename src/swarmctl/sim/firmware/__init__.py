@@ -5,9 +5,9 @@ Names are imported lazily, so importing one service module does not load the oth
 
 from __future__ import annotations
 
-import importlib
-from types import MappingProxyType
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from swarmctl.lazy import lazy_exports
 
 if TYPE_CHECKING:
     from swarmctl.sim.firmware.commander import (
@@ -91,55 +91,48 @@ __all__ = [
 ]
 
 #: Exported name → the submodule that defines it.
-_HOMES = MappingProxyType(
-    {
-        "Commander": "swarmctl.sim.firmware.commander",
-        "EXTENDED_PERSISTENT": "swarmctl.sim.firmware.param_table",
-        "FirmwareBuild": "swarmctl.sim.firmware.param_table",
-        "FirmwareCounters": "swarmctl.sim.firmware.stats",
-        "FirmwareStatistics": "swarmctl.sim.firmware.stats",
-        "FirmwareTimeline": "swarmctl.sim.firmware.timeline",
-        "HL_RATE_HZ": "swarmctl.sim.firmware.hl",
-        "HighLevelCommander": "swarmctl.sim.firmware.hl",
-        "IgnoreReason": "swarmctl.sim.firmware.stats",
-        "Localization": "swarmctl.sim.firmware.localization",
-        "LogService": "swarmctl.sim.firmware.log",
-        "LogVariable": "swarmctl.sim.firmware.log",
-        "NRF_QUEUE_CAPACITY": "swarmctl.sim.firmware.nrf",
-        "NrfAction": "swarmctl.sim.firmware.nrf",
-        "NrfRadio": "swarmctl.sim.firmware.nrf",
-        "NrfReception": "swarmctl.sim.firmware.nrf",
-        "Outcome": "swarmctl.sim.firmware.stats",
-        "PRIORITY_CRTP": "swarmctl.sim.firmware.commander",
-        "PRIORITY_DISABLE": "swarmctl.sim.firmware.commander",
-        "PRIORITY_HIGH_LEVEL": "swarmctl.sim.firmware.commander",
-        "ParamEffects": "swarmctl.sim.firmware.effects",
-        "ParamOutcome": "swarmctl.sim.firmware.params",
-        "ParamService": "swarmctl.sim.firmware.params",
-        "ParamSpec": "swarmctl.sim.firmware.param_table",
-        "ParamStore": "swarmctl.sim.firmware.params",
-        "PlannerState": "swarmctl.sim.firmware.hl",
-        "PlatformServices": "swarmctl.sim.firmware.platform",
-        "RADIO_ACTIVITY_TIMEOUT_S": "swarmctl.sim.firmware.crazyflie",
-        "SideChannel": "swarmctl.sim.firmware.nrf",
-        "SimCrazyflie": "swarmctl.sim.firmware.crazyflie",
-        "Supervisor": "swarmctl.sim.firmware.supervisor",
-        "TimedService": "swarmctl.sim.firmware.timeline",
-        "apply_param_effects": "swarmctl.sim.firmware.effects",
-        "boot_banner": "swarmctl.sim.firmware.platform",
-        "console_packets": "swarmctl.sim.firmware.platform",
-        "convert_log_value": "swarmctl.sim.firmware.log",
-        "heading_deg": "swarmctl.sim.firmware.commander",
-        "log_variables": "swarmctl.sim.firmware.log",
-        "param_specs": "swarmctl.sim.firmware.param_table",
-        "reply_packet": "swarmctl.sim.firmware.stats",
-    }
-)
+_HOMES = {
+    "Commander": "swarmctl.sim.firmware.commander",
+    "EXTENDED_PERSISTENT": "swarmctl.sim.firmware.param_table",
+    "FirmwareBuild": "swarmctl.sim.firmware.param_table",
+    "FirmwareCounters": "swarmctl.sim.firmware.stats",
+    "FirmwareStatistics": "swarmctl.sim.firmware.stats",
+    "FirmwareTimeline": "swarmctl.sim.firmware.timeline",
+    "HL_RATE_HZ": "swarmctl.sim.firmware.hl",
+    "HighLevelCommander": "swarmctl.sim.firmware.hl",
+    "IgnoreReason": "swarmctl.sim.firmware.stats",
+    "Localization": "swarmctl.sim.firmware.localization",
+    "LogService": "swarmctl.sim.firmware.log",
+    "LogVariable": "swarmctl.sim.firmware.log",
+    "NRF_QUEUE_CAPACITY": "swarmctl.sim.firmware.nrf",
+    "NrfAction": "swarmctl.sim.firmware.nrf",
+    "NrfRadio": "swarmctl.sim.firmware.nrf",
+    "NrfReception": "swarmctl.sim.firmware.nrf",
+    "Outcome": "swarmctl.sim.firmware.stats",
+    "PRIORITY_CRTP": "swarmctl.sim.firmware.commander",
+    "PRIORITY_DISABLE": "swarmctl.sim.firmware.commander",
+    "PRIORITY_HIGH_LEVEL": "swarmctl.sim.firmware.commander",
+    "ParamEffects": "swarmctl.sim.firmware.effects",
+    "ParamOutcome": "swarmctl.sim.firmware.params",
+    "ParamService": "swarmctl.sim.firmware.params",
+    "ParamSpec": "swarmctl.sim.firmware.param_table",
+    "ParamStore": "swarmctl.sim.firmware.params",
+    "PlannerState": "swarmctl.sim.firmware.hl",
+    "PlatformServices": "swarmctl.sim.firmware.platform",
+    "RADIO_ACTIVITY_TIMEOUT_S": "swarmctl.sim.firmware.crazyflie",
+    "SideChannel": "swarmctl.sim.firmware.nrf",
+    "SimCrazyflie": "swarmctl.sim.firmware.crazyflie",
+    "Supervisor": "swarmctl.sim.firmware.supervisor",
+    "TimedService": "swarmctl.sim.firmware.timeline",
+    "apply_param_effects": "swarmctl.sim.firmware.effects",
+    "boot_banner": "swarmctl.sim.firmware.platform",
+    "console_packets": "swarmctl.sim.firmware.platform",
+    "convert_log_value": "swarmctl.sim.firmware.log",
+    "heading_deg": "swarmctl.sim.firmware.commander",
+    "log_variables": "swarmctl.sim.firmware.log",
+    "param_specs": "swarmctl.sim.firmware.param_table",
+    "reply_packet": "swarmctl.sim.firmware.stats",
+}
 
 
-def __getattr__(name: str) -> Any:
-    """Import an exported name from its submodule on first use (PEP 562)."""
-    home = _HOMES.get(name)
-    if home is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return getattr(importlib.import_module(home), name)
+__getattr__ = lazy_exports(__name__, _HOMES)

@@ -6,9 +6,9 @@ lazily, so the pure models can be used without loading pyusb.
 
 from __future__ import annotations
 
-import importlib
-from types import MappingProxyType
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from swarmctl.lazy import lazy_exports
 
 if TYPE_CHECKING:
     from swarmctl.sim.usb.backend import SimDongleSpec, SimUsbBackend, sim_backend_from_config
@@ -67,43 +67,36 @@ __all__ = [
 ]
 
 #: Exported name → the submodule that defines it.
-_HOMES = MappingProxyType(
-    {
-        "CR2_TIMING": "swarmctl.sim.usb.timing",
-        "Completion": "swarmctl.sim.usb.dongle",
-        "ConfigurationDescriptor": "swarmctl.sim.usb.descriptors",
-        "DeviceDescriptor": "swarmctl.sim.usb.descriptors",
-        "DongleFaults": "swarmctl.sim.usb.faults",
-        "DongleIdentity": "swarmctl.sim.usb.descriptors",
-        "DongleRegisters": "swarmctl.sim.usb.dongle",
-        "DongleTiming": "swarmctl.sim.usb.timing",
-        "ENDPOINTS": "swarmctl.sim.usb.descriptors",
-        "EndpointDescriptor": "swarmctl.sim.usb.descriptors",
-        "InterfaceDescriptor": "swarmctl.sim.usb.descriptors",
-        "LinkFaults": "swarmctl.sim.usb.faults",
-        "PA_TIMING": "swarmctl.sim.usb.timing",
-        "RadioSettings": "swarmctl.sim.usb.radio",
-        "SimDongle": "swarmctl.sim.usb.dongle",
-        "SimDongleSpec": "swarmctl.sim.usb.backend",
-        "SimUsbBackend": "swarmctl.sim.usb.backend",
-        "Transceiver": "swarmctl.sim.usb.radio",
-        "Transmission": "swarmctl.sim.usb.radio",
-        "UsbFailure": "swarmctl.sim.usb.dongle",
-        "datasheet_max_ack_bytes": "swarmctl.sim.usb.timing",
-        "device_descriptor": "swarmctl.sim.usb.descriptors",
-        "dongle_faults_from_config": "swarmctl.sim.usb.faults",
-        "get_descriptor": "swarmctl.sim.usb.descriptors",
-        "interface_descriptor": "swarmctl.sim.usb.descriptors",
-        "on_air_s": "swarmctl.sim.usb.timing",
-        "sim_backend_from_config": "swarmctl.sim.usb.backend",
-        "timing_for": "swarmctl.sim.usb.timing",
-    }
-)
+_HOMES = {
+    "CR2_TIMING": "swarmctl.sim.usb.timing",
+    "Completion": "swarmctl.sim.usb.dongle",
+    "ConfigurationDescriptor": "swarmctl.sim.usb.descriptors",
+    "DeviceDescriptor": "swarmctl.sim.usb.descriptors",
+    "DongleFaults": "swarmctl.sim.usb.faults",
+    "DongleIdentity": "swarmctl.sim.usb.descriptors",
+    "DongleRegisters": "swarmctl.sim.usb.dongle",
+    "DongleTiming": "swarmctl.sim.usb.timing",
+    "ENDPOINTS": "swarmctl.sim.usb.descriptors",
+    "EndpointDescriptor": "swarmctl.sim.usb.descriptors",
+    "InterfaceDescriptor": "swarmctl.sim.usb.descriptors",
+    "LinkFaults": "swarmctl.sim.usb.faults",
+    "PA_TIMING": "swarmctl.sim.usb.timing",
+    "RadioSettings": "swarmctl.sim.usb.radio",
+    "SimDongle": "swarmctl.sim.usb.dongle",
+    "SimDongleSpec": "swarmctl.sim.usb.backend",
+    "SimUsbBackend": "swarmctl.sim.usb.backend",
+    "Transceiver": "swarmctl.sim.usb.radio",
+    "Transmission": "swarmctl.sim.usb.radio",
+    "UsbFailure": "swarmctl.sim.usb.dongle",
+    "datasheet_max_ack_bytes": "swarmctl.sim.usb.timing",
+    "device_descriptor": "swarmctl.sim.usb.descriptors",
+    "dongle_faults_from_config": "swarmctl.sim.usb.faults",
+    "get_descriptor": "swarmctl.sim.usb.descriptors",
+    "interface_descriptor": "swarmctl.sim.usb.descriptors",
+    "on_air_s": "swarmctl.sim.usb.timing",
+    "sim_backend_from_config": "swarmctl.sim.usb.backend",
+    "timing_for": "swarmctl.sim.usb.timing",
+}
 
 
-def __getattr__(name: str) -> Any:
-    """Import an exported name from its submodule on first use (PEP 562)."""
-    home = _HOMES.get(name)
-    if home is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return getattr(importlib.import_module(home), name)
+__getattr__ = lazy_exports(__name__, _HOMES)
