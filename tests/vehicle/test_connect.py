@@ -11,9 +11,10 @@ import pytest
 from swarmctl.config import loads
 from swarmctl.errors import EncodeError, ProtocolError
 from swarmctl.protocol import LogChannel, ParamChannel, Port, SourceReply
-from swarmctl.radio.setup import open_schedulers, simulated_radios
+from swarmctl.radio.setup import open_schedulers
 from swarmctl.runtime import run_lockstep
 from swarmctl.sim.air import Air
+from swarmctl.sim.radios import simulated_radios
 from swarmctl.vehicle import ConnectStage, TocCache, VehicleConnection, connect_all
 from tests.vehicle.fakes import SafelinkPeer, Tap, make_rig, schedulers, station_yaml
 

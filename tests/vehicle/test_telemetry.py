@@ -9,8 +9,9 @@ import pytest
 from swarmctl.config import loads
 from swarmctl.errors import EncodeError
 from swarmctl.protocol import LOG_TIMESTAMP_MODULO, LogData, LogType, TocItem
-from swarmctl.radio.setup import open_schedulers, simulated_radios
+from swarmctl.radio.setup import open_schedulers
 from swarmctl.runtime import run_lockstep
+from swarmctl.sim.radios import simulated_radios
 from swarmctl.vehicle import (
     DEFAULT_VARIABLES,
     Telemetry,

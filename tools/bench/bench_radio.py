@@ -36,8 +36,9 @@ from pathlib import Path
 
 from swarmctl.config import loads
 from swarmctl.protocol import Rpyt, to_packet
-from swarmctl.radio.setup import open_schedulers, simulated_radios
+from swarmctl.radio.setup import open_schedulers
 from swarmctl.runtime import run_lockstep, run_realtime
+from swarmctl.sim.radios import simulated_radios
 from swarmctl.vehicle import VehicleConnection
 
 TICK_S = 0.01

@@ -131,8 +131,8 @@ def run_scan(args: argparse.Namespace) -> int:
     if args.sim:
         if config is None:
             raise ConfigError("scan --sim needs a CONFIG: its sim section builds the hardware")
-        from swarmctl.radio.setup import simulated_radios
         from swarmctl.sim.clock import ManualClock
+        from swarmctl.sim.radios import simulated_radios
 
         backend = simulated_radios(config, lockstep=False, clock=ManualClock()).backend
     addresses = _addresses(config, args.address)

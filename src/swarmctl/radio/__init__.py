@@ -3,8 +3,8 @@
 * the driver (``radio.crazyradio``): ``Crazyradio``, ``AsyncCrazyradio``, ``find_crazyradios``;
 * the link layer: ``RadioLink``/``RadioTarget``/``open_radio`` (``radio.base``, the backend
   registry), ``RadioScheduler``/``open_scheduler`` (one owner task per dongle),
-  ``VehicleLink`` (one vehicle's share), ``open_schedulers``/``simulated_radios``
-  (``radio.setup``), the executors for lockstep runs (``InlineExecutor``, ``LoopClock``);
+  ``VehicleLink`` (one vehicle's share), ``open_schedulers`` (``radio.setup``), the executors
+  for lockstep runs (``InlineExecutor``, ``LoopClock``);
 * ``radio.budget``: the radio load estimate behind ``config check``.
 
 Every name is re-exported lazily: ``import swarmctl.radio`` (for the budget, say) loads
@@ -42,7 +42,7 @@ if TYPE_CHECKING:
     from swarmctl.radio.link_stats import LinkStatistics
     from swarmctl.radio.scan import ScanHit, ScanProgress, scan_channels
     from swarmctl.radio.scheduler import RadioScheduler, SchedulerStatistics, open_scheduler
-    from swarmctl.radio.setup import SimRadios, open_schedulers, simulated_radios, vehicle_targets
+    from swarmctl.radio.setup import open_schedulers, vehicle_targets
     from swarmctl.radio.stopping import StopReport
     from swarmctl.radio.streams import PacketStream, reply_to
 
@@ -67,8 +67,7 @@ _HOMES = {
         ("RadioScheduler", "SchedulerStatistics", "open_scheduler"), "swarmctl.radio.scheduler"
     ),
     **dict.fromkeys(
-        ("SimRadios", "open_schedulers", "simulated_radios", "vehicle_targets"),
-        "swarmctl.radio.setup",
+        ("open_schedulers", "vehicle_targets"), "swarmctl.radio.setup",
     ),
     "StopReport": "swarmctl.radio.stopping",
     **dict.fromkeys(("PacketStream", "reply_to"), "swarmctl.radio.streams"),
@@ -96,7 +95,6 @@ __all__ = [
     "ScanHit",
     "ScanProgress",
     "SchedulerStatistics",
-    "SimRadios",
     "StopReport",
     "VehicleLink",
     "find_crazyradios",
@@ -107,7 +105,6 @@ __all__ = [
     "radio_backend",
     "reply_to",
     "scan_channels",
-    "simulated_radios",
     "vehicle_targets",
 ]
 

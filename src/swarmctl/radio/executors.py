@@ -6,8 +6,8 @@ event loop never blocks on pyusb and the dongle sees one caller at a time. That 
 Lockstep runs on ``swarmctl.runtime.VirtualTimeLoop`` cannot use threads — a thread would let
 simulated time race ahead of the loop — so ``InlineExecutor`` runs each blocking call directly
 on the loop thread and then lets the loop *sleep, in virtual time,* for as long as the
-simulated transfer took. The simulated dongle charges that time on its ``SimClock``
-(``swarmctl.sim.clock``): every transfer calls ``clock.sleep_until(end)``. ``LoopClock`` is the
+simulated transfer took. A simulated device charges that time on the clock it was given: every
+transfer calls ``clock.sleep_until(end)``. ``LoopClock`` is the
 clock for this: its ``now()`` is the loop's ``time()`` plus whatever the *calling task* has
 been charged and not yet slept off. The charge is kept in a ``contextvars.ContextVar``, so each
 asyncio task — one per dongle — has its own: two dongles run their transfers side by side in
@@ -36,8 +36,8 @@ class LoopClock:
 
     ``now()`` = ``loop_time()`` plus the calling task's outstanding charge; ``sleep_until``
     never blocks, it only records the charge. Give it ``loop.time`` of a ``VirtualTimeLoop`` and
-    pass ``clock.now`` as the ``InlineExecutor``'s ``device_time``. It satisfies
-    ``swarmctl.sim.clock.SimClock``.
+    pass ``clock.now`` as the ``InlineExecutor``'s ``device_time``. Any device model that takes a
+    ``now()``/``sleep_until()`` clock can run on it.
     """
 
     def __init__(self, loop_time: Callable[[], float]) -> None:

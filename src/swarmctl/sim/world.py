@@ -19,7 +19,7 @@ from contextlib import asynccontextmanager
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from swarmctl.radio.setup import SimRadios, simulated_radios
+from swarmctl.sim.radios import SimRadios, simulated_radios
 from swarmctl.sim.vrpn_reports import faults_from_config
 from swarmctl.sim.vrpn_server import SimVrpnServer, open_sim_vrpn_server
 

@@ -2,8 +2,8 @@
 
 ``find_crazyradios`` lists dongles; ``Crazyradio`` is the blocking driver; ``AsyncCrazyradio``
 and ``open_crazyradio`` run it on one single-worker executor per dongle (design.md lesson 8).
-Any pyusb backend object may be passed as ``backend`` — ``swarmctl.sim.usb.SimUsbBackend`` is
-how the simulated dongle is plugged in, nothing is ever patched (design.md lessons 6-7). This
+Any pyusb backend object may be passed as ``backend`` — that is how a simulated dongle is
+plugged in, nothing is ever patched (design.md lessons 6-7). This
 package is the only importer of ``usb`` and ``libusb_package`` (design.md lesson 2).
 """
 

@@ -103,8 +103,8 @@ def install(config_path: str, *, vrpn: bool = True, announce: bool = True) -> In
         config = dataclasses.replace(config, sim=dataclasses.replace(config.sim, vrpn_port=port))
         backend, address = _start_world(config)
     else:
-        from swarmctl.radio.setup import simulated_radios
         from swarmctl.sim.clock import WallClock
+        from swarmctl.sim.radios import simulated_radios
 
         backend = simulated_radios(config, lockstep=False, clock=WallClock()).backend
     _substitute(backend)
