@@ -83,16 +83,26 @@ def _states_after(events: Sequence[EventRecord], vehicle: str) -> list[tuple[flo
 
 
 _ACKED = "safety stop: stop setpoints acked by "
+#: The note of logs written before the safety stop said what it confirmed: ``stopped a, b in …``.
+_OLD_ACKED = "stopped "
 
 
 def _stop_reached(events: Sequence[EventRecord]) -> set[str]:
     """Vehicles that acked the safety stop, from its ``safety stop: stop setpoints acked by a,
-    b (2 of 4) in … s`` note (``station.stop_plan.stop_lines``)."""
+    b (2 of 4) in … s`` note (``station.stop_plan.stop_lines``), or the older ``stopped a, b in
+    … s`` one."""
     reached: set[str] = set()
     for event in events:
-        if event.kind is EventKind.NOTE and event.text.startswith(_ACKED) and " (" in event.text:
-            names = event.text[len(_ACKED) : event.text.index(" (")]
-            reached.update(name for name in names.split(", ") if name != "none")
+        if event.kind is not EventKind.NOTE:
+            continue
+        text = event.text
+        if text.startswith(_ACKED) and " (" in text:
+            names = text[len(_ACKED) : text.index(" (")]
+        elif text.startswith(_OLD_ACKED) and " in " in text:
+            names = text[len(_OLD_ACKED) : text.index(" in ")]
+        else:
+            continue
+        reached.update(name for name in names.split(", ") if name != "none")
     return reached
 
 
