@@ -117,6 +117,13 @@ class VehicleRuntime:
         info = None if sample is None else sample.supervisor_info
         if info is not None and info & SupervisorFlag.IS_LOCKED:
             return "its supervisor is locked (emergency stop): power-cycle it"
+        if info is not None and not info & SupervisorFlag.CAN_FLY:
+            # A grounded Crazyflie that heard an e-stop stays in PreFlChecksNotPassed until it
+            # reboots, without the locked bit; tumbled or on the charger looks the same.
+            return (
+                "its supervisor does not let the motors run (tumbled, charging, or an "
+                "emergency stop: power-cycle it)"
+            )
         if not mocap_fresh:
             return f"mocap body {self.config.body!r} is not fresh"
         return None
