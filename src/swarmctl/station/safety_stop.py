@@ -22,16 +22,30 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from swarmctl.radio.stopping import pipe_of
-from swarmctl.station.stop_plan import SafetyStopReport, merge_unreached, plan_estop
+from swarmctl.recording.records import EventKind
+from swarmctl.station.stop_plan import (
+    SafetyStopReport,
+    VehicleAtStop,
+    merge_unreached,
+    plan_estop,
+    stop_lines,
+)
 
 if TYPE_CHECKING:
-    from collections.abc import Mapping, Sequence
+    from collections.abc import Collection, Mapping, Sequence
 
     from swarmctl.radio.scheduler import RadioScheduler
     from swarmctl.radio.stopping import Pipe, StopReport
-    from swarmctl.station.stop_plan import EstopPlan, VehicleAtStop
+    from swarmctl.station.control_loop import ControlLoop
+    from swarmctl.station.stop_plan import EstopPlan
 
-__all__ = ["BROADCAST_TIMEOUT_S", "SETPOINTS_TIMEOUT_S", "TIMEOUT_S", "run_safety_stop"]
+__all__ = [
+    "BROADCAST_TIMEOUT_S",
+    "SETPOINTS_TIMEOUT_S",
+    "TIMEOUT_S",
+    "run_safety_stop",
+    "stop_and_record",
+]
 
 _log = logging.getLogger("swarmctl.station")
 
@@ -146,3 +160,24 @@ async def run_safety_stop(
         progress.errors.append(f"{type(error).__name__}: {error}")
         complete = False
     return progress.report(loop.time() - started, complete, interruptions)
+
+
+async def stop_and_record(
+    control: ControlLoop, radios: Mapping[int, RadioScheduler], flew: Collection[int]
+) -> SafetyStopReport:
+    """The station's safety stop: what each vehicle needs from its flight state, the stop, and
+    every fact it confirms on the flight's timeline (and in the log: a warning unless all
+    was confirmed). ``flew`` holds the indices of the vehicles that left the ground."""
+    loop = asyncio.get_running_loop()
+    vehicles = [
+        VehicleAtStop(v.name, control.pilot.machines[i].state, i in flew, pipe_of(v.link.target))
+        for i, v in enumerate(control.vehicles)
+    ]
+    names = ", ".join(v.name for v in vehicles)
+    control.event(loop.time(), EventKind.NOTE, f"safety stop: stop setpoints to {names}")
+    report = await run_safety_stop(radios, vehicles)
+    level = logging.INFO if report.confirmed else logging.WARNING
+    for line in stop_lines(report):
+        control.event(loop.time(), EventKind.NOTE, f"safety stop: {line}")
+        _log.log(level, "safety stop: %s", line)
+    return report

@@ -29,13 +29,11 @@ from swarmctl.commands import Quit
 from swarmctl.errors import IllegalTransition, SwarmctlError
 from swarmctl.flight import states as ev
 from swarmctl.model import LoopTiming, SwarmSnapshot
-from swarmctl.radio.stopping import pipe_of
 from swarmctl.recording.csv_sink import run_sink
 from swarmctl.recording.records import EventKind
 from swarmctl.station.control_loop import ControlLoop
 from swarmctl.station.operator import Operator, QuitMode
-from swarmctl.station.safety_stop import run_safety_stop
-from swarmctl.station.stop_plan import VehicleAtStop, stop_lines
+from swarmctl.station.safety_stop import stop_and_record
 from swarmctl.station.vehicles import VehicleRuntime
 
 if TYPE_CHECKING:
@@ -205,33 +203,13 @@ class Station:
             finally:
                 if self._quit_deadline is not None:
                     self._quit_deadline.cancel()
-                report = await self._safety_stop(control, radios)
+                report = await stop_and_record(control, radios, self._flew)
+                self._stop_report = report
                 reports.extend(report.dongles)
                 self._publish(control)
                 self.done.set()
                 if report.interruptions:
                     raise asyncio.CancelledError  # held off until the stop had finished
-
-    async def _safety_stop(
-        self, control: ControlLoop, radios: Mapping[int, RadioScheduler]
-    ) -> SafetyStopReport:
-        """Stop setpoints to all, the e-stop where needed; every fact it confirms on record."""
-        loop = asyncio.get_running_loop()
-        vehicles = [
-            VehicleAtStop(
-                v.name, control.pilot.machines[i].state, i in self._flew, pipe_of(v.link.target)
-            )
-            for i, v in enumerate(control.vehicles)
-        ]
-        names = ", ".join(v.name for v in vehicles)
-        control.event(loop.time(), EventKind.NOTE, f"safety stop: stop setpoints to {names}")
-        report = await run_safety_stop(radios, vehicles)
-        self._stop_report = report
-        for line in stop_lines(report):
-            control.event(loop.time(), EventKind.NOTE, f"safety stop: {line}")
-            level = logging.INFO if report.confirmed else logging.WARNING
-            _log.log(level, "safety stop: %s", line)
-        return report
 
     # -- quitting ---------------------------------------------------------------------------
 
