@@ -30,6 +30,9 @@ if TYPE_CHECKING:
     from collections.abc import Callable, Iterator
     from pathlib import Path
 
+#: Per test: start-up, a flight and the exit, each bounded below (pytest's default is 60 s).
+pytestmark = pytest.mark.timeout(420)
+
 #: Start-up on a loaded machine, a cold TOC cache and perhaps a kernel compile included.
 START_S = 180.0
 STEP_S = 60.0

@@ -25,6 +25,9 @@ from tests.station.flying import read_csv
 if TYPE_CHECKING:
     from pathlib import Path
 
+#: Per test: start-up, a flight and the exit, each bounded below (pytest's default is 60 s).
+pytestmark = pytest.mark.timeout(420)
+
 #: Start-up (imports, a kernel compile on a cold cache, TOC download) on a loaded machine.
 START_S = 180.0
 #: From the signal to the exit: a 1.7 s landing, the stop, closing the simulator; loaded.
