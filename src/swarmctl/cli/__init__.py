@@ -1,7 +1,9 @@
 """The ``swarmctl`` command line: argv in, exit code out.
 
-This package is the only reader of ``sys.argv`` and ``os.environ``. Each subcommand lives in its
-own module exposing ``register(subparsers)``; the module's ``run(args)`` returns the exit code.
+This package is the only reader of ``sys.argv`` and ``os.environ``; before anything else,
+``main`` points numba's compiled-kernel cache at the user's cache directory (``numba_cache``).
+Each subcommand lives in its own module exposing ``register(subparsers)``; the module's
+``run(args)`` returns the exit code.
 Every ``SwarmctlError`` becomes one red line on stderr and exit code 1; ``--debug`` adds the
 traceback. Heavy imports happen inside the subcommands, so ``swarmctl --help`` stays fast.
 """
@@ -10,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from typing import TYPE_CHECKING
 
@@ -74,6 +77,9 @@ def _error_line(message: str) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line and return the process exit code."""
+    from swarmctl.cli.numba_cache import use_numba_cache
+
+    use_numba_cache(os.environ)  # before any subcommand imports numba
     parser = build_parser()
     args = parser.parse_args(argv)
     if getattr(args, "run", None) is None:

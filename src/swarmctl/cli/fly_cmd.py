@@ -161,6 +161,17 @@ def _summary(result: StationResult) -> None:
         print(f"safety stop: reached {', '.join(report.reached)}{unreached}", file=sys.stderr)
 
 
+def _prepare_kernels(args: argparse.Namespace) -> None:
+    """Compile or load the flight kernels now, with a line on stderr when that takes long."""
+    from swarmctl.cli.kernels import prepare_flight_kernels
+    from swarmctl.cli.numba_cache import numba_cache_directory
+
+    def say(line: str) -> None:
+        print(f"swarmctl: {line}", file=sys.stderr, flush=True)
+
+    prepare_flight_kernels(sim=args.sim, cache=numba_cache_directory(os.environ), say=say)
+
+
 def run_fly(args: argparse.Namespace) -> int:
     """Load the configuration and fly; the exit code tells how it ended.
 
@@ -186,6 +197,7 @@ def run_fly(args: argparse.Namespace) -> int:
         raise ConfigError("give a CONFIG, or a --script whose 'config:' names one")
     config = load(config_path)
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    _prepare_kernels(args)
     started = time.perf_counter()
     try:
         if args.lockstep:

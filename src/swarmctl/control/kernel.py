@@ -9,8 +9,9 @@ Appendix A PID of ``pid.py`` (``VectorPid``, the NumPy reference that
 ``controller.py``; see those modules for the why of each step.
 
 Everything here is plain arithmetic on arrays, so this module stays as pure as the rest of
-``control``; numba compiles it when this module is imported and caches the machine code next
-to this file (``cache=True``), keyed by this file's source, which holds the whole kernel.
+``control``; numba compiles it when this module is imported and caches the machine code
+(``cache=True``) in ``NUMBA_CACHE_DIR``, which the command line points at the user's cache
+(``cli.numba_cache``), keyed by this file's source, which holds the whole kernel.
 """
 
 from __future__ import annotations

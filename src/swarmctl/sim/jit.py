@@ -75,7 +75,8 @@ def compile_kernel(func: F, modules: Iterable[ModuleType]) -> F:
 
     Numba's disk cache only notices edits to the file of ``func`` itself; an edit to a helper
     in another module would silently reuse stale machine code. So the cache lives in a
-    directory named after a fingerprint of every function and constant of ``modules``.
+    directory named after a fingerprint of every function and constant of ``modules``, under
+    numba's ``NUMBA_CACHE_DIR`` (the command line sets it: ``cli.numba_cache``).
     """
     config = cast("Any", numba.config)
     previous = config.CACHE_DIR
