@@ -149,7 +149,10 @@ class VehicleSnapshot:
     link: str
     """``connecting``, ``ready`` or ``lost``."""
     progress: str = ""
-    """Connect progress while not ready (e.g. ``TOC 40/112``, ``yaw sync``)."""
+    """What the vehicle waits for while it cannot take off (``TOC 40/112``, ``yaw sync``)."""
+    ready: bool = False
+    """On the ground and a take-off would be accepted now: connected, telemetry flowing, yaw
+    synced, a fresh mocap pose, and the flight checks (battery, geofence) pass."""
     position: Vec3 | None = None
     yaw_deg: float | None = None
     setpoint: Vec3 | None = None

@@ -90,6 +90,39 @@ def test_changes_alerts_and_periodic_status() -> None:
     assert len(lines) == 5
 
 
+def test_readiness_changes_are_logged_and_the_status_says_ready() -> None:
+    log = HeadlessLog(status_every_s=5.0)
+    grounded = replace(HOVERING, state="GROUNDED", progress="yaw sync")
+    log.update(SwarmSnapshot(t_s=1.0, vehicles=(grounded,)))
+    ready = SwarmSnapshot(t_s=1.5, vehicles=(replace(grounded, ready=True, progress=""),))
+    assert log.update(ready) == ["[    1.500] cf1 ready to take off"]
+    assert format_status(ready).startswith("[    1.500] status cf1 ready pos=")
+    stale = replace(grounded, progress="mocap body 'cf1' is not fresh")
+    assert log.update(SwarmSnapshot(t_s=2.0, vehicles=(stale,))) == [
+        "[    2.000] cf1 not ready: mocap body 'cf1' is not fresh"
+    ]
+    # Taking off ends "ready" by a state change, which is its own line.
+    log.update(ready)
+    took_off = SwarmSnapshot(t_s=3.0, vehicles=(replace(grounded, state="TAKEOFF"),))
+    assert log.update(took_off) == ["[    3.000] cf1 state GROUNDED -> TAKEOFF"]
+
+
+def test_status_comes_every_second_while_a_vehicle_connects() -> None:
+    log = HeadlessLog(status_every_s=5.0)
+    times = [0.5 + 0.25 * k for k in range(12)]  # 0.5 … 3.25 s
+    statuses = [
+        t
+        for t in times
+        if any(" status " in line for line in log.update(replace(STARTING, t_s=t)))
+    ]
+    assert statuses == [0.5, 1.5, 2.5]
+    connected = SwarmSnapshot(t_s=3.5, vehicles=(HOVERING,))
+    assert any(" status " in line for line in log.update(connected))
+    later = [log.update(replace(connected, t_s=t)) for t in (4.5, 5.5, 8.0)]
+    assert not any(" status " in line for lines in later for line in lines)
+    assert any(" status " in line for line in log.update(replace(connected, t_s=8.5)))
+
+
 def test_run_headless_polls_newest_snapshot_and_ends_with_a_final_status() -> None:
     stream = io.StringIO()
 

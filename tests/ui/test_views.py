@@ -134,6 +134,26 @@ def test_connecting_vehicle_shows_progress_instead_of_numbers() -> None:
     assert colour(vehicle_table(snapshot), "TOC 40/112") == {"yellow"}
 
 
+def test_a_grounded_vehicle_that_can_take_off_says_ready_in_green() -> None:
+    ready = replace(HOVERING, state="GROUNDED", ready=True, setpoint=None)
+    waiting = replace(WEAK, name="cf2", state="GROUNDED", progress="mocap body 'cf2' is stale")
+    table = vehicle_table(SwarmSnapshot(t_s=0.0, vehicles=(ready, waiting)))
+    rows = {line.split()[1]: line.split() for line in render(table).splitlines()[2:]}
+    assert rows["cf1"][2] == "ready"
+    assert rows["cf2"][2] == "GROUNDED"
+    assert colour(table, "ready") == {"green"}
+
+
+def test_the_readme_words_match_the_screen() -> None:
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
+    assert "every row of the live table says `ready`" in readme
+    ready = replace(HOVERING, state="GROUNDED", ready=True)
+    connecting = replace(CONNECTING, progress="TOC 40/152")
+    text = render(vehicle_table(SwarmSnapshot(t_s=0.0, vehicles=(ready, connecting))))
+    assert " ready " in text
+    assert "connecting TOC 40/152" in " ".join(text.split())
+
+
 def test_unknown_values_render_as_a_dash() -> None:
     bare = replace(HOVERING, position=None, vbat_v=None, ack_rate=None, latency_p95_ms=None)
     text = render(vehicle_table(SwarmSnapshot(t_s=0.0, vehicles=(bare,))))

@@ -212,6 +212,11 @@ class FlightMachine:
         """True when ``handle(event, now)`` would succeed."""
         return self._refusal(event, now) is None
 
+    def refusal(self, event: FlightEvent, now: float) -> str | None:
+        """Why ``handle(event, now)`` would raise (the message, without the name), or None."""
+        reason = self._refusal(event, now)
+        return None if reason is None else reason.removeprefix(f"{self.name}: ")
+
     def handle(self, event: FlightEvent, now: float) -> list[Action]:
         """Apply one event at ``now`` and return what must be done about it.
 

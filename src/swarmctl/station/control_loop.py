@@ -31,6 +31,7 @@ from swarmctl.model import Alert, VehicleSnapshot
 from swarmctl.protocol import Rpyt, rpyt_packet, to_packet
 from swarmctl.radio.link import LinkState
 from swarmctl.recording.records import EventKind, EventRecord, TickRows
+from swarmctl.station.readiness import readiness
 from swarmctl.station.timing import LoopTimer
 from swarmctl.station.vehicles import LinkHealth, link_health
 
@@ -326,6 +327,8 @@ class ControlLoop:
             setpoint = None if tick is None else tick.setpoints[i]
             target = setpoint.target if isinstance(setpoint, PositionSetpoint) else None
             command = (0.0, 0.0, 0.0, 0) if tick is None else tick.command(i)
+            fresh = self.mocap_fresh(i, now)
+            ready, waits_for = readiness(vehicle, self.pilot.machines[i], state, fresh, now)
             error = None
             if target is not None and pose is not None:
                 error = math.dist(target, pose.position)
@@ -334,7 +337,8 @@ class ControlLoop:
                     name=vehicle.name,
                     state=state.name,
                     link=vehicle.link_state,
-                    progress=vehicle.progress,
+                    progress=waits_for,
+                    ready=ready,
                     position=None if pose is None else pose.position,
                     yaw_deg=None if pose is None else math.degrees(pose.yaw_rad),
                     setpoint=target,

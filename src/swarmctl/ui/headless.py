@@ -1,8 +1,9 @@
 """``--headless`` mode: the same snapshots as the terminal UI, written as plain log lines.
 
 For CI, ssh sessions and ``tee``: no terminal control at all. One line per flight-state
-change, link change, new alert and selection/follow/quit change, plus a one-line status of every
-vehicle every few seconds of station time. The formatting is pure (:class:`HeadlessLog` turns
+change, link change, readiness change, new alert and selection/follow/quit change, plus a
+one-line status of every vehicle every few seconds of station time (every second while a vehicle
+is still connecting, so the connect progress shows). The formatting is pure (:class:`HeadlessLog` turns
 snapshots into lines, time taken from the snapshots); :func:`run_headless` is the small task
 that polls the newest snapshot and writes the lines to a text stream.
 """
@@ -12,7 +13,7 @@ from __future__ import annotations
 import asyncio
 from typing import TYPE_CHECKING
 
-from swarmctl.ui.views import MISSING, ViewThresholds, format_vec
+from swarmctl.ui.views import MISSING, ViewThresholds, format_vec, state_word
 
 if TYPE_CHECKING:
     from typing import TextIO
@@ -21,6 +22,7 @@ if TYPE_CHECKING:
     from swarmctl.ui.views import SnapshotSource
 
 __all__ = [
+    "CONNECTING_STATUS_EVERY_S",
     "DEFAULT_STATUS_EVERY_S",
     "HeadlessLog",
     "format_alert",
@@ -31,6 +33,8 @@ __all__ = [
 
 #: Station seconds between two status lines.
 DEFAULT_STATUS_EVERY_S = 5.0
+#: ... while a vehicle is still connecting: its progress (``TOC 40/152``) every second.
+CONNECTING_STATUS_EVERY_S = 1.0
 
 
 def _stamp(t_s: float) -> str:
@@ -47,7 +51,7 @@ def format_vehicle_status(vehicle: VehicleSnapshot, thresholds: ViewThresholds) 
     """One vehicle in a status line: state, position, error, battery, link, mocap age."""
     if vehicle.link == "connecting":
         return f"{vehicle.name} connecting {vehicle.progress}".rstrip()
-    parts = [vehicle.name, vehicle.state]
+    parts = [vehicle.name, state_word(vehicle)]
     if vehicle.link == "lost":
         parts.append("LINK-LOST")
     parts.append(f"pos={format_vec(vehicle.position).replace(' ', ',')}")
@@ -93,6 +97,11 @@ def _vehicle_changes(
     if before is None or before.state != after.state:
         was = "" if before is None else f"{before.state} -> "
         lines.append(f"{_stamp(t_s)} {after.name} state {was}{after.state}")
+    if after.ready and not (before is not None and before.ready):
+        lines.append(f"{_stamp(t_s)} {after.name} ready to take off")
+    elif before is not None and before.ready and not after.ready and before.state == after.state:
+        why = f": {after.progress}" if after.progress else ""
+        lines.append(f"{_stamp(t_s)} {after.name} not ready{why}")
     return lines
 
 
@@ -135,7 +144,10 @@ class HeadlessLog:
         lines.extend(format_alert(alert) for alert in fresh)
         if self._next_status_s is None or snapshot.t_s >= self._next_status_s:
             lines.append(format_status(snapshot, self._thresholds))
-            self._next_status_s = snapshot.t_s + self._status_every_s
+            every = self._status_every_s
+            if any(vehicle.link == "connecting" for vehicle in snapshot.vehicles):
+                every = min(every, CONNECTING_STATUS_EVERY_S)
+            self._next_status_s = snapshot.t_s + every
         self._previous = snapshot
         return lines
 

@@ -30,11 +30,13 @@ if TYPE_CHECKING:
 
 __all__ = [
     "ALERT_LIMIT",
+    "READY",
     "SnapshotSource",
     "ViewThresholds",
     "alerts_panel",
     "format_vec",
     "key_footer",
+    "state_word",
     "status_line",
     "swarm_view",
     "timing_line",
@@ -120,6 +122,20 @@ def _battery_cell(vehicle: VehicleSnapshot, thresholds: ViewThresholds) -> _Cell
     return (f"{vehicle.vbat_v:.2f}", "bold yellow" if low else "")
 
 
+#: What the state column says about a grounded vehicle that a take-off would accept.
+READY = "ready"
+
+
+def state_word(vehicle: VehicleSnapshot) -> str:
+    """The state column: ``ready`` on the ground when ``t`` would take it off, else the state.
+
+    So a row says ``connecting`` (and the step) while it connects, ``GROUNDED`` while it is
+    down but cannot take off yet (stale mocap, low battery, outside the geofence …), ``ready``
+    once it can, and the flight state (``TAKEOFF``, ``HOVER`` …) in the air.
+    """
+    return READY if vehicle.ready else vehicle.state
+
+
 def _vehicle_row(
     index: int, vehicle: VehicleSnapshot, selected: bool, thresholds: ViewThresholds
 ) -> tuple[_Cell, ...]:
@@ -132,7 +148,7 @@ def _vehicle_row(
     return (
         key,
         name,
-        (vehicle.state, ""),
+        (state_word(vehicle), "bold green" if vehicle.ready else ""),
         (format_vec(vehicle.position), ""),
         (format_vec(vehicle.setpoint), ""),
         (_number(vehicle.error_m, ".3f"), ""),
@@ -186,7 +202,8 @@ def vehicle_table(snapshot: SwarmSnapshot, thresholds: ViewThresholds | None = N
 
     ``#`` is the number key that selects the vehicle and ``>`` marks the vehicles the keys act
     on (every row when nothing is selected). While a link is still connecting, the row shows
-    the connect progress instead of numbers. ``p95ms`` is the 95th percentile of the radio
+    the connect progress instead of numbers; ``state`` says ``ready`` (green) for a grounded
+    vehicle that would take off (``state_word``). ``p95ms`` is the 95th percentile of the radio
     round trip; ``mocap`` the age of the newest pose and the pose rate.
 
     The columns have fixed widths and the table is one ``Text``, not a rich ``Table``: laying
