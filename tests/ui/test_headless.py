@@ -111,9 +111,7 @@ def test_status_comes_every_second_while_a_vehicle_connects() -> None:
     log = HeadlessLog(status_every_s=5.0)
     times = [0.5 + 0.25 * k for k in range(12)]  # 0.5 … 3.25 s
     statuses = [
-        t
-        for t in times
-        if any(" status " in line for line in log.update(replace(STARTING, t_s=t)))
+        t for t in times if any(" status " in line for line in log.update(replace(STARTING, t_s=t)))
     ]
     assert statuses == [0.5, 1.5, 2.5]
     connected = SwarmSnapshot(t_s=3.5, vehicles=(HOVERING,))

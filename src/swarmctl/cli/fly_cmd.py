@@ -134,16 +134,41 @@ async def _fly(
 
 
 def _ui(args: argparse.Namespace, config: StationConfig) -> UiRunner:
-    """The terminal UI, or plain log lines with ``--headless`` (or when not on a terminal)."""
+    """The terminal UI, or plain log lines with ``--headless`` (or when not on a terminal).
+
+    Log lines still take keys when stdin is a terminal in the foreground (``… | tee log``).
+    """
     from swarmctl.ui import ViewThresholds, run_headless, run_ui
 
     thresholds = ViewThresholds.from_config(config)
     if args.headless or args.lockstep or not sys.stdout.isatty():
-        return lambda snapshots, _commands, done: run_headless(
-            snapshots, sys.stdout, done=done, thresholds=thresholds
-        )
+        from swarmctl.ui.keys import keyboard_fd, read_keys
+
+        keys = None if args.lockstep else keyboard_fd(sys.stdin)
+        if not (args.headless or args.lockstep):
+            print(f"swarmctl: {_no_terminal_notice(keys is not None)}", file=sys.stderr)
+
+        async def headless(
+            snapshots: Callable[[], Any], commands: asyncio.Queue[Any], done: asyncio.Event
+        ) -> None:
+            async with asyncio.TaskGroup() as group:
+                if keys is not None:
+                    group.create_task(read_keys(commands, keys, done))
+                await run_headless(snapshots, sys.stdout, done=done, thresholds=thresholds)
+
+        return headless
     return lambda snapshots, commands, done: run_ui(
         snapshots, commands, done=done, thresholds=thresholds
+    )
+
+
+def _no_terminal_notice(keys: bool) -> str:
+    """The one line that says why there is no live view, and whether the keys work."""
+    if keys:
+        return "stdout is not a terminal: log lines instead of the live view; keys still work"
+    return (
+        "stdout is not a terminal: log lines instead of the live view; stdin is not a "
+        "terminal either, so no keys (end with --duration, Ctrl-C or kill)"
     )
 
 

@@ -3,9 +3,10 @@
 For CI, ssh sessions and ``tee``: no terminal control at all. One line per flight-state
 change, link change, readiness change, new alert and selection/follow/quit change, plus a
 one-line status of every vehicle every few seconds of station time (every second while a vehicle
-is still connecting, so the connect progress shows). The formatting is pure (:class:`HeadlessLog` turns
-snapshots into lines, time taken from the snapshots); :func:`run_headless` is the small task
-that polls the newest snapshot and writes the lines to a text stream.
+is still connecting, so the connect progress shows). The formatting is pure
+(:class:`HeadlessLog` turns snapshots into lines, time taken from the snapshots);
+:func:`run_headless` is the small task that polls the newest snapshot and writes the lines to a
+text stream.
 """
 
 from __future__ import annotations
