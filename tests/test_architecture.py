@@ -51,6 +51,8 @@ PURE_PREFIXES = (
     "swarmctl.sim.fleet",
     "swarmctl.model",
     "swarmctl.errors",
+    "swarmctl.alerts",  # the repeat rule for alerts and log lines
+    "swarmctl.radio.saturation",  # which dongle falls short, and whose fault
     # scripted flights and flight reports: arithmetic over records and times
     "swarmctl.scripts.schema",
     "swarmctl.scripts.hand",

@@ -146,7 +146,7 @@ def test_a_grounded_vehicle_that_can_take_off_says_ready_in_green() -> None:
 
 def test_the_readme_words_match_the_screen() -> None:
     readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
-    assert "every row of the live table says `ready`" in readme
+    assert "every row of the live table says `ready`" in " ".join(readme.split())
     ready = replace(HOVERING, state="GROUNDED", ready=True)
     connecting = replace(CONNECTING, progress="TOC 40/152")
     text = render(vehicle_table(SwarmSnapshot(t_s=0.0, vehicles=(ready, connecting))))

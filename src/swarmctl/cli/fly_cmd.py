@@ -186,6 +186,18 @@ def _summary(result: StationResult) -> None:
         print(f"safety stop: reached {', '.join(report.reached)}{unreached}", file=sys.stderr)
 
 
+def _log_to_stderr() -> None:
+    """Warnings on stderr, a repeated line once and then counted (``ui.log_limit``)."""
+    from swarmctl.ui.log_limit import RepeatFilter
+
+    root = logging.getLogger()
+    before = list(root.handlers)
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    for handler in root.handlers:
+        if handler not in before:
+            handler.addFilter(RepeatFilter())
+
+
 def _prepare_kernels(args: argparse.Namespace) -> None:
     """Compile or load the flight kernels now, with a line on stderr when that takes long."""
     from swarmctl.cli.kernels import prepare_flight_kernels
@@ -221,7 +233,7 @@ def run_fly(args: argparse.Namespace) -> int:
     if config_path is None:
         raise ConfigError("give a CONFIG, or a --script whose 'config:' names one")
     config = load(config_path)
-    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    _log_to_stderr()
     _prepare_kernels(args)
     started = time.perf_counter()
     try:

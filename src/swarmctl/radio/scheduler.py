@@ -16,7 +16,8 @@ Each turn picks one thing to put on the air, in this order:
 
 When the dongle cannot carry every setpoint every tick, each vehicle simply gets fewer — evenly,
 because the oldest pending setpoint goes first — and the shortfall is explicit: per-vehicle
-``setpoint_rate_hz`` against ``setpoint_submit_hz`` in ``statistics()``, plus a logged warning.
+``setpoint_rate_hz`` against ``setpoint_submit_hz`` in ``statistics()`` (the station turns it
+into an alert that says whether the dongle or the station is the bottleneck).
 
 A lost vehicle never blocks the others: failed packets are retried on that vehicle's next turn,
 not in a loop. An unplugged dongle (``RadioUnplugged``) ends ``run()`` *normally* — its links go
@@ -308,7 +309,9 @@ class RadioScheduler:
                 rate_hz, submit_hz = counters.setpoint_rates(self._clock())
                 if rate_hz < 0.9 * submit_hz:
                     self._warned_at = now
-                    _log.warning(
+                    # Debug only: the station raises the operator's alert, with its cause
+                    # and repeats counted (``radio.saturation``, ``swarmctl.alerts``).
+                    _log.debug(
                         "radio %d saturated: %s gets %.0f of %.0f setpoints/s",
                         self.radio.info.index, link.name, rate_hz, submit_hz,
                     )  # fmt: skip

@@ -14,6 +14,7 @@ import time
 from collections import deque
 from typing import TYPE_CHECKING
 
+from swarmctl.alerts import AlertLimiter
 from swarmctl.control.kernel import OUT_OUTPUT, OUT_TERMS
 from swarmctl.flight.gestures import GestureDetector, HandPose, gesture_event
 from swarmctl.flight.machine import AIRBORNE
@@ -30,6 +31,7 @@ from swarmctl.flight.states import (
 from swarmctl.model import Alert, VehicleSnapshot
 from swarmctl.protocol import Rpyt, rpyt_packet, to_packet
 from swarmctl.radio.link import LinkState
+from swarmctl.radio.saturation import SaturationWatch, WatchedLink
 from swarmctl.recording.records import EventKind, EventRecord, TickRows
 from swarmctl.station.readiness import readiness
 from swarmctl.station.timing import LoopTimer
@@ -86,6 +88,9 @@ class ControlLoop:
         )
         self.timer = LoopTimer(1.0 / config.mocap.rate_hz)
         self.alerts: deque[Alert] = deque(maxlen=ALERT_HISTORY)
+        """What the operator is shown: repeats coalesced (``swarmctl.alerts``); the CSV gets all."""
+        self.shown = AlertLimiter()
+        self.saturation: SaturationWatch | None = None
         gesture = config.flight.gesture
         self.leader_body = gesture.body if gesture is not None else None
         self.gestures = GestureDetector(gesture) if gesture is not None else None
@@ -103,9 +108,14 @@ class ControlLoop:
 
     def alert(self, now: float, level: str, text: str, vehicle: str | None = None) -> None:
         """Show an alert to the operator and put it on the flight's timeline."""
-        alert = Alert(t_s=now, level=level, text=text, vehicle=vehicle)
-        self.alerts.append(alert)
+        self.show(Alert(t_s=now, level=level, text=text, vehicle=vehicle))
+
+    def show(self, alert: Alert, key: str | None = None) -> None:
+        """Record ``alert`` on the timeline; show it unless it repeats (``AlertLimiter``)."""
         self.records.put_nowait(EventRecord.from_alert(alert))
+        shown = self.shown.offer(alert, key)
+        if shown is not None:
+            self.alerts.append(shown)
 
     def event(self, now: float, kind: EventKind, text: str, vehicle: str | None = None) -> None:
         """Put an event on the flight's timeline."""
@@ -119,8 +129,7 @@ class ControlLoop:
                 text = f"{action.old.name} -> {action.new.name} ({action.cause})"
                 self.event(now, EventKind.STATE, text, name)
             elif isinstance(action, Alert):
-                self.alerts.append(action)
-                self.records.put_nowait(EventRecord.from_alert(action))
+                self.show(action)
 
     # -- inputs -----------------------------------------------------------------------------
 
@@ -144,6 +153,23 @@ class ControlLoop:
             self._link_stats[i] = link_health(counters)
             lost_now = vehicle.link.state is LinkState.LOST
             self._misses[i] = lost if lost_now else counters.consecutive_failures
+        self._watch_saturation(self.last_tick_t)
+
+    def _watch_saturation(self, now: float) -> None:
+        """Saturated dongles, with their cause (``radio.saturation``); due alert summaries."""
+        if math.isnan(now):
+            return
+        if self.saturation is None:
+            self.saturation = SaturationWatch(
+                [
+                    WatchedLink(f"radio {v.config.uri.dongle}", v.name, v.link.engine.counters)
+                    for v in self.vehicles
+                ]
+            )
+        timing = self.timer.snapshot()
+        for dongle, text in self.saturation.check(now, timing.ticks, timing.late_ticks):
+            self.show(Alert(now, "warning", text), key=f"saturated {dongle}")
+        self.alerts.extend(self.shown.due(now))
 
     def _gesture(self, now: float, leader_pose: BodyPose | None) -> None:
         if self.gestures is None:

@@ -33,6 +33,7 @@ from prompt_toolkit.layout.controls import FormattedTextControl
 from rich.console import Console
 
 from swarmctl.commands import parse_key
+from swarmctl.ui.log_limit import RepeatFilter
 from swarmctl.ui.views import ViewThresholds, swarm_view, waiting_view
 
 if TYPE_CHECKING:
@@ -165,6 +166,7 @@ class _LogPane(logging.Handler):
         super().__init__()
         self.lines: deque[str] = deque(maxlen=_LOG_LINES)
         self.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
+        self.addFilter(RepeatFilter())  # a repeated line once, then a count: no flood
 
     def emit(self, record: logging.LogRecord) -> None:
         self.add(self.format(record))

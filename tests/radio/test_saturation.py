@@ -1,0 +1,92 @@
+"""Saturation alerts on numbers: who falls short, by how much, and whether dongle or station."""
+
+from __future__ import annotations
+
+import pytest
+
+from swarmctl.radio.link_stats import LinkCounters
+from swarmctl.radio.saturation import (
+    SaturationWatch,
+    WatchedLink,
+    airtime_fraction,
+    saturation_cause,
+)
+
+
+def feed(
+    counters: LinkCounters, start: float, end: float, *, sent_hz: float, busy_s: float
+) -> None:
+    """100 setpoints/s submitted from ``start`` to ``end``; ``sent_hz`` of them delivered, each
+    transaction holding the dongle ``busy_s``; the rest superseded."""
+    ticks = round((end - start) * 100)
+    delivered = 0.0
+    for k in range(ticks):
+        now = start + k / 100
+        delivered += sent_hz / 100
+        superseded = delivered < 1.0
+        counters.setpoint_submitted(now, superseded)
+        if not superseded:
+            delivered -= 1.0
+            counters.transaction(now, busy_s, acked=True, retries=0)
+            counters.setpoint_sent(now)
+
+
+def test_airtime_is_the_share_of_the_window_spent_in_transactions() -> None:
+    counters = LinkCounters()
+    feed(counters, 0.0, 2.0, sent_hz=100, busy_s=0.004)
+    assert airtime_fraction(counters, 1.995) == pytest.approx(0.4, abs=0.01)
+    assert airtime_fraction(counters, 10.0) == 0.0
+
+
+def test_the_cause_is_the_station_when_its_ticks_are_late() -> None:
+    behind = saturation_cause(0.95, late_ticks=37, ticks=100, window_s=1.0)
+    assert behind.startswith("this process is falling behind, not the dongle: 37 of 100")
+    assert saturation_cause(0.95, late_ticks=2, ticks=100, window_s=1.0).startswith(
+        "the dongle is full: on the air 95% of the time"
+    )
+    assert "lost packets" in saturation_cause(0.5, late_ticks=0, ticks=100, window_s=1.0)
+
+
+def _watch(sent_hz: float, busy_s: float) -> tuple[SaturationWatch, list[LinkCounters]]:
+    counters = [LinkCounters(), LinkCounters()]
+    watch = SaturationWatch(
+        [WatchedLink("radio 0", f"cf{i + 1}", c) for i, c in enumerate(counters)]
+    )
+    assert watch.check(0.0, 0, 0) == []  # the first check only starts the window
+    for c in counters:
+        feed(c, 0.0, 2.0, sent_hz=100, busy_s=busy_s)
+    assert watch.check(1.995, 199, 0) == []  # everything delivered: nothing to say
+    feed(counters[0], 2.0, 4.0, sent_hz=100, busy_s=busy_s)
+    feed(counters[1], 2.0, 4.0, sent_hz=sent_hz, busy_s=busy_s)
+    return watch, counters
+
+
+def test_a_full_dongle_is_named_with_its_worst_vehicle() -> None:
+    watch, _ = _watch(sent_hz=82, busy_s=0.0055)
+    ((dongle, text),) = watch.check(3.995, 399, 1)
+    assert dongle == "radio 0"
+    assert text.startswith("radio 0 saturated: cf2 gets 82 of 100 setpoints/s; the dongle is full")
+
+
+def test_a_late_station_is_blamed_instead_of_the_dongle() -> None:
+    watch, _ = _watch(sent_hz=82, busy_s=0.0055)
+    ((_, text),) = watch.check(3.995, 399, 60)
+    assert "this process is falling behind, not the dongle: 60 of 200 control ticks late" in text
+
+
+def test_checks_are_at_most_once_a_second() -> None:
+    watch, counters = _watch(sent_hz=50, busy_s=0.001)
+    assert watch.check(3.995, 399, 0) != []
+    feed(counters[1], 4.0, 4.5, sent_hz=50, busy_s=0.001)
+    assert watch.check(4.495, 449, 0) == []
+
+
+def test_no_alert_while_nothing_is_superseded() -> None:
+    counters = LinkCounters()
+    watch = SaturationWatch([WatchedLink("radio 1", "cf3", counters)])
+    watch.check(0.0, 0, 0)
+    for k in range(300):  # 100 Hz submitted, but only 50 acked: lost packets, not queueing
+        counters.setpoint_submitted(k / 100, superseded=False)
+        if k % 2 == 0:
+            counters.setpoint_sent(k / 100)
+    assert watch.check(2.995, 299, 0) == []
