@@ -40,9 +40,12 @@ def test_airtime_is_the_share_of_the_window_spent_in_transactions() -> None:
 
 def test_the_cause_is_the_station_when_its_ticks_are_late() -> None:
     behind = saturation_cause(0.95, late_ticks=37, ticks=100, window_s=1.0)
-    assert behind.startswith("this process is falling behind, not the dongle: 37 of 100")
-    assert saturation_cause(0.95, late_ticks=2, ticks=100, window_s=1.0).startswith(
-        "the dongle is full: on the air 95% of the time"
+    assert behind == (
+        "cause: this process, not the dongle (37 of 100 control ticks late in the last 1 s: "
+        "CPU load?)"
+    )
+    assert saturation_cause(0.95, late_ticks=2, ticks=100, window_s=1.0) == (
+        "cause: the dongle is full (on the air 95% of the time, ticks on time)"
     )
     assert "lost packets" in saturation_cause(0.5, late_ticks=0, ticks=100, window_s=1.0)
 
@@ -65,13 +68,15 @@ def test_a_full_dongle_is_named_with_its_worst_vehicle() -> None:
     watch, _ = _watch(sent_hz=82, busy_s=0.0055)
     ((dongle, text),) = watch.check(3.995, 399, 1)
     assert dongle == "radio 0"
-    assert text.startswith("radio 0 saturated: cf2 gets 82 of 100 setpoints/s; the dongle is full")
+    assert text.startswith(
+        "radio 0 saturated: cf2 gets 82 of 100 setpoints/s; cause: the dongle is full"
+    )
 
 
 def test_a_late_station_is_blamed_instead_of_the_dongle() -> None:
     watch, _ = _watch(sent_hz=82, busy_s=0.0055)
     ((_, text),) = watch.check(3.995, 399, 60)
-    assert "this process is falling behind, not the dongle: 60 of 200 control ticks late" in text
+    assert "cause: this process, not the dongle (60 of 200 control ticks late" in text
 
 
 def test_checks_are_at_most_once_a_second() -> None:

@@ -65,17 +65,13 @@ def saturation_cause(airtime: float, late_ticks: int, ticks: int, window_s: floa
     """Why a dongle's vehicles get fewer setpoints than the station sends them (module doc)."""
     if ticks > 0 and late_ticks > LATE_SHARE * ticks:
         return (
-            f"this process is falling behind, not the dongle: {late_ticks} of {ticks} control "
-            f"ticks late in the last {window_s:.0f} s (CPU load?)"
+            f"cause: this process, not the dongle ({late_ticks} of {ticks} control ticks late "
+            f"in the last {window_s:.0f} s: CPU load?)"
         )
     if airtime >= FULL_AIRTIME:
-        return (
-            f"the dongle is full: on the air {airtime:.0%} of the time, control ticks on time "
-            "(fewer vehicles on it, or a cleaner channel)"
-        )
+        return f"cause: the dongle is full (on the air {airtime:.0%} of the time, ticks on time)"
     return (
-        f"control ticks on time and the dongle on the air only {airtime:.0%} of the time "
-        "(lost packets being retried?)"
+        f"ticks on time, dongle on the air {airtime:.0%} of the time: lost packets being retried?"
     )
 
 
