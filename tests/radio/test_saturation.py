@@ -39,22 +39,47 @@ def test_airtime_is_the_share_of_the_window_spent_in_transactions() -> None:
 
 
 def test_the_cause_is_the_station_when_its_ticks_are_late() -> None:
-    behind = saturation_cause(0.95, late_ticks=37, ticks=100, window_s=1.0)
+    behind = saturation_cause(0.95, late_ticks=37, ticks=100, window_s=1.0, budget=1.2)
     assert behind == (
         "cause: this process, not the dongle (37 of 100 control ticks late in the last 1 s: "
         "CPU load?)"
     )
-    assert saturation_cause(0.95, late_ticks=2, ticks=100, window_s=1.0) == (
-        "cause: the dongle is full (on the air 95% of the time, ticks on time)"
+
+
+def test_a_dongle_over_its_budget_is_full() -> None:
+    assert saturation_cause(0.97, late_ticks=2, ticks=100, window_s=1.0, budget=1.05) == (
+        "cause: the dongle is full (on the air 97% of the time; its vehicles need 105% by the "
+        "budget)"
     )
+    assert (
+        saturation_cause(0.97, 0, 100, 1.0)
+        == "cause: the dongle is full (on the air 97% of the time)"
+    )
+
+
+def test_a_full_dongle_within_its_budget_is_retries_or_a_slow_host() -> None:
+    retrying = saturation_cause(0.95, 0, 100, 1.0, budget=0.64, retries_per_packet=1.5)
+    assert retrying == (
+        "cause: the radio link retries (1.5 per packet; on the air 95% of the time, 64% by the "
+        "budget): a noisy channel?"
+    )
+    slow = saturation_cause(0.95, 0, 100, 1.0, budget=0.64, retries_per_packet=0.1)
+    assert slow == (
+        "cause: this machine serves the dongle slowly (on the air 95% of the time, 64% by the "
+        "budget): CPU load?"
+    )
+
+
+def test_a_dongle_with_air_to_spare_points_at_lost_packets() -> None:
     assert "lost packets" in saturation_cause(0.5, late_ticks=0, ticks=100, window_s=1.0)
 
 
-def _watch(sent_hz: float, busy_s: float) -> tuple[SaturationWatch, list[LinkCounters]]:
+def _watch(
+    sent_hz: float, busy_s: float, budget: float | None = None
+) -> tuple[SaturationWatch, list[LinkCounters]]:
     counters = [LinkCounters(), LinkCounters()]
-    watch = SaturationWatch(
-        [WatchedLink("radio 0", f"cf{i + 1}", c) for i, c in enumerate(counters)]
-    )
+    links = [WatchedLink("radio 0", f"cf{i + 1}", c) for i, c in enumerate(counters)]
+    watch = SaturationWatch(links, budgets={} if budget is None else {"radio 0": budget})
     assert watch.check(0.0, 0, 0) == []  # the first check only starts the window
     for c in counters:
         feed(c, 0.0, 2.0, sent_hz=100, busy_s=busy_s)
@@ -71,6 +96,30 @@ def test_a_full_dongle_is_named_with_its_worst_vehicle() -> None:
     assert text.startswith(
         "radio 0 saturated: cf2 gets 82 of 100 setpoints/s; cause: the dongle is full"
     )
+
+
+def test_a_dongle_within_budget_but_full_blames_the_host_without_retries() -> None:
+    watch, _ = _watch(sent_hz=82, busy_s=0.0055, budget=0.64)
+    ((_, text),) = watch.check(3.995, 399, 1)
+    assert "cause: this machine serves the dongle slowly" in text
+
+
+def test_the_budget_comes_from_the_configuration() -> None:
+    from swarmctl.config import load
+    from swarmctl.radio.budget import estimate_budget
+    from swarmctl.radio.saturation import watch_dongles
+    from tests.station.flying import FOUR
+
+    config = load(FOUR)
+    counters = {v.name: LinkCounters() for v in config.vehicles}
+    watch = watch_dongles(estimate_budget(config), counters)
+    assert [(link.dongle, link.vehicle) for link in watch.links] == [
+        ("radio 0", "cf1"),
+        ("radio 0", "cf2"),
+        ("radio 1", "cf3"),
+        ("radio 1", "cf4"),
+    ]
+    assert watch.budgets["radio 0"] == pytest.approx(0.64, abs=0.01)
 
 
 def test_a_late_station_is_blamed_instead_of_the_dongle() -> None:

@@ -30,8 +30,9 @@ from swarmctl.flight.states import (
 )
 from swarmctl.model import Alert, VehicleSnapshot
 from swarmctl.protocol import Rpyt, rpyt_packet, to_packet
+from swarmctl.radio.budget import estimate_budget
 from swarmctl.radio.link import LinkState
-from swarmctl.radio.saturation import SaturationWatch, WatchedLink
+from swarmctl.radio.saturation import SaturationWatch, watch_dongles
 from swarmctl.recording.records import EventKind, EventRecord, TickRows
 from swarmctl.station.readiness import readiness
 from swarmctl.station.timing import LoopTimer
@@ -160,12 +161,8 @@ class ControlLoop:
         if math.isnan(now):
             return
         if self.saturation is None:
-            self.saturation = SaturationWatch(
-                [
-                    WatchedLink(f"radio {v.config.uri.dongle}", v.name, v.link.engine.counters)
-                    for v in self.vehicles
-                ]
-            )
+            counters = {v.name: v.link.engine.counters for v in self.vehicles}
+            self.saturation = watch_dongles(estimate_budget(self.config), counters)
         timing = self.timer.snapshot()
         for dongle, text in self.saturation.check(now, timing.ticks, timing.late_ticks):
             self.show(Alert(now, "warning", text), key=f"saturated {dongle}")
