@@ -49,6 +49,7 @@ def test_a_saturated_dongle_is_one_alert_then_a_count_and_the_csv_keeps_all(
                 if "saturated" in alert.text and alert.text not in seen:
                     seen.append(alert.text)
             if len(seen) >= 2:
+                await asyncio.sleep(3.5)  # three more checks, held back, before the end
                 station.done.set()
                 return
             await asyncio.sleep(0.1)
@@ -68,3 +69,8 @@ def test_a_saturated_dongle_is_one_alert_then_a_count_and_the_csv_keeps_all(
     assert count >= 5
     assert len(in_csv) >= count + 1
     assert not any("(×" in e["text"] for e in in_csv)
+    # The repeats held back when the flight ended are counted in the last alerts.
+    assert flight.result is not None
+    last = [a.text for a in flight.result.alerts if "saturated" in a.text][-1]
+    assert last != summary
+    assert last.endswith((" in the last 3 s)", " in the last 4 s)")), last

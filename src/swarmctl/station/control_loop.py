@@ -118,6 +118,10 @@ class ControlLoop:
         if shown is not None:
             self.alerts.append(shown)
 
+    def flush_alerts(self, now: float) -> None:
+        """Show the count of every repeat still held back (at the end of the flight)."""
+        self.alerts.extend(self.shown.due(now, final=True))
+
     def event(self, now: float, kind: EventKind, text: str, vehicle: str | None = None) -> None:
         """Put an event on the flight's timeline."""
         self.records.put_nowait(EventRecord(t_s=now, vehicle=vehicle, kind=kind, text=text))

@@ -187,6 +187,7 @@ class Station:
                 pass
             finally:
                 reports.extend(await self._safety_stop(control, radios))
+                control.flush_alerts(asyncio.get_running_loop().time())
                 self._publish(control)
                 self.done.set()
 
