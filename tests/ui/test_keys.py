@@ -73,3 +73,21 @@ def test_read_keys_puts_commands_in_order_and_restores_the_terminal() -> None:
     finally:
         os.close(master)
         os.close(slave)
+
+
+def test_a_descriptor_that_is_no_terminal_only_waits_for_done() -> None:
+    read, write = os.pipe()
+
+    async def main() -> None:
+        done = asyncio.Event()
+        task = asyncio.create_task(read_keys(asyncio.Queue(), read, done))
+        await asyncio.sleep(0)
+        assert not task.done()
+        done.set()
+        await asyncio.wait_for(task, 10.0)
+
+    try:
+        asyncio.run(main())
+    finally:
+        os.close(read)
+        os.close(write)

@@ -129,13 +129,17 @@ class SaturationWatch:
         self._late = 0
         self._totals = [_totals(link.counters) for link in self.links]
 
+    def due(self, now: float) -> bool:
+        """Whether :meth:`check` would look at the links at ``now`` (cheap)."""
+        return self._checked_at is None or now - self._checked_at >= self.every_s
+
     def check(self, now: float, ticks: int, late_ticks: int) -> list[tuple[str, str]]:
         """``(dongle, text)`` per saturated dongle, when a check is due at ``now``.
 
         ``ticks`` and ``late_ticks`` are the control loop's run totals; the check uses what
         changed since the previous one.
         """
-        if self._checked_at is not None and now - self._checked_at < self.every_s:
+        if not self.due(now):
             return []
         window = 0.0 if self._checked_at is None else now - self._checked_at
         new_ticks, new_late = ticks - self._ticks, late_ticks - self._late

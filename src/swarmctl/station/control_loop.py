@@ -167,9 +167,10 @@ class ControlLoop:
         if self.saturation is None:
             counters = {v.name: v.link.engine.counters for v in self.vehicles}
             self.saturation = watch_dongles(estimate_budget(self.config), counters)
-        timing = self.timer.snapshot()
-        for dongle, text in self.saturation.check(now, timing.ticks, timing.late_ticks):
-            self.show(Alert(now, "warning", text), key=f"saturated {dongle}")
+        if self.saturation.due(now):
+            timing = self.timer.snapshot()
+            for dongle, text in self.saturation.check(now, timing.ticks, timing.late_ticks):
+                self.show(Alert(now, "warning", text), key=f"saturated {dongle}")
         self.alerts.extend(self.shown.due(now))
 
     def _gesture(self, now: float, leader_pose: BodyPose | None) -> None:

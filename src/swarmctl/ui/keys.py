@@ -101,7 +101,8 @@ async def read_keys(commands: asyncio.Queue[Command], fd: int, done: asyncio.Eve
     """Turn key presses on terminal ``fd`` into commands on ``commands`` until ``done``.
 
     The terminal is restored on every exit, cancellation included. At end of input (the
-    terminal closed, or the job was moved to the background) keys simply stop.
+    terminal closed, or the job was moved to the background), or on a descriptor whose mode
+    cannot be set, keys simply stop; the flight never ends because of the keyboard.
     """
     loop = asyncio.get_running_loop()
     decoder = KeyDecoder()
@@ -119,9 +120,12 @@ async def read_keys(commands: asyncio.Queue[Command], fd: int, done: asyncio.Eve
             if command is not None and not commands.full():
                 commands.put_nowait(command)
 
-    with _cbreak(fd):
-        loop.add_reader(fd, readable)
+    with contextlib.ExitStack() as stack:
         try:
+            stack.enter_context(_cbreak(fd))
+        except (termios.error, OSError):  # not a terminal after all: the flight goes on
             await done.wait()
-        finally:
-            loop.remove_reader(fd)
+            return
+        loop.add_reader(fd, readable)
+        stack.callback(loop.remove_reader, fd)
+        await done.wait()
