@@ -39,22 +39,28 @@ def test_airtime_is_the_share_of_the_window_spent_in_transactions() -> None:
 
 
 def test_the_cause_is_the_station_when_its_ticks_are_late() -> None:
-    behind = saturation_cause(0.95, late_ticks=37, ticks=100, window_s=1.0, budget=1.2)
+    behind = saturation_cause(0.95, late_ticks=37, ticks=100, window_s=1.0, budget=0.64)
     assert behind == (
         "cause: this process, not the dongle (37 of 100 control ticks late in the last 1 s: "
         "CPU load?)"
     )
 
 
-def test_a_dongle_over_its_budget_is_full() -> None:
-    assert saturation_cause(0.97, late_ticks=2, ticks=100, window_s=1.0, budget=1.05) == (
-        "cause: the dongle is full (on the air 97% of the time; its vehicles need 105% by the "
+def test_a_dongle_over_its_budget_is_full_even_with_late_ticks() -> None:
+    assert saturation_cause(0.97, late_ticks=2, ticks=100, window_s=1.0, budget=1.92) == (
+        "cause: the dongle is full (its vehicles need 192% of its time by the budget, on the "
+        "air 97%)"
+    )
+    assert saturation_cause(0.97, late_ticks=6, ticks=99, window_s=1.0, budget=1.92) == (
+        "cause: the dongle is full (its vehicles need 192% of its time by the budget, on the "
+        "air 97%; 6 of 99 control ticks late in the last 1 s too)"
+    )
+    assert saturation_cause(0.97, 0, 100, 1.0, budget=0.95) == (
+        "cause: the dongle is full (on the air 97% of the time; its vehicles need 95% by the "
         "budget)"
     )
-    assert (
-        saturation_cause(0.97, 0, 100, 1.0)
-        == "cause: the dongle is full (on the air 97% of the time)"
-    )
+    unbudgeted = saturation_cause(0.97, 0, 100, 1.0)
+    assert unbudgeted == "cause: the dongle is full (on the air 97% of the time)"
 
 
 def test_a_full_dongle_within_its_budget_is_retries_or_a_slow_host() -> None:

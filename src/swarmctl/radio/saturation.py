@@ -13,8 +13,9 @@ and the operator's fix differs:
   to serve the USB transfers (CPU load again, below the point where ticks run late).
 
 The station knows all of it: its own late ticks (``station.timing``), each link's air time,
-retries and setpoint rates (``radio.link_stats``) and the budget. Late ticks win, because air
-times measured on a starved loop are no evidence against the dongle.
+retries and setpoint rates (``radio.link_stats``) and the budget. A dongle over its budget is
+full whatever else happens; otherwise late ticks win, because air times measured on a starved
+loop are no evidence against the dongle.
 
 Pure: counters and ``now`` in, alert texts out.
 """
@@ -86,11 +87,17 @@ def saturation_cause(
     ``radio.budget`` expects its vehicles to need, ``retries_per_packet`` the radio's
     automatic retransmissions per acked transaction in the window.
     """
-    if ticks > 0 and late_ticks > LATE_SHARE * ticks:
+    late = ticks > 0 and late_ticks > LATE_SHARE * ticks
+    late_text = f"{late_ticks} of {ticks} control ticks late in the last {window_s:.0f} s"
+    if budget is not None and budget >= 1.0:
+        # Over budget by design: no amount of CPU makes the dongle carry it.
+        also = f"; {late_text} too" if late else ""
         return (
-            f"cause: this process, not the dongle ({late_ticks} of {ticks} control ticks late "
-            f"in the last {window_s:.0f} s: CPU load?)"
+            f"cause: the dongle is full (its vehicles need {budget:.0%} of its time by the "
+            f"budget, on the air {airtime:.0%}{also})"
         )
+    if late:
+        return f"cause: this process, not the dongle ({late_text}: CPU load?)"
     if airtime < FULL_AIRTIME:
         return (
             f"ticks on time, dongle on the air {airtime:.0%} of the time: "
