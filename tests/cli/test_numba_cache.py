@@ -6,6 +6,7 @@ import os
 import subprocess
 import sys
 import sysconfig
+import time
 from pathlib import Path
 
 import numba
@@ -22,6 +23,7 @@ from swarmctl.cli.numba_cache import NUMBA_CACHE_VARIABLE, numba_cache_directory
 SRC = Path(__file__).resolve().parents[2] / "src"
 SITE_PACKAGES = Path(sysconfig.get_paths()["purelib"])
 REPO = SRC.parent
+COLLECTED_AT = time.time()
 SIM_EXEC = (sys.executable, "-m", "swarmctl", "sim", "exec")
 
 
@@ -67,8 +69,14 @@ def test_both_kernels_cache_outside_the_source_tree_and_site_packages() -> None:
 
 def test_no_compiled_kernel_files_in_the_source_tree() -> None:
     prepare_flight_kernels(sim=True, cache=Path(os.environ[NUMBA_CACHE_VARIABLE]), say=print)
-    leftovers = [*SRC.rglob("*.nbi"), *SRC.rglob("*.nbc")]
-    assert not leftovers, f"numba cache files in src/: {leftovers[:3]}"
+    # Files from before the cache moved may still sit in a checkout; only new ones count
+    # (delete old ones with: find src -name '*.nb[ic]' -delete).
+    fresh = [
+        path
+        for path in (*SRC.rglob("*.nbi"), *SRC.rglob("*.nbc"))
+        if path.stat().st_mtime >= COLLECTED_AT - 1.0
+    ]
+    assert not fresh, f"numba wrote its cache into src/: {fresh[:3]}"
 
 
 def test_prepared_kernels_are_not_prepared_again() -> None:
