@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from swarmctl.cli import EXIT_ERROR, EXIT_OK, add_common_options
+from swarmctl.cli.numbers import positive_seconds
 
 if TYPE_CHECKING:
     import argparse
@@ -185,6 +186,7 @@ def run_fly(args: argparse.Namespace) -> int:
     if config_path is None:
         raise ConfigError("give a CONFIG, or a --script whose 'config:' names one")
     config = load(config_path)
+    _check_log_room(args, config, script)
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     started = time.perf_counter()
     try:
@@ -208,6 +210,24 @@ def run_fly(args: argparse.Namespace) -> int:
     if script is not None:
         return _judge(script, tick_path, origin)
     return EXIT_OK
+
+
+def _check_log_room(args: argparse.Namespace, config: StationConfig, script: Script | None) -> None:
+    """Refuse to start when the log directory is not writable or too full for the flight.
+
+    Raises:
+        ConfigError: naming the directory and what is wrong (recording/preflight.py).
+    """
+    from swarmctl.recording.preflight import LogBudget, check_log_directory
+
+    if script is not None:
+        duration, source = script.duration_s, f"{script.path} duration_s"
+    elif args.duration is not None:
+        duration, source = args.duration, "--duration"
+    else:
+        duration, source = config.logging.longest_flight_s, "logging.longest_flight_s"
+    budget = LogBudget(len(config.vehicles), config.mocap.rate_hz, duration, source)
+    check_log_directory(args.log_dir or config.logging.directory, budget)
 
 
 def _judge(script: Script, tick_path: Path | None, origin: float) -> int:
@@ -253,7 +273,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--headless", action="store_true", help="no terminal UI: progress as log lines"
     )
-    parser.add_argument("--duration", type=float, metavar="S", help="land and quit after S seconds")
+    parser.add_argument("--duration", type=positive_seconds, metavar="S", help="land and quit after S seconds")
     parser.add_argument("--log-dir", metavar="DIR", help="where the CSV log goes")
     parser.add_argument(
         "--lockstep",

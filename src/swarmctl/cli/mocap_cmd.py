@@ -19,6 +19,7 @@ import sys
 from typing import TYPE_CHECKING
 
 from swarmctl.cli import EXIT_OK, add_common_options
+from swarmctl.cli.numbers import positive_seconds
 from swarmctl.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -216,13 +217,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         metavar="NAME",
         help="show only this body (repeatable); default: the config's bodies, or all",
     )
-    parser.add_argument("--duration", type=float, metavar="S", help="stop after S seconds")
+    parser.add_argument("--duration", type=positive_seconds, metavar="S", help="stop after S seconds")
     parser.add_argument(
         "--json", action="store_true", help="print one JSON object per body at the end"
     )
     parser.add_argument(
         "--connect-timeout",
-        type=float,
+        type=positive_seconds,
         default=3.0,
         metavar="S",
         help="give up if the server cannot be reached within S seconds (default 3)",

@@ -14,6 +14,7 @@ import sys
 from typing import TYPE_CHECKING
 
 from swarmctl.cli import EXIT_OK, add_common_options
+from swarmctl.cli.numbers import positive_number
 
 if TYPE_CHECKING:
     import argparse
@@ -75,7 +76,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     parser.add_argument(
         "--band",
-        type=float,
+        type=positive_number,
         default=0.05,
         metavar="M",
         help="settling band around the target in metres (default 0.05)",

@@ -18,6 +18,7 @@ import contextlib
 from typing import TYPE_CHECKING
 
 from swarmctl.cli import EXIT_OK, EXIT_USAGE, add_common_options
+from swarmctl.cli.numbers import port_number, positive_seconds
 from swarmctl.cli.sim_exec import register_exec
 
 if TYPE_CHECKING:
@@ -101,8 +102,8 @@ def register_vrpn(actions: argparse._SubParsersAction[argparse.ArgumentParser]) 
     add_common_options(parser)
     parser.add_argument("config", metavar="CONFIG", help="a station configuration")
     parser.add_argument("--host", default="127.0.0.1", help="IPv4 address to listen on")
-    parser.add_argument("--port", type=int, metavar="P", help="TCP and UDP port (0 = any free)")
-    parser.add_argument("--duration", type=float, metavar="S", help="stop after S seconds")
+    parser.add_argument("--port", type=port_number, metavar="P", help="TCP and UDP port (0 = any free)")
+    parser.add_argument("--duration", type=positive_seconds, metavar="S", help="stop after S seconds")
     parser.set_defaults(run=run_vrpn)
 
 

@@ -340,5 +340,9 @@ def read_flight(top: Table) -> FlightConfig:
 
 def read_logging(top: Table) -> LoggingConfig:
     """The ``logging`` section: where flight logs go."""
-    table = top.table("logging", ("directory",))
-    return LoggingConfig(directory=table.string("directory", LoggingConfig().directory))
+    table = top.table("logging", ("directory", "longest_flight_s"))
+    defaults = LoggingConfig()
+    return LoggingConfig(
+        directory=table.string("directory", defaults.directory),
+        longest_flight_s=table.positive("longest_flight_s", defaults.longest_flight_s),
+    )

@@ -166,6 +166,9 @@ class LoggingConfig:
     """Where flight CSV logs go (relative paths are relative to the working directory)."""
 
     directory: str = "logs"
+    longest_flight_s: float = 900.0
+    """The longest flight to reserve log space for when ``--duration`` does not say (15 min,
+    twice a Crazyflie 2.x battery); see recording/preflight.py."""
 
 
 FAULT_KINDS: Mapping[str, str] = MappingProxyType(
