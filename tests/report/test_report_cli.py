@@ -105,7 +105,11 @@ def test_report_command_prints_and_plots(
 def test_report_command_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["report", str(tmp_path / "none.csv")]) == 1
     assert "cannot read" in capsys.readouterr().err
-    assert main(["report", str(_write_log(tmp_path)), "--band", "0"]) == 1
+    for band in ("0", "-1", "nan", "inf"):
+        with pytest.raises(SystemExit) as exit_info:
+            main(["report", str(_write_log(tmp_path)), "--band", band])
+        assert exit_info.value.code == 2
+        assert "argument --band: expected a" in capsys.readouterr().err
 
 
 def test_ack_rate_falls_back_to_the_station_ack_rate_column() -> None:

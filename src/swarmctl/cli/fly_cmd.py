@@ -32,6 +32,7 @@ if TYPE_CHECKING:
     from collections.abc import Callable, Coroutine
 
     from swarmctl.config.schema import StationConfig
+    from swarmctl.recording.csv_sink import CsvSink
     from swarmctl.scripts import Script
     from swarmctl.sim.vrpn_reports import PoseSource
     from swarmctl.station import Station, StationResult, UiRunner
@@ -115,7 +116,7 @@ async def _fly(
             )
         log_dir = args.log_dir or config.logging.directory
         sink = CsvSink.create(log_dir, datetime.now())
-        stack.callback(sink.close)
+        stack.callback(_close_log, sink)
         print(f"flight log: {sink.tick_path} (events: {sink.event_path})", file=sys.stderr)
         station = Station(
             config,
@@ -132,6 +133,14 @@ async def _fly(
         gc.collect()
         gc.freeze()
         return await station.run(), sink.tick_path, origin
+
+
+def _close_log(sink: CsvSink) -> None:
+    """Close the flight log; print what it could not keep (a write error, removed files)."""
+    sink.close()
+    report = sink.exit_report()
+    if report:
+        sys.stderr.write(report)
 
 
 def _ui(args: argparse.Namespace, config: StationConfig) -> UiRunner:
@@ -273,7 +282,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--headless", action="store_true", help="no terminal UI: progress as log lines"
     )
-    parser.add_argument("--duration", type=positive_seconds, metavar="S", help="land and quit after S seconds")
+    parser.add_argument(
+        "--duration", type=positive_seconds, metavar="S", help="land and quit after S seconds"
+    )
     parser.add_argument("--log-dir", metavar="DIR", help="where the CSV log goes")
     parser.add_argument(
         "--lockstep",

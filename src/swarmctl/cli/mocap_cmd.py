@@ -217,7 +217,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         metavar="NAME",
         help="show only this body (repeatable); default: the config's bodies, or all",
     )
-    parser.add_argument("--duration", type=positive_seconds, metavar="S", help="stop after S seconds")
+    parser.add_argument(
+        "--duration", type=positive_seconds, metavar="S", help="stop after S seconds"
+    )
     parser.add_argument(
         "--json", action="store_true", help="print one JSON object per body at the end"
     )

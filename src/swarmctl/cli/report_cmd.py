@@ -1,4 +1,4 @@
-"""``swarmctl report LOG.csv``: step-response metrics and loop health of a recorded flight.
+"""``swarmctl report LOG.csv …``: step-response metrics and loop health of a recorded flight.
 
 Per vehicle: rise time, settling time (``--band``, default 5 cm), overshoot and steady-state
 error of every setpoint step (the seed's Fig. 6.3 figures, seed.md), RMS tracking error, tick
@@ -6,6 +6,12 @@ period mean/p99, ack rate and mocap age. ``--plot FILE.png`` also draws position
 setpoint per axis (Fig. 6.3 / 5.1) and the tick-period histogram. ``--compare OTHER.csv``
 (repeatable) reports further logs too and draws them on the same plot, e.g. the same scripted
 step flown with two gain profiles (docs/seed-gains.md).
+
+Several logs may be given (``swarmctl report logs/flight-*.csv``): each is reported, and the
+plot draws them together. That glob also matches the ``.events.csv`` files, which are read with
+their tick log anyway: they are skipped with a note (an events file alone stands for its tick
+log). What the reader found wrong in a log (a torn last line, ``nan`` cells, rows out of time
+order) is printed as warnings on stderr, and the report goes on.
 """
 
 from __future__ import annotations
@@ -32,16 +38,16 @@ def run_report(args: argparse.Namespace) -> int:
     from swarmctl.report import analyze_vehicle, load_flight_log
     from swarmctl.ui import print_report
 
-    if not args.band > 0:
-        raise ConfigError(f"--band must be positive, got {args.band:g}")
     logs = []
-    for path in [args.log, *args.compare]:
+    for path in _tick_logs([*args.logs, *args.compare]):
         log = load_flight_log(path)
+        for warning in log.warnings:
+            print(f"swarmctl: warning: {warning}", file=sys.stderr)
         if not log.ticks:
             raise ConfigError(f"{path}: the flight log has no tick rows")
         logs.append(log)
     for log in logs:
-        if args.compare:
+        if len(logs) > 1:
             print(log.path)
         reports = [analyze_vehicle(v, log.ticks_of(v), band_m=args.band) for v in log.vehicles]
         print_report(reports, args.band, sys.stdout)
@@ -51,6 +57,34 @@ def run_report(args: argparse.Namespace) -> int:
         plot_flight(logs[0], args.plot, compare=logs[1:])
         print(f"plot: {args.plot}", file=sys.stderr)
     return EXIT_OK
+
+
+def _tick_logs(paths: list[str]) -> list[str]:
+    """The tick logs to report: an events file stands for its tick log, named once.
+
+    Raises:
+        ConfigError: for an events file whose tick log does not exist.
+    """
+    from pathlib import Path
+
+    from swarmctl.errors import ConfigError
+    from swarmctl.report import is_event_path
+
+    named = {Path(path).resolve() for path in paths if not is_event_path(path)}
+    chosen: list[str] = []
+    for path in paths:
+        if not is_event_path(path):
+            chosen.append(path)
+            continue
+        tick = Path(path).with_name(Path(path).name.removesuffix(".events.csv") + ".csv")
+        if not tick.exists():
+            raise ConfigError(f"{path}: an events file without its tick log {tick}")
+        if tick.resolve() in named:
+            print(f"swarmctl: note: skipping {path}: read with {tick}", file=sys.stderr)
+        else:
+            print(f"swarmctl: note: {path} is an events file: reporting {tick}", file=sys.stderr)
+            chosen.append(str(tick))
+    return list(dict.fromkeys(chosen))
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -65,7 +99,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         ),
     )
     add_common_options(parser)
-    parser.add_argument("log", metavar="LOG.csv", help="a flight log (tick file)")
+    parser.add_argument(
+        "logs",
+        nargs="+",
+        metavar="LOG.csv",
+        help="flight logs (tick files; an .events.csv stands for its tick file)",
+    )
     parser.add_argument("--plot", metavar="FILE.png", help="also write plots to this PNG")
     parser.add_argument(
         "--compare",

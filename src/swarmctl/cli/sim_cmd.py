@@ -102,8 +102,12 @@ def register_vrpn(actions: argparse._SubParsersAction[argparse.ArgumentParser]) 
     add_common_options(parser)
     parser.add_argument("config", metavar="CONFIG", help="a station configuration")
     parser.add_argument("--host", default="127.0.0.1", help="IPv4 address to listen on")
-    parser.add_argument("--port", type=port_number, metavar="P", help="TCP and UDP port (0 = any free)")
-    parser.add_argument("--duration", type=positive_seconds, metavar="S", help="stop after S seconds")
+    parser.add_argument(
+        "--port", type=port_number, metavar="P", help="TCP and UDP port (0 = any free)"
+    )
+    parser.add_argument(
+        "--duration", type=positive_seconds, metavar="S", help="stop after S seconds"
+    )
     parser.set_defaults(run=run_vrpn)
 
 

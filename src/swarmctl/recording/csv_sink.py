@@ -4,22 +4,32 @@
 knows nothing about radios or vehicles. Rows are formatted as they arrive and kept in memory,
 then written and flushed to the operating system at least every ``flush_period_s`` of the
 injected clock and on ``close()``. A crash or SIGKILL of the station therefore loses at most
-that period of data; the OS still owns what was flushed. A write error (disk full, USB stick
-pulled) must not bring down a flight in progress, so the sink stops writing, counts what it
-drops and reports the error in :meth:`CsvSink.statistics` for the station to raise an alert.
+that period of data; the OS still owns what was flushed.
+
+A write error (disk full, USB stick pulled) must not bring down a flight in progress. Each flush
+writes whole lines with one ``write`` per file, and the files from :meth:`CsvSink.create` are
+:class:`~swarmctl.recording.line_file.LineFile` streams that undo a partial write, so a file
+never ends in half a row. After the first error the sink stops writing: tick rows are counted
+as dropped, events (state changes, alerts, the safety stop) are kept in memory for
+:meth:`CsvSink.exit_report`, which the CLI prints on stderr at exit. ``on_error`` tells the
+station, which raises an alert.
+
+A flight that recorded nothing (a failed start: mocap port closed, Ctrl-C while connecting)
+leaves no header-only files: :meth:`CsvSink.close` removes the tick file when it has no rows,
+and the events file too when it has none; events of a failed start (the safety stop) stay.
 """
 
 from __future__ import annotations
 
 import asyncio
-import csv
 import logging
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, TextIO
+from typing import TYPE_CHECKING, Protocol
 
 from swarmctl.errors import ConfigError
 from swarmctl.recording.cells import csv_text
+from swarmctl.recording.line_file import create_line_file
 from swarmctl.recording.records import (
     EVENT_COLUMNS,
     TICK_COLUMNS,
@@ -34,7 +44,14 @@ if TYPE_CHECKING:
     from datetime import datetime
     from types import TracebackType
 
-__all__ = ["DEFAULT_FLUSH_PERIOD_S", "CsvSink", "SinkStatistics", "flight_file_stem", "run_sink"]
+__all__ = [
+    "DEFAULT_FLUSH_PERIOD_S",
+    "CsvSink",
+    "SinkStatistics",
+    "TextStream",
+    "flight_file_stem",
+    "run_sink",
+]
 
 _log = logging.getLogger(__name__)
 
@@ -44,6 +61,18 @@ DEFAULT_FLUSH_PERIOD_S = 0.5
 _MAX_BUFFERED_ROWS = 4096
 #: Same-second flights get ``-2``, ``-3`` … suffixes; give up (as a config problem) after this.
 _MAX_NAME_ATTEMPTS = 1000
+#: Events kept in memory after a write error; later ones are counted as dropped.
+_MAX_KEPT_EVENTS = 10_000
+
+
+class TextStream(Protocol):
+    """What the sink writes to: an open text file, ``io.StringIO``, a ``LineFile``."""
+
+    def write(self, text: str, /) -> int: ...
+
+    def flush(self) -> None: ...
+
+    def close(self) -> None: ...
 
 
 @dataclass(frozen=True, slots=True)
@@ -61,6 +90,8 @@ class SinkStatistics:
     """Rows lost to a write error or written after ``close()``."""
     error: str | None
     """The first write error, or None while all is well."""
+    kept_events: int = 0
+    """Events kept in memory since the write error (printed by ``exit_report``)."""
 
 
 def flight_file_stem(started_at: datetime) -> str:
@@ -77,8 +108,8 @@ class CsvSink:
 
     def __init__(
         self,
-        ticks: TextIO,
-        events: TextIO,
+        ticks: TextStream,
+        events: TextStream,
         *,
         flush_period_s: float = DEFAULT_FLUSH_PERIOD_S,
         owns_streams: bool = False,
@@ -91,7 +122,6 @@ class CsvSink:
         owned; injected streams are only flushed).
         """
         self._streams = (ticks, events)
-        self._event_writer = csv.writer(events)
         self._flush_period_s = flush_period_s
         self._owns_streams = owns_streams
         self.tick_path = tick_path
@@ -99,7 +129,7 @@ class CsvSink:
         self.event_path = event_path
         """Path of the events file, or None for injected streams."""
         # Tick rows are kept as their CSV text (``TickRows.to_text``), formatted once and
-        # written with one ``write``; events are few and go through ``csv.writer``.
+        # written with one ``write``; events are few and are formatted at flush time.
         self._tick_text: list[str] = [csv_text((TICK_COLUMNS,))]
         self._tick_buffered = 1
         self._event_rows: list[tuple[str, ...]] = [EVENT_COLUMNS]
@@ -108,7 +138,11 @@ class CsvSink:
         self._flushes = 0
         self._dropped = 0
         self._error: str | None = None
+        self._kept_events: list[tuple[str, ...]] = []
+        self._removed: list[Path] = []
         self._closed = False
+        self.on_error: Callable[[str], None] | None = None
+        """Called once with the error text when a write fails (the station's alert)."""
         self.flush()
         self._written = [0, 0]  # headers are not rows
 
@@ -157,8 +191,14 @@ class CsvSink:
 
     def write(self, record: Record) -> None:
         """Buffer one record; it reaches the file at the next due flush."""
-        if self._closed or self._error is not None:
+        if self._closed:
             self._dropped += 1
+            return
+        if self._error is not None:
+            if isinstance(record, EventRecord):
+                self._keep([record.to_row()])
+            else:
+                self._dropped += len(record.rows) if isinstance(record, TickRows) else 1
             return
         if isinstance(record, TickRows):
             self._tick_text.append(record.to_text())
@@ -194,22 +234,38 @@ class CsvSink:
         text, tick_rows, event_rows = self._tick_text, self._tick_buffered, self._event_rows
         self._tick_text, self._tick_buffered, self._event_rows = [], 0, []
         if self._error is not None:
-            self._dropped += tick_rows + len(event_rows)
+            self._dropped += tick_rows
+            self._keep(event_rows)
             return
         try:
             if text:
                 self._streams[0].write("".join(text))
+                self._streams[0].flush()
             self._written[0] += tick_rows
-            self._event_writer.writerows(event_rows)
+            tick_rows = 0
+            if event_rows:
+                self._streams[1].write(csv_text(event_rows))
+                self._streams[1].flush()
             self._written[1] += len(event_rows)
-            for stream in self._streams:
-                stream.flush()
         except OSError as exc:
-            self._error = f"flight log write failed: {exc}"
-            self._dropped += tick_rows + len(event_rows)
-            _log.warning("%s; recording stops, the flight goes on", self._error)
+            self._fail(exc, tick_rows, event_rows)
             return
         self._flushes += 1
+
+    def _fail(self, exc: OSError, tick_rows: int, event_rows: list[tuple[str, ...]]) -> None:
+        """Stop writing after a write error; keep the unwritten events, tell the station."""
+        reason = exc.strerror or str(exc) or type(exc).__name__
+        self._error = f"flight log write failed: {reason}"
+        self._dropped += tick_rows
+        self._keep([row for row in event_rows if row != EVENT_COLUMNS])
+        _log.warning("%s; recording stops, the flight goes on", self._error)
+        if self.on_error is not None:
+            self.on_error(self._error)
+
+    def _keep(self, rows: list[tuple[str, ...]]) -> None:
+        room = max(0, _MAX_KEPT_EVENTS - len(self._kept_events))
+        self._kept_events.extend(rows[:room])
+        self._dropped += len(rows) - min(room, len(rows))
 
     def close(self) -> None:
         """Flush what is buffered and close owned files; later writes are dropped."""
@@ -223,6 +279,39 @@ class CsvSink:
                     stream.close()
                 except OSError as exc:
                     self._error = self._error or f"flight log close failed: {exc}"
+            self._remove_if_empty()
+
+    def _remove_if_empty(self) -> None:
+        """Remove the tick file of a flight without tick rows, and the events file if empty."""
+        if self._error is not None or self._written[0] or self.tick_path is None:
+            return
+        doomed = [self.tick_path]
+        if not self._written[1] and self.event_path is not None:
+            doomed.append(self.event_path)
+        for path in doomed:
+            try:
+                path.unlink()
+            except OSError:
+                continue
+            self._removed.append(path)
+
+    def exit_report(self) -> str:
+        """What the operator must read at exit: the files removed, or the write error and the
+        events that never reached the file (as CSV rows with a header); "" when all is well.
+        """
+        lines = []
+        if self._removed:
+            names = " and ".join(str(path) for path in self._removed)
+            kept = "" if self.event_path in self._removed else f"; events kept in {self.event_path}"
+            lines.append(f"flight log: no tick rows recorded, removed {names}{kept}\n")
+        if self._error is not None:
+            where = f" ({self.tick_path})" if self.tick_path is not None else ""
+            lines.append(
+                f"{self._error}{where}; {self._dropped} rows lost; "
+                f"{len(self._kept_events)} events that are not in the file follow:\n"
+            )
+            lines.append(csv_text([EVENT_COLUMNS, *self._kept_events]))
+        return "".join(lines)
 
     @property
     def closed(self) -> bool:
@@ -238,6 +327,7 @@ class CsvSink:
             flushes=self._flushes,
             dropped_rows=self._dropped,
             error=self._error,
+            kept_events=len(self._kept_events),
         )
 
     def __enter__(self) -> CsvSink:
@@ -252,20 +342,20 @@ class CsvSink:
         self.close()
 
 
-def _open_pair(tick_path: Path, event_path: Path) -> tuple[TextIO, TextIO] | None:
+def _open_pair(tick_path: Path, event_path: Path) -> tuple[TextStream, TextStream] | None:
     """Open both files exclusively; None when either name is taken.
 
     Raises:
         ConfigError: when the directory refuses the files for any other reason.
     """
     try:
-        ticks = tick_path.open("x", newline="", encoding="utf-8")
+        ticks = create_line_file(tick_path)
     except FileExistsError:
         return None
     except OSError as exc:
         raise ConfigError(f"logging.directory: cannot create {tick_path}: {exc}") from exc
     try:
-        events = event_path.open("x", newline="", encoding="utf-8")
+        events = create_line_file(event_path)
     except OSError as exc:
         ticks.close()
         tick_path.unlink()

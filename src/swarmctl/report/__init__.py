@@ -13,7 +13,7 @@ from swarmctl.report.analysis import (
     setpoint_of,
     tracking_errors,
 )
-from swarmctl.report.log import FlightLog, event_path_for, load_flight_log
+from swarmctl.report.log import FlightLog, event_path_for, is_event_path, load_flight_log
 from swarmctl.report.metrics import (
     AXES,
     SetpointStep,
@@ -38,6 +38,7 @@ __all__ = [
     "analyze_vehicle",
     "event_path_for",
     "find_steps",
+    "is_event_path",
     "load_flight_log",
     "percentile",
     "position_of",

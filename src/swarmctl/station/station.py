@@ -183,6 +183,7 @@ class Station:
                     for extra in self.extras:
                         group.create_task(extra(self))
                     group.create_task(self._finish_when_done())
+                    group.create_task(self._alert_when_recording_fails(control))
             except* _Finished:
                 pass
             finally:
@@ -207,6 +208,21 @@ class Station:
             level = "warning" if report.unreached else "info"
             getattr(_log, level)("safety stop: %s", text)
         return list(results)
+
+    async def _alert_when_recording_fails(self, control: ControlLoop) -> None:
+        """One alert when the flight log stops being written; the flight itself goes on."""
+        if self.sink is None:
+            return
+        failed = asyncio.Event()
+        self.sink.on_error = lambda _error: failed.set()
+        if self.sink.statistics().error is None:
+            await failed.wait()
+        error = self.sink.statistics().error
+        control.alert(
+            asyncio.get_running_loop().time(),
+            "error",
+            f"{error}: recording stopped, flying on; the events go to stderr at exit",
+        )
 
     async def _finish_when_done(self) -> None:
         await self.done.wait()
