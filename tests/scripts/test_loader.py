@@ -114,6 +114,6 @@ def test_every_shipped_flight_loads_and_binds() -> None:
         bind_script(script, load(script.config))
 
 
-def test_unreadable_file(tmp_path: Path) -> None:
-    with pytest.raises(ScriptError, match="cannot read"):
+def test_missing_file(tmp_path: Path) -> None:
+    with pytest.raises(ScriptError, match=r"missing\.yaml: no such file"):
         load_script(tmp_path / "missing.yaml")

@@ -20,6 +20,7 @@ from swarmctl.config._node import Table, Where, describe
 from swarmctl.config._sections import read_flight, read_logging, read_mocap, read_radios
 from swarmctl.config._sim import read_faults, read_sim
 from swarmctl.config._vehicles import check_bodies, read_profiles, read_vehicles
+from swarmctl.config.files import read_small_text
 from swarmctl.config.schema import StationConfig
 from swarmctl.errors import ConfigError
 
@@ -117,19 +118,9 @@ def load(path: str | os.PathLike[str]) -> StationConfig:
     """Read, parse and validate a configuration file.
 
     Raises:
-        ConfigError: one line naming the file, for a missing or unreadable file, a YAML syntax
-            error (with line:column) or any invalid value (with its key path).
+        ConfigError: one line naming the file, for a missing or unreadable file, one that is not
+            a regular file or is over 1 MB (config/files.py), a YAML syntax error (with
+            line:column) or any invalid value (with its key path).
     """
     source = os.fspath(path)
-    try:
-        with open(source, encoding="utf-8") as stream:
-            text = stream.read()
-    except FileNotFoundError as exc:
-        raise ConfigError(f"{source}: no such file") from exc
-    except IsADirectoryError as exc:
-        raise ConfigError(f"{source}: is a directory, not a configuration file") from exc
-    except UnicodeDecodeError as exc:
-        raise ConfigError(f"{source}: not UTF-8 text (byte {exc.start})") from exc
-    except OSError as exc:
-        raise ConfigError(f"{source}: cannot read: {exc.strerror or exc}") from exc
-    return loads(text, source)
+    return loads(read_small_text(source, "configuration file"), source)

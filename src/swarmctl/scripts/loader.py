@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 import yaml
 
 from swarmctl import commands as cmd
+from swarmctl.config.files import read_small_text
 from swarmctl.config.schema import FaultConfig
 from swarmctl.errors import ScriptError
 from swarmctl.scripts.schema import (
@@ -319,10 +320,7 @@ def load_script(path: str | Path) -> Script:
     Raises:
         ScriptError: when the file cannot be read or is not a valid script.
     """
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ScriptError(f"{path}: cannot read the script: {exc.strerror}") from exc
+    text = read_small_text(path, "flight script", ScriptError)
     return loads_script(text, str(path))
 
 
