@@ -104,11 +104,13 @@ def test_check_a_bad_file(tmp_path: Path, original: str, broken: str, problem: s
     text = FOUR.read_text(encoding="utf-8")
     assert original in text
     path = tmp_path / "bad.yaml"
-    path.write_text(text.replace(original, broken, 1), encoding="utf-8")
+    text = text.replace(original, broken, 1)
+    path.write_text(text, encoding="utf-8")
+    line = text[: text.index(broken)].count("\n") + 1
     result = swarmctl("config", "check", path)
     assert result.returncode == 1
     assert result.stdout == ""
-    assert result.stderr.splitlines() == [f"swarmctl: error: {path}: {problem}"]
+    assert result.stderr.splitlines() == [f"swarmctl: error: {path}:{line}: {problem}"]
 
 
 def test_check_a_missing_file() -> None:

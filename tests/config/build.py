@@ -61,10 +61,26 @@ def load_data(data: object) -> StationConfig:
     return loads(yaml.safe_dump(data, sort_keys=False), SOURCE)
 
 
+_LINE = re.compile(r"t\.yaml:(\d+): ([^:]+): ")
+
+
 def error_of(changes: dict[str, object]) -> str:
-    """The one-line ``ConfigError`` message for ``BASE`` with ``changes`` applied."""
+    """The one-line ``ConfigError`` message for ``BASE`` with ``changes`` applied.
+
+    A message with a key path also carries the line of that key (``t.yaml:12: radios[0].arc:
+    …``): checked here against the YAML text (the line holds a key of the path, or a list item),
+    then taken out, so the rule tables read as ``t.yaml: <key.path>: <problem>``.
+    """
+    text = yaml.safe_dump(build(changes), sort_keys=False)
     with pytest.raises(ConfigError) as caught:
-        load_data(build(changes))
+        loads(text, SOURCE)
     message = str(caught.value)
     assert "\n" not in message
-    return message
+    found = _LINE.match(message)
+    if found is None:
+        assert message.startswith("t.yaml: "), message
+        return message
+    line = text.splitlines()[int(found[1]) - 1].strip()
+    names = [step for step in _steps(found[2]) if isinstance(step, str)]
+    assert line.startswith("-") or any(line.startswith(f"{n}:") for n in names), (message, line)
+    return f"t.yaml: {message[found.end(1) + 2 :]}"

@@ -124,3 +124,36 @@ def test_the_schema_alone_does_not_import_yaml() -> None:
 def test_unknown_attribute_of_the_package() -> None:
     with pytest.raises(AttributeError, match="has no attribute 'lode'"):
         _ = swarmctl.config.lode  # type: ignore[attr-defined]
+
+
+def test_a_semantic_error_names_the_line_of_its_key() -> None:
+    text = (
+        "radios:\n"
+        "  - index: 0\n"
+        "mocap:\n"
+        "  server: tcp://127.0.0.1:3883\n"
+        "vehicles:\n"
+        "  - name: cf1\n"
+        "    uri: radio://0/80/2M/E7E7E7E701\n"
+        "    start: [0, 0, 0]\n"
+        "  - name: cf2\n"
+        "    start: [1, 0, 0]\n"
+        "    uri: radio://0/130/2M/E7E7E7E702\n"
+    )
+    assert _error(text) == "t.yaml:11: vehicles[1].uri: channel 130 is out of range 0-125"
+
+
+def test_a_missing_key_names_the_line_of_the_mapping_that_lacks_it() -> None:
+    text = "radios: [{index: 0}]\nmocap: {server: tcp://127.0.0.1:3883}\nvehicles:\n  - name: cf1\n"
+    assert _error(text) == "t.yaml:4: vehicles[0].uri: missing required key"  # the item's line
+
+
+def test_a_merged_key_names_the_line_it_was_written_on() -> None:
+    text = (
+        "radios:\n"
+        "  - &dongle {index: 0, arc: 99}\n"
+        "  - {<<: *dongle, index: 1}\n"
+        "mocap: {server: tcp://127.0.0.1:3883}\n"
+        "vehicles: [{name: cf1, uri: radio://0/80/2M/E7E7E7E701, start: [0, 0, 0]}]\n"
+    )
+    assert _error(text) == "t.yaml:2: radios[0].arc: 99 is out of range 0-15"

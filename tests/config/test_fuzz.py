@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -62,7 +63,7 @@ def test_any_value_anywhere_gives_a_config_or_one_line_error(path: str, value: o
         config = load_data(data)
     except ConfigError as exc:
         message = str(exc)
-        assert message.startswith("t.yaml: ")
+        assert re.match(r"t\.yaml(:\d+)?: ", message), message
         assert "\n" not in message
     else:
         assert isinstance(config, StationConfig)

@@ -1,22 +1,25 @@
 """Typed readers over the plain data ``yaml.safe_load`` returns, each knowing its key path.
 
 Every check in the loader reports through ``Where.error``, so every message has the one form
-``<file>: <key.path>: <problem>`` (design.md lesson 12). YAML is generous with types (``yes`` is a
-bool, ``1e-3`` is a string, ``1234`` is an int), so the readers are strict and say what they got:
-a bool is never a number here, a float is never an integer, and a number is never a string.
+``<file>:<line>: <key.path>: <problem>`` (design.md lesson 12): the line is where the key (or
+the closest enclosing one) is written, as YAML syntax errors give theirs. YAML is generous with
+types (``yes`` is a bool, ``1e-3`` is a string, ``1234`` is an int), so the readers are strict
+and say what they got: a bool is never a number here, a float is never an integer, and a number
+is never a string.
 """
 
 from __future__ import annotations
 
 import difflib
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 from swarmctl.errors import ConfigError
 
 if TYPE_CHECKING:
-    from collections.abc import Collection, Iterator
+    from collections.abc import Collection, Iterator, Mapping
 
     from swarmctl.model import Vec3
 
@@ -34,26 +37,45 @@ __all__ = [
 ]
 
 
+def _no_lines() -> Mapping[str, int]:
+    return MappingProxyType({})
+
+
 @dataclass(frozen=True, slots=True)
 class Where:
     """A position in the configuration: the file it came from and the key path inside it."""
 
     source: str
     path: str = ""
+    lines: Mapping[str, int] = field(default_factory=_no_lines, compare=False, repr=False)
+    """Key path → the line it is written on (from the loader; empty for text without lines)."""
 
     def key(self, name: str) -> Where:
         """The position of key ``name`` below this one (``flight`` → ``flight.geofence``)."""
-        return Where(self.source, f"{self.path}.{name}" if self.path else name)
+        return Where(self.source, f"{self.path}.{name}" if self.path else name, self.lines)
 
     def item(self, index: int) -> Where:
         """The position of list item ``index`` below this one (``vehicles`` → ``vehicles[2]``)."""
-        return Where(self.source, f"{self.path}[{index}]")
+        return Where(self.source, f"{self.path}[{index}]", self.lines)
+
+    def line(self) -> int | None:
+        """The line of this key, or of the closest enclosing key that is written in the file
+        (a missing key is reported on the line of the mapping that lacks it)."""
+        path = self.path
+        while path:
+            if path in self.lines:
+                return self.lines[path]
+            cut = max(path.rfind("."), path.rfind("["))
+            path = path[: max(cut, 0)]
+        return None
 
     def error(self, problem: str) -> ConfigError:
         """The one-line ``ConfigError`` for a problem found here."""
         if not self.path:
             return ConfigError(f"{self.source}: {problem}")
-        return ConfigError(f"{self.source}: {self.path}: {problem}")
+        line = self.line()
+        source = self.source if line is None else f"{self.source}:{line}"
+        return ConfigError(f"{source}: {self.path}: {problem}")
 
 
 def describe(value: object) -> str:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import os
 from collections.abc import Hashable
+from types import MappingProxyType
 from typing import Any
 
 import yaml
@@ -57,11 +58,18 @@ class _StrictSafeLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep)
 
 
-def _parse(text: str, source: str) -> object:
-    """YAML text to plain data; syntax errors become ``<file>:<line>:<col>: …``."""
+def _parse(text: str, source: str) -> tuple[object, dict[str, int]]:
+    """YAML text to plain data and the line of every key path; syntax errors become
+    ``<file>:<line>:<col>: …``."""
     try:
-        # yaml.safe_load with duplicate-key detection: the loader is a SafeLoader subclass.
-        return yaml.load(text, Loader=_StrictSafeLoader)
+        # yaml.safe_load with duplicate-key detection (the loader is a SafeLoader subclass),
+        # keeping the node tree for the lines.
+        loader = _StrictSafeLoader(text)
+        try:
+            node = loader.get_single_node()
+            data = None if node is None else loader.construct_document(node)
+        finally:
+            loader.dispose()
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         problem = exc.problem or exc.context or "invalid YAML"
@@ -77,6 +85,39 @@ def _parse(text: str, source: str) -> object:
     except yaml.YAMLError as exc:
         detail = " ".join(str(exc).split())
         raise ConfigError(f"{source}: YAML error: {detail}") from exc
+    lines: dict[str, int] = {}
+    if node is not None:
+        _record_lines(node, "", lines)
+    return data, lines
+
+
+def _record_lines(node: yaml.Node, path: str, lines: dict[str, int]) -> None:
+    """Note the line of every key and list item below ``node`` (paths as ``Where`` spells them).
+
+    Keys merged in with ``<<: *anchor`` get the anchor's lines unless written here too.
+    """
+    if isinstance(node, yaml.SequenceNode):
+        for index, item in enumerate(node.value):
+            here = f"{path}[{index}]"
+            lines[here] = item.start_mark.line + 1
+            _record_lines(item, here, lines)
+    elif isinstance(node, yaml.MappingNode):
+        merged: list[yaml.Node] = []
+        for key_node, value_node in node.value:
+            if key_node.tag == _MERGE_TAG:
+                merged.append(value_node)
+                continue
+            if not isinstance(key_node, yaml.ScalarNode):
+                continue
+            here = f"{path}.{key_node.value}" if path else str(key_node.value)
+            lines[here] = key_node.start_mark.line + 1
+            _record_lines(value_node, here, lines)
+        for source in merged:
+            inherited: dict[str, int] = {}
+            for part in source.value if isinstance(source, yaml.SequenceNode) else [source]:
+                _record_lines(part, path, inherited)
+            for key, line in inherited.items():
+                lines.setdefault(key, line)
 
 
 def loads(text: str, source: str = "<string>") -> StationConfig:
@@ -85,8 +126,8 @@ def loads(text: str, source: str = "<string>") -> StationConfig:
     Raises:
         ConfigError: one line, ``<source>: <key.path>: <problem>``.
     """
-    data = _parse(text, source)
-    root = Where(source)
+    data, lines = _parse(text, source)
+    root = Where(source, lines=MappingProxyType(lines))
     if data is None:
         raise root.error("the file is empty; expected a mapping with radios, mocap and vehicles")
     if not isinstance(data, dict):
