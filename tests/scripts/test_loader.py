@@ -73,16 +73,38 @@ def test_bind_merges_faults_and_seed() -> None:
 @pytest.mark.parametrize(
     ("body", "message"),
     [
-        ("steps: [{at: 1, takeof: all}]", "steps[0]: expected exactly one action"),
+        (
+            "steps: [{at: 1, takeof: all}]",
+            "steps[0]: unknown key `takeof` — did you mean `takeoff`?",
+        ),
+        ("steps: [{at: 1}]", "steps[0]: no action; give one of takeoff, land, goto"),
+        ("steps: [{at: 1, takeoff: all, land: all}]", "steps[0]: `takeoff` and `land` in one"),
+        ("steps: [{at: 1, land: all, vehicle: cf1}]", "steps[0]: unknown key `vehicle`; expected"),
+        (
+            "expect: [{no_crsh: true}]",
+            "expect[0]: unknown key `no_crsh` — did you mean `no_crash`?",
+        ),
+        (
+            "expect: [{all_landed: true, vehicel: cf1}]",
+            "expect[0]: unknown key `vehicel` — did you",
+        ),
+        ("expect: [{vehicle: cf1}]", "expect[0]: no expectation; give one of rise_time_below"),
+        (
+            "expect: [{final_state: FLYING}]",
+            "expect[0].final_state: unknown state `FLYING` — did you mean `LANDING`? (expected one "
+            "of GROUNDED, TAKEOFF, HOVER, GOTO, FOLLOW, LANDING, FAILSAFE, EMERGENCY)",
+        ),
+        ("expect: [{state_change: landng}]", "unknown state `LANDNG` — did you mean `LANDING`?"),
         ("steps: [{at: -1, land: all}]", "steps[0].at: expected a number >= 0"),
         ("steps: [{at: 99, land: all}]", "steps[0]: at 99 s is after duration_s"),
-        ("steps: [{at: 1, key: z}]", "steps[0].key: 'z' is not a key"),
+        ("steps: [{at: 1, key: z}]", "steps[0].key: 'z' is not a key of the station; keys: t, l"),
         ("steps: [{at: 1, goto: [1, 2]}]", "steps[0].goto: expected [x, y, z]"),
         ("steps: [{at: 1, mocap_dropout: cf1}]", "steps[0]: mocap_dropout needs duration_s"),
         ("steps: [{at: 1, radio_loss: cf1, percent: 130}]", "steps[0].percent: 130 %"),
         ("expect: [{all_landed: false}]", "expect[0].all_landed: expected true"),
         ("expect: [{state_change: HOVER, from: 5, until: 2}]", "expect[0]: until 2 is before"),
-        ("bogus: 1", "unknown key 'bogus'"),
+        ("bogus: 1", "unknown key `bogus`; expected one of description, config"),
+        ("steps: [{at: 1, hand: [{after: 1, positon: [0, 0, 1]}]}]", "did you mean `position`?"),
     ],
 )
 def test_errors_name_the_file_and_step(body: str, message: str) -> None:

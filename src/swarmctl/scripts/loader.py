@@ -21,6 +21,8 @@ from swarmctl import commands as cmd
 from swarmctl.config.files import read_small_text
 from swarmctl.config.schema import FaultConfig
 from swarmctl.errors import ScriptError
+from swarmctl.flight.states import FlightState
+from swarmctl.scripts._keys import one_of, unknown
 from swarmctl.scripts.schema import (
     EXPECTATION_KINDS,
     CommandStep,
@@ -63,6 +65,9 @@ _STEP_OPTIONS = {
 }
 _WAYPOINT_KEYS = ("after", "position", "tilt_toward_deg", "tilt_side_deg")
 _EXPECT_OPTIONS = ("vehicle", "vehicles", "after", "from", "until", "band_m")
+_STATE_NAMES = tuple(state.name for state in FlightState)
+#: The key names ``key:`` accepts (commands.parse_key), as the user guide spells them.
+_KEY_NAMES = "t, l, space, f, a, q, 1-9, up, down, left, right, pageup, pagedown"
 
 
 class _Where:
@@ -85,7 +90,7 @@ def _mapping(raw: object, where: _Where, allowed: tuple[str, ...]) -> Mapping[st
         raise where.error(f"expected a mapping, got {type(raw).__name__}")
     for key in raw:
         if key not in allowed:
-            raise where.error(f"unknown key {key!r}; expected one of {', '.join(allowed)}")
+            raise where.error(unknown(key, allowed))
     return raw
 
 
@@ -122,10 +127,11 @@ def _name(raw: object, where: _Where) -> str | None:
 def _parse_step(raw: object, index: int, where: _Where) -> tuple[Step | None, list[HandWaypoint]]:
     if not isinstance(raw, dict):
         raise where.error(f"expected a mapping with 'at' and an action, got {raw!r}")
-    actions = [key for key in raw if key in _ACTIONS]
-    if len(actions) != 1:
-        raise where.error(f"expected exactly one action of {', '.join(_ACTIONS)}, got {actions}")
-    action = actions[0]
+    options = tuple(dict.fromkeys(o for opts in _STEP_OPTIONS.values() for o in opts))
+    try:
+        action = one_of(raw, _ACTIONS, ("at", *options))
+    except ValueError as exc:
+        raise where.error(str(exc)) from None
     table = _mapping(raw, where, ("at", action, *_STEP_OPTIONS.get(action, ())))
     if "at" not in table:
         raise where.error("missing 'at' (seconds)")
@@ -169,7 +175,7 @@ def _command(action: str, value: object, table: Mapping[str, Any], where: _Where
     key = str(value)
     command = cmd.parse_key(key)
     if command is None:
-        raise here.error(f"{key!r} is not a key of the station (see KEY_HELP)")
+        raise here.error(f"{key!r} is not a key of the station; keys: {_KEY_NAMES}")
     return command
 
 
@@ -222,10 +228,10 @@ def _signed(raw: object, where: _Where) -> float:
 def _parse_expectation(raw: object, index: int, where: _Where) -> Expectation:
     if not isinstance(raw, dict):
         raise where.error(f"expected a mapping, got {raw!r}")
-    kinds = [key for key in raw if key in EXPECTATION_KINDS]
-    if len(kinds) != 1:
-        raise where.error(f"expected exactly one of {', '.join(EXPECTATION_KINDS)}, got {kinds}")
-    kind = kinds[0]
+    try:
+        kind = one_of(raw, tuple(EXPECTATION_KINDS), _EXPECT_OPTIONS)
+    except ValueError as exc:
+        raise where.error(str(exc)) from None
     table = _mapping(raw, where, (kind, *_EXPECT_OPTIONS))
     value = table[kind]
     here = where.at(kind)
@@ -233,6 +239,8 @@ def _parse_expectation(raw: object, index: int, where: _Where) -> Expectation:
         if not isinstance(value, str):
             raise here.error(f"expected a state name, got {value!r}")
         value = value.upper()
+        if value not in _STATE_NAMES:
+            raise here.error(unknown(value, _STATE_NAMES, "state"))
     elif kind.endswith("_below") or kind == "no_stale_data":
         value = _number(value, here, positive=True)
     elif value is not True:
