@@ -9,14 +9,16 @@ disk that fills up during the flight.
 from __future__ import annotations
 
 import resource
+import signal
 import socket
+import subprocess
 from typing import TYPE_CHECKING
 
 import pytest
 
 from swarmctl.cli import main
 from swarmctl.report import load_flight_log
-from tests.cli.fly_process import REPO, Fly
+from tests.cli.fly_process import REPO, SWARMCTL, Fly, child_env
 
 if TYPE_CHECKING:
     from pathlib import Path
@@ -87,6 +89,39 @@ def test_a_failed_start_leaves_no_header_only_log_pair(tmp_path: Path, cache: Pa
     assert "swarmctl: error: mocap server" in err
     assert list(logs.iterdir()) == []
     assert "flight log: no tick rows recorded, removed " in err
+
+
+def test_ctrl_c_while_connecting_leaves_no_log_files(tmp_path: Path, cache: Path) -> None:
+    with socket.socket() as silent:  # accepts the connection, never answers the handshake
+        silent.bind(("127.0.0.1", 0))
+        silent.listen()
+        port = silent.getsockname()[1]
+        text = (REPO / "configs" / "one.yaml").read_text(encoding="utf-8")
+        config = tmp_path / "silent.yaml"
+        config.write_text(text.replace("tcp://127.0.0.1:3883", f"tcp://127.0.0.1:{port}"))
+        logs = tmp_path / "logs"
+        process = subprocess.Popen(
+            [*SWARMCTL, "fly", str(config), "--headless", "--log-dir", str(logs)],
+            cwd=REPO,
+            env=child_env(cache),
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        try:
+            assert process.stderr is not None
+            first = process.stderr.readline()  # printed once the files exist
+            assert first.startswith("flight log: "), first
+            process.send_signal(signal.SIGINT)
+            err = first + process.communicate(timeout=60)[1]
+        finally:
+            if process.poll() is None:
+                process.kill()
+            process.wait()
+    assert process.returncode == 130, err
+    assert "flight log: no tick rows recorded, removed " in err
+    assert list(logs.iterdir()) == []
 
 
 def test_a_disk_that_fills_mid_flight_keeps_flying_and_prints_the_events(
