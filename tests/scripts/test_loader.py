@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -111,9 +112,23 @@ def test_errors_name_the_file_and_step(body: str, message: str) -> None:
     with pytest.raises(ScriptError) as caught:
         loads_script(f"duration_s: 10\n{body}\n", "f.yaml")
     text = str(caught.value)
-    assert text.startswith("f.yaml: ")
+    assert re.match(r"f\.yaml(:2)?: ", text), text  # the line of the step, when it has a path
     assert message in text
     assert "\n" not in text
+
+
+def test_errors_carry_the_line_of_their_step() -> None:
+    text = "duration_s: 10\nsteps:\n  - {at: 1, land: all}\n  - at: 2\n    goto: [1, 2]\n"
+    with pytest.raises(ScriptError) as caught:
+        loads_script(text, "f.yaml")
+    assert str(caught.value) == "f.yaml:5: steps[1].goto: expected [x, y, z], got [1, 2]"
+
+
+def test_binding_errors_carry_the_line_too() -> None:
+    text = "duration_s: 10\nsteps:\n  - {at: 1, land: all}\n  - {at: 2, land: cf9}\n"
+    with pytest.raises(ScriptError) as caught:
+        bind_script(loads_script(text, "f.yaml"), load(FOUR))
+    assert str(caught.value).startswith("f.yaml:4: steps[1]: unknown vehicle 'cf9'")
 
 
 def test_bind_rejects_unknown_names() -> None:

@@ -33,6 +33,7 @@ __all__ = [
     "as_str",
     "as_vec3",
     "describe",
+    "line_of",
     "suggest",
 ]
 
@@ -59,15 +60,8 @@ class Where:
         return Where(self.source, f"{self.path}[{index}]", self.lines)
 
     def line(self) -> int | None:
-        """The line of this key, or of the closest enclosing key that is written in the file
-        (a missing key is reported on the line of the mapping that lacks it)."""
-        path = self.path
-        while path:
-            if path in self.lines:
-                return self.lines[path]
-            cut = max(path.rfind("."), path.rfind("["))
-            path = path[: max(cut, 0)]
-        return None
+        """The line of this key (see :func:`line_of`)."""
+        return line_of(self.lines, self.path)
 
     def error(self, problem: str) -> ConfigError:
         """The one-line ``ConfigError`` for a problem found here."""
@@ -76,6 +70,17 @@ class Where:
         line = self.line()
         source = self.source if line is None else f"{self.source}:{line}"
         return ConfigError(f"{source}: {self.path}: {problem}")
+
+
+def line_of(lines: Mapping[str, int], path: str) -> int | None:
+    """The line of key path ``path``, or of the closest enclosing key written in the file (a
+    missing key is reported on the line of the mapping that lacks it); None without lines."""
+    while path:
+        if path in lines:
+            return lines[path]
+        cut = max(path.rfind("."), path.rfind("["))
+        path = path[: max(cut, 0)]
+    return None
 
 
 def describe(value: object) -> str:

@@ -25,7 +25,7 @@ from swarmctl.config.files import read_small_text
 from swarmctl.config.schema import StationConfig
 from swarmctl.errors import ConfigError
 
-__all__ = ["TOP_LEVEL_KEYS", "load", "loads"]
+__all__ = ["TOP_LEVEL_KEYS", "key_lines", "load", "loads"]
 
 #: The sections a configuration file may have, in the order the documentation describes them.
 TOP_LEVEL_KEYS = ("radios", "mocap", "control", "vehicles", "flight", "logging", "sim")
@@ -85,10 +85,14 @@ def _parse(text: str, source: str) -> tuple[object, dict[str, int]]:
     except yaml.YAMLError as exc:
         detail = " ".join(str(exc).split())
         raise ConfigError(f"{source}: YAML error: {detail}") from exc
+    return data, {} if node is None else key_lines(node)
+
+
+def key_lines(node: yaml.Node) -> dict[str, int]:
+    """The line of every key path in a composed YAML document (``vehicles[2].uri`` → 12)."""
     lines: dict[str, int] = {}
-    if node is not None:
-        _record_lines(node, "", lines)
-    return data, lines
+    _record_lines(node, "", lines)
+    return lines
 
 
 def _record_lines(node: yaml.Node, path: str, lines: dict[str, int]) -> None:

@@ -18,7 +18,9 @@ from typing import TYPE_CHECKING, Any
 import yaml
 
 from swarmctl import commands as cmd
+from swarmctl.config._node import line_of
 from swarmctl.config.files import read_small_text
+from swarmctl.config.loader import key_lines
 from swarmctl.config.schema import FaultConfig
 from swarmctl.errors import ScriptError
 from swarmctl.flight.states import FlightState
@@ -71,18 +73,22 @@ _KEY_NAMES = "t, l, space, f, a, q, 1-9, up, down, left, right, pageup, pagedown
 
 
 class _Where:
-    """A place in the script for error messages: ``path: steps[2].goto``."""
+    """A place in the script for error messages: ``path:9: steps[2].goto`` (its line when the
+    text had lines, as configuration errors give theirs)."""
 
-    def __init__(self, path: str, where: str = "") -> None:
-        self.path, self.where = path, where
+    def __init__(self, path: str, where: str = "", lines: Mapping[str, int] | None = None) -> None:
+        self.path, self.where, self.lines = path, where, lines or {}
 
     def at(self, part: str) -> _Where:
         sep = "" if not self.where or part.startswith("[") else "."
-        return _Where(self.path, f"{self.where}{sep}{part}")
+        return _Where(self.path, f"{self.where}{sep}{part}", self.lines)
 
     def error(self, message: str) -> ScriptError:
-        prefix = f"{self.path}: {self.where}: " if self.where else f"{self.path}: "
-        return ScriptError(prefix + message)
+        if not self.where:
+            return ScriptError(f"{self.path}: {message}")
+        line = line_of(self.lines, self.where)
+        source = self.path if line is None else f"{self.path}:{line}"
+        return ScriptError(f"{source}: {self.where}: {message}")
 
 
 def _mapping(raw: object, where: _Where, allowed: tuple[str, ...]) -> Mapping[str, Any]:
@@ -276,11 +282,17 @@ def loads_script(text: str, path: str = "<script>") -> Script:
     Raises:
         ScriptError: for YAML that does not parse or a script that is not valid.
     """
-    top = _Where(path)
     try:
-        raw = yaml.safe_load(text)
+        loader = yaml.SafeLoader(text)
+        try:
+            node = loader.get_single_node()
+            raw = None if node is None else loader.construct_document(node)
+        finally:
+            loader.dispose()
     except yaml.YAMLError as exc:
-        raise top.error(f"not valid YAML: {str(exc).splitlines()[0]}") from exc
+        raise _Where(path).error(f"not valid YAML: {str(exc).splitlines()[0]}") from exc
+    lines = MappingProxyType({} if node is None else key_lines(node))
+    top = _Where(path, lines=lines)
     table = _mapping(raw, top, _TOP_KEYS)
     if "duration_s" not in table:
         raise top.error("missing 'duration_s'")
@@ -319,6 +331,7 @@ def loads_script(text: str, path: str = "<script>") -> Script:
         steps=tuple(sorted(steps, key=lambda s: s.at)),
         hand=tuple(sorted(hand, key=lambda p: p.at)),
         expectations=expectations,
+        lines=lines,
     )
 
 
@@ -348,7 +361,7 @@ def bind_script(script: Script, config: StationConfig, origin: float = 0.0) -> S
     Raises:
         ScriptError: for a vehicle, body or radio the configuration does not have.
     """
-    top = _Where(script.path)
+    top = _Where(script.path, lines=script.lines)
     bodies = {v.body for v in config.vehicles} | {b.name for b in config.sim.bodies}
     radios = {r.index for r in config.radios}
     faults = list(config.sim.faults)

@@ -7,7 +7,7 @@ are seconds of station time since the simulated world opened (in lockstep runs, 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import TYPE_CHECKING
 
@@ -127,6 +127,10 @@ class Expectation:
         return f"{text} ({who})"
 
 
+def _no_lines() -> Mapping[str, int]:
+    return MappingProxyType({})
+
+
 @dataclass(frozen=True, slots=True)
 class Script:
     """A whole scripted flight."""
@@ -139,3 +143,5 @@ class Script:
     steps: tuple[Step, ...]
     hand: tuple[HandWaypoint, ...] = ()
     expectations: tuple[Expectation, ...] = ()
+    lines: Mapping[str, int] = field(default_factory=_no_lines, compare=False, repr=False)
+    """Key path → line in the file (``steps[2]`` → 9), for the messages of ``bind_script``."""
