@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING, Protocol
 
 from swarmctl.errors import ConfigError
 from swarmctl.recording.cells import csv_text
-from swarmctl.recording.line_file import create_line_file
+from swarmctl.recording.line_file import open_line_pair
 from swarmctl.recording.records import (
     EVENT_COLUMNS,
     TICK_COLUMNS,
@@ -174,7 +174,7 @@ class CsvSink:
         for attempt in range(1, _MAX_NAME_ATTEMPTS + 1):
             name = stem if attempt == 1 else f"{stem}-{attempt}"
             tick_path, event_path = folder / f"{name}.csv", folder / f"{name}.events.csv"
-            opened = _open_pair(tick_path, event_path)
+            opened = open_line_pair(tick_path, event_path)
             if opened is not None:
                 ticks, events = opened
                 return cls(
@@ -340,29 +340,6 @@ class CsvSink:
         traceback: TracebackType | None,
     ) -> None:
         self.close()
-
-
-def _open_pair(tick_path: Path, event_path: Path) -> tuple[TextStream, TextStream] | None:
-    """Open both files exclusively; None when either name is taken.
-
-    Raises:
-        ConfigError: when the directory refuses the files for any other reason.
-    """
-    try:
-        ticks = create_line_file(tick_path)
-    except FileExistsError:
-        return None
-    except OSError as exc:
-        raise ConfigError(f"logging.directory: cannot create {tick_path}: {exc}") from exc
-    try:
-        events = create_line_file(event_path)
-    except OSError as exc:
-        ticks.close()
-        tick_path.unlink()
-        if isinstance(exc, FileExistsError):
-            return None
-        raise ConfigError(f"logging.directory: cannot create {event_path}: {exc}") from exc
-    return ticks, events
 
 
 async def run_sink(

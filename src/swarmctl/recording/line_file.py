@@ -14,10 +14,12 @@ import errno
 import io
 from typing import TYPE_CHECKING, Protocol
 
+from swarmctl.errors import ConfigError
+
 if TYPE_CHECKING:
     from pathlib import Path
 
-__all__ = ["LineFile", "RawFile", "create_line_file"]
+__all__ = ["LineFile", "RawFile", "create_line_file", "open_line_pair"]
 
 
 class RawFile(Protocol):
@@ -87,3 +89,26 @@ def create_line_file(path: Path) -> LineFile:
         OSError: when the file exists or cannot be created.
     """
     return LineFile(io.FileIO(path, "xb"))
+
+
+def open_line_pair(tick_path: Path, event_path: Path) -> tuple[LineFile, LineFile] | None:
+    """Create both files of a flight exclusively; None when either name is taken.
+
+    Raises:
+        ConfigError: when the directory refuses the files for any other reason.
+    """
+    try:
+        ticks = create_line_file(tick_path)
+    except FileExistsError:
+        return None
+    except OSError as exc:
+        raise ConfigError(f"logging.directory: cannot create {tick_path}: {exc}") from exc
+    try:
+        events = create_line_file(event_path)
+    except OSError as exc:
+        ticks.close()
+        tick_path.unlink()
+        if isinstance(exc, FileExistsError):
+            return None
+        raise ConfigError(f"logging.directory: cannot create {event_path}: {exc}") from exc
+    return ticks, events
