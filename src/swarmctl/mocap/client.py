@@ -22,7 +22,8 @@ Poses are kept newest-wins (:mod:`swarmctl.mocap.bodies`): :meth:`VrpnClient.fra
 one frame per read, but a consumer that falls behind gets the reads it missed merged into one
 frame with only the newest pose of each body, never a backlog. All times are the running
 loop's ``loop.time()``, so under ``swarmctl.runtime.VirtualTimeLoop`` the client follows
-virtual time. Every task is a child of one TaskGroup owned by ``open_vrpn``.
+virtual time. ``open_vrpn`` runs the client as a service
+(:func:`~swarmctl.runtime.service.run_service`): every task is a child of its TaskGroup.
 """
 
 from __future__ import annotations
@@ -35,18 +36,20 @@ import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from swarmctl.errors import MocapError, MocapUnreachable
+from swarmctl.errors import MocapUnreachable
 from swarmctl.mocap.bodies import BodyStore
 from swarmctl.mocap.feed import FrameFeed, MocapFrame
 from swarmctl.mocap.frames import AxisMap
 from swarmctl.mocap.session import BodyNaming, ClientSession, SessionCounters
 from swarmctl.mocap.transports import LobDialer, ReadHooks, StreamProtocol
+from swarmctl.runtime.service import run_service
 
 if TYPE_CHECKING:
     from collections.abc import AsyncIterator, Collection
 
     from swarmctl.config.schema import MocapConfig
     from swarmctl.mocap.bodies import BodyPose, BodyStatistics
+    from swarmctl.runtime.service import ServiceStatus
 
 __all__ = ["MocapFrame", "MocapStatistics", "VrpnClient", "open_vrpn"]
 
@@ -101,7 +104,6 @@ class VrpnClient:
         self._hooks = ReadHooks(self._now, self._delivered)
         self._lob: LobDialer | None = None
         self._connected = asyncio.Event()
-        self._first_connection: asyncio.Future[None] = self._loop.create_future()
         self._server_ip: str | None = None
         self._last_rx = 0.0
         self._session: ClientSession | None = None
@@ -201,13 +203,15 @@ class VrpnClient:
             raise self._unreachable(f"cannot resolve host {host!r} ({exc})") from exc
         return str(infos[0][4][0])
 
-    async def _run(self, connect_timeout_s: float) -> None:
-        """Connect, serve the connection, reconnect; forever once the first one came up."""
-        try:
-            self._server_ip = await self._resolve()
-        except MocapError as exc:
-            self._first_connection.set_exception(exc)
-            return
+    async def _run(self, status: ServiceStatus, connect_timeout_s: float) -> None:
+        """Connect, serve the connection, reconnect; forever once the first one came up.
+
+        ``status.started()`` is called when the first connection is up.
+
+        Raises:
+            MocapUnreachable: the host does not resolve, or no first connection in time.
+        """
+        self._server_ip = await self._resolve()
         deadline = self._now() + connect_timeout_s
         server = (self._server_ip, self.config.port)
         lob = None if self.config.tcp_only else LobDialer(self._hooks, server, self._new_session)
@@ -218,9 +222,7 @@ class VrpnClient:
                 limit = self._retry_interval_s
                 if self._connections == 0:  # only the first connection has a deadline
                     if started >= deadline:
-                        reason = self._last_error or "no answer"
-                        self._first_connection.set_exception(self._unreachable(reason))
-                        return
+                        raise self._unreachable(self._last_error or "no answer")
                     limit = min(limit, deadline - started)
                 if lob is None:
                     stream = await self._dial_tcp(limit)
@@ -228,7 +230,7 @@ class VrpnClient:
                     stream = await lob.dial(limit)
                     self._last_error = lob.last_error if stream is None else self._last_error
                 if stream is not None:
-                    await self._serve(stream)
+                    await self._serve(stream, status)
                     continue  # after a drop, redial at once (vrpn.md §11)
                 wake = started + self._retry_interval_s
                 if self._connections == 0:
@@ -237,6 +239,7 @@ class VrpnClient:
         finally:
             if lob is not None:
                 lob.close()
+            self._feed.close()  # frames() ends for every reader
 
     async def _dial_tcp(self, limit: float) -> StreamProtocol | None:
         """One ``tcp://`` connection attempt; None (and ``_last_error``) if it failed."""
@@ -258,15 +261,15 @@ class VrpnClient:
             return None
         return stream
 
-    async def _serve(self, stream: StreamProtocol) -> None:
+    async def _serve(self, stream: StreamProtocol, status: ServiceStatus) -> None:
         """Run one established connection until it ends, then fold its counters in."""
         session = stream.session
         self._session = session
         self._connections += 1
         self._connected.set()
         self._last_rx = self._now()
-        if not self._first_connection.done():
-            self._first_connection.set_result(None)
+        if self._connections == 1:
+            status.started()
         try:
             while True:
                 quiet_until = self._last_rx + self._silence_timeout_s
@@ -285,9 +288,6 @@ class VrpnClient:
             totals.ignored_reports += counters.ignored_reports
             totals.foreign_datagrams += counters.foreign_datagrams
             totals.malformed += counters.malformed
-
-    def _close(self) -> None:
-        self._feed.close()
 
 
 @contextlib.asynccontextmanager
@@ -324,16 +324,7 @@ async def open_vrpn(
         ping_interval_s=ping_interval_s,
         silence_timeout_s=silence_timeout_s,
     )
-    failure: Exception | None = None
-    async with asyncio.TaskGroup() as tasks:
-        runner = tasks.create_task(client._run(connect_timeout_s), name=f"vrpn {config.server}")
-        try:
-            await client._first_connection
-            yield client
-        except Exception as exc:  # noqa: BLE001  re-raised below, outside the TaskGroup
-            failure = exc
-        finally:
-            client._close()
-            runner.cancel()
-    if failure is not None:
-        raise failure
+    async with run_service(
+        lambda status: client._run(status, connect_timeout_s), name=f"vrpn {config.server}"
+    ):
+        yield client

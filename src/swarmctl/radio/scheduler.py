@@ -39,6 +39,7 @@ from swarmctl.radio.link import VehicleLink
 from swarmctl.radio.link_config import JobKind, LinkConfig, Priority
 from swarmctl.radio.service_order import Broadcast, ServiceOrder
 from swarmctl.radio.stopping import StopReport, send_stop
+from swarmctl.runtime.service import STATUS_IGNORED, run_service
 
 if TYPE_CHECKING:
     from collections.abc import AsyncIterator, Callable, Mapping
@@ -47,6 +48,7 @@ if TYPE_CHECKING:
     from swarmctl.protocol import CrtpPacket
     from swarmctl.radio.base import Ack, RadioLink, RadioStatistics
     from swarmctl.radio.link_stats import LinkStatistics
+    from swarmctl.runtime.service import ServiceStatus
 
 __all__ = ["RadioScheduler", "SchedulerStatistics", "StopReport", "open_scheduler"]
 
@@ -206,8 +208,10 @@ class RadioScheduler:
 
     # -- the owner loop ----------------------------------------------------------------------
 
-    async def run(self) -> None:
+    async def run(self, status: ServiceStatus = STATUS_IGNORED) -> None:
         """Serve the dongle until ``close()`` or until it is unplugged (then return normally).
+
+        ``status.started()`` is called once the scheduler is running (see ``run_service``).
 
         Raises:
             RadioError: when called while already running.
@@ -215,6 +219,7 @@ class RadioScheduler:
         if self._running:
             raise RadioError(f"Crazyradio {self.radio.info.index}: scheduler already running")
         self._running, self._started_at = True, self._clock()
+        status.started()
         ending: SwarmctlError = RadioError(f"radio {self.radio.info.index}: scheduler closed")
         try:
             while not self._closing:
@@ -385,18 +390,12 @@ async def open_scheduler(
 ) -> AsyncIterator[RadioScheduler]:
     """``async with open_scheduler(radio, {name: target}) as sched``: run a scheduler meanwhile.
 
-    The scheduler's ``run()`` is a child of a TaskGroup opened here (design.md lesson 8); on
-    exit it is closed and awaited. An exception from the body propagates unchanged.
+    The scheduler's ``run()`` is a service of :func:`~swarmctl.runtime.service.run_service`
+    (design.md lesson 8): on exit it is closed and awaited; an exception from the body
+    propagates unchanged, one from ``run()`` is raised in its place.
     """
     scheduler = RadioScheduler(radio, vehicles, clock=clock, config=config)
-    failure: BaseException | None = None
-    async with asyncio.TaskGroup() as group:
-        group.create_task(scheduler.run())
-        try:
-            yield scheduler
-        except BaseException as exc:  # noqa: BLE001 - re-raised below, outside the TaskGroup
-            failure = exc
-        finally:
-            scheduler.close()
-    if failure is not None:
-        raise failure
+    async with run_service(
+        scheduler.run, name=f"radio {radio.info.index} scheduler", stop=scheduler.close
+    ):
+        yield scheduler

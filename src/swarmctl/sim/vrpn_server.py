@@ -38,11 +38,13 @@ from swarmctl.mocap.codec import (
     VrpnEndpoint,
 )
 from swarmctl.mocap.frames import IDENTITY_QUAT, AxisMap
+from swarmctl.runtime.service import run_service
 from swarmctl.sim.vrpn_reports import Dropout, ReportMaker, ServerStop, VrpnFaults
 
 if TYPE_CHECKING:
     from collections.abc import AsyncIterator, Coroutine
 
+    from swarmctl.runtime.service import ServiceStatus
     from swarmctl.sim.vrpn_reports import PoseSource, TrackerSample
 
 __all__ = ["SimVrpnServer", "SimVrpnStatistics", "open_sim_vrpn_server"]
@@ -179,7 +181,7 @@ class SimVrpnServer:
         self._maker = ReportMaker(
             axes=AxisMap.from_axes(axes), faults=faults, body_mode=body_mode, seed=seed
         )
-        self._tasks: asyncio.TaskGroup | None = None  # set by open_sim_vrpn_server
+        self._tasks: asyncio.TaskGroup | None = None  # set by _serve
         self._background: set[asyncio.Task[None]] = set()
         self._loop = asyncio.get_running_loop()
         self._start = self._loop.time()
@@ -390,6 +392,21 @@ class SimVrpnServer:
             self._reports_sent += len(samples)
             connection.flush()
 
+    async def _serve(self, status: ServiceStatus) -> None:
+        """Listen, then tick and connect back until ``_close()``; ready once listening.
+
+        Raises:
+            MocapError: the port cannot be bound (before ready) or rebound after a stop.
+        """
+        await self._open_sockets()
+        try:
+            async with asyncio.TaskGroup() as tasks:
+                self._tasks = tasks
+                self._spawn(self._run_ticks(), "vrpn server ticks")
+                status.started()
+        finally:
+            self._close()  # also when a restart failed: nothing is left listening
+
     def _close(self) -> None:
         for task in list(self._background):
             task.cancel()
@@ -452,16 +469,5 @@ async def open_sim_vrpn_server(
     )
     for dropout in dropouts:
         server.dropout(dropout.body, dropout.start_s, dropout.duration_s)
-    failure: Exception | None = None
-    async with asyncio.TaskGroup() as tasks:
-        server._tasks = tasks
-        try:
-            await server._open_sockets()
-            server._spawn(server._run_ticks(), "vrpn server ticks")
-            yield server
-        except Exception as exc:  # noqa: BLE001  re-raised below, outside the TaskGroup
-            failure = exc
-        finally:
-            server._close()
-    if failure is not None:
-        raise failure
+    async with run_service(server._serve, name="vrpn server", stop=server._close):
+        yield server

@@ -8,8 +8,9 @@ packet ``[block][u24 ms][values]`` becomes a ``TelemetrySample`` stamped with th
 clock, unwrapped across the 24-bit roll-over every 2^24 ms ≈ 4.66 h, and with the host time it
 arrived at.
 
-``open_telemetry(vehicle)`` creates and starts the block, consumes the data in a child task and
-stops and deletes the block on exit; ``latest`` never blocks, ``wait_first_sample()`` does.
+``open_telemetry(vehicle)`` runs :meth:`Telemetry.run` as a service (it creates and starts the
+block, then consumes the data) and stops and deletes the block on exit; ``latest`` never
+blocks, ``wait_first_sample()`` does.
 """
 
 from __future__ import annotations
@@ -41,11 +42,13 @@ from swarmctl.protocol import (
     to_packet,
 )
 from swarmctl.radio.streams import reply_to
+from swarmctl.runtime.service import STATUS_IGNORED, run_service
 
 if TYPE_CHECKING:
     from collections.abc import AsyncIterator, Callable, Mapping, Sequence
 
     from swarmctl.protocol import LogValue, RoutedRecord
+    from swarmctl.runtime.service import ServiceStatus
     from swarmctl.vehicle.connect import Vehicle
 
 _log = logging.getLogger("swarmctl.vehicle")
@@ -240,12 +243,18 @@ class Telemetry:
         self._first.set()
         return sample
 
-    async def run(self) -> None:
-        """Consume the vehicle's log data until cancelled or the link closes for good.
+    async def run(self, status: ServiceStatus = STATUS_IGNORED) -> None:
+        """Start the block, say ``status.started()``, then consume its data until cancelled.
 
-        A closed link (its scheduler ended) ends the loop quietly; ``error`` says why.
+        The data stream is subscribed before the block starts, so no early packet is missed. A
+        closed link (its scheduler ended) ends the loop quietly; ``error`` says why.
+
+        Raises:
+            EncodeError, ProtocolError, RadioTimeout, LinkLost: from :meth:`start`.
         """
         with self.vehicle.link.subscribe(Port.LOG, LogChannel.DATA) as stream:
+            await self.start()
+            status.started()
             try:
                 async for packet in stream:
                     self.decode(packet.data)
@@ -277,18 +286,8 @@ async def open_telemetry(
         ProtocolError: when the vehicle refuses the block.
     """
     telemetry = Telemetry(vehicle, variables, period_ms=period_ms, block_id=block_id)
-    failure: BaseException | None = None
-    async with asyncio.TaskGroup() as group:
-        consumer = group.create_task(telemetry.run())
-        try:
-            await telemetry.start()
-            yield telemetry
-        except BaseException as exc:  # noqa: BLE001 - re-raised below, outside the TaskGroup
-            failure = exc
-        finally:
-            consumer.cancel()
-    if failure is not None:
-        raise failure
+    async with run_service(telemetry.run, name=f"{vehicle.name} telemetry"):
+        yield telemetry
     if vehicle.link.ready:
         try:
             await telemetry.stop()
