@@ -64,27 +64,25 @@ from swarmctl.protocol.localization import (
     pack_external_positions,
 )
 from swarmctl.protocol.log import (
-    LOG_TIMESTAMP_MODULO,
-    LogBlockEntry,
-    LogBlockLayout,
-    LogData,
-    LogType,
-    LogValue,
-    layout_errno,
-)
-from swarmctl.protocol.log_control import (
     ENTRIES_PER_PACKET,
+    LOG_TIMESTAMP_MODULO,
     AppendBlock,
     CreateBlock,
     DeleteBlock,
+    LogBlockEntry,
+    LogBlockLayout,
     LogControlReply,
     LogControlRequest,
+    LogData,
+    LogType,
+    LogValue,
     ResetLog,
     StartBlock,
     StartBlockV2,
     StopBlock,
     block_packets,
     decode_log_control_request,
+    layout_errno,
 )
 from swarmctl.protocol.memory import (
     MEMORY_SERIAL_MIN,
@@ -107,23 +105,21 @@ from swarmctl.protocol.packet import (
     stamp_link_bits,
     to_packet,
 )
-from swarmctl.protocol.param_misc import (
+from swarmctl.protocol.param import (
     ID_COMMANDS,
     ParamMiscReply,
     ParamMiscRequest,
-    SetByNameReply,
-    SetByNameRequest,
-    ValueUpdated,
-    decode_param_misc_reply,
-    decode_param_misc_request,
-)
-from swarmctl.protocol.params import (
     ParamReadReply,
     ParamReadRequest,
     ParamType,
     ParamTypeByte,
     ParamValue,
     ParamWrite,
+    SetByNameReply,
+    SetByNameRequest,
+    ValueUpdated,
+    decode_param_misc_reply,
+    decode_param_misc_request,
 )
 from swarmctl.protocol.ports import (
     CRTP_PROTOCOL_VERSION,

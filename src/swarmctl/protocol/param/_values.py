@@ -3,7 +3,7 @@
 Values travel as raw little-endian bytes whose meaning depends on the param's TOC type, so the
 records keep them as ``bytes`` and ``ParamType.pack``/``unpack`` convert them. That keeps every
 record symmetric without the codec having to know the TOC. The misc channel (set by name,
-persistence, extended types) lives in ``param_misc``.
+persistence, extended types) lives in ``param._misc``.
 """
 
 from __future__ import annotations

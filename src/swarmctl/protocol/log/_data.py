@@ -3,7 +3,7 @@
 A log block is an ordered list of variables the Crazyflie samples and sends at a fixed period
 as ``[u8 block][u24 ms timestamp][values]``. ``LogBlockLayout`` is the ordered list of fetch
 types both sides need to pack and unpack those values, and it enforces the 26-byte limit the
-firmware answers with E2BIG. Block control (create, start, stop…) lives in ``log_control``.
+firmware answers with E2BIG. Block control (create, start, stop…) lives in ``log._control``.
 """
 
 from __future__ import annotations

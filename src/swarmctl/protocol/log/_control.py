@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, ClassVar, Self
 
 from swarmctl.errors import DecodeError, EncodeError
 from swarmctl.protocol._wire import expect_byte, expect_length, pack, to_enum, unpack
-from swarmctl.protocol.log import LogBlockEntry
+from swarmctl.protocol.log._data import LogBlockEntry
 from swarmctl.protocol.ports import MAX_DATA, Errno, LogChannel, LogControlCommand, Port
 
 if TYPE_CHECKING:

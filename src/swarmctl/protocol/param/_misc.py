@@ -21,7 +21,7 @@ from swarmctl.protocol._wire import (
     split_cstrings,
     to_enum,
 )
-from swarmctl.protocol.params import ParamType, ParamValue
+from swarmctl.protocol.param._values import ParamType, ParamValue
 from swarmctl.protocol.ports import ParamChannel, ParamMiscCommand, Port
 
 __all__ = [
