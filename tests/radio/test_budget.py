@@ -8,9 +8,9 @@ from swarmctl.config import load
 from swarmctl.model import DataRate, RadioUri
 from swarmctl.radio.budget import (
     AIRTIME_S,
-    DONGLE_TIMINGS,
+    DONGLE_COSTS,
     POLL_HZ_PER_VEHICLE,
-    DongleTiming,
+    DongleCost,
     estimate_budget,
     switch_transfers,
 )
@@ -98,8 +98,8 @@ def test_detected_models_and_calibrated_timings_replace_the_defaults() -> None:
     config = load(CONFIGS / "four.yaml")
     budgets = estimate_budget(config, models={1: "CR2"})
     assert [b.model for b in budgets] == ["PA", "CR2"]
-    slow = {"PA": DongleTiming(model="PA", transaction_s=0.004, switch_transfer_s=0.002)}
-    (first, second) = estimate_budget(config, timings=slow, poll_hz=0)
+    slow = {"PA": DongleCost(model="PA", transaction_s=0.004, switch_transfer_s=0.002)}
+    (first, second) = estimate_budget(config, costs=slow, poll_hz=0)
     assert first.packets_per_s == 200
     assert first.utilisation == pytest.approx(200 * 0.004 + 200 * 0.002)
     assert first.warning is not None
@@ -124,7 +124,7 @@ def test_switch_transfers_counts_each_setting() -> None:
 
 
 def test_default_timings_come_from_crtp_md() -> None:
-    assert 1 / DONGLE_TIMINGS["PA"].transaction_s == pytest.approx(500)
-    assert DONGLE_TIMINGS["PA"].switch_transfer_s == 1e-3
-    assert 1 / DONGLE_TIMINGS["CR2"].transaction_s == pytest.approx(1370)
-    assert DONGLE_TIMINGS["CR2"].switch_transfer_s == 0
+    assert 1 / DONGLE_COSTS["PA"].transaction_s == pytest.approx(500)
+    assert DONGLE_COSTS["PA"].switch_transfer_s == 1e-3
+    assert 1 / DONGLE_COSTS["CR2"].transaction_s == pytest.approx(1370)
+    assert DONGLE_COSTS["CR2"].switch_transfer_s == 0

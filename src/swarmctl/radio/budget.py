@@ -9,8 +9,8 @@ differs (crtp.md §12). That is why the seed found "no more than 3 Crazyflies pe
 100 Hz (seed.md, radio findings), and why the Crazyradio 2.0's inline mode, which carries the
 channel and address inside each bulk transfer (crtp.md §1.9), scales further.
 
-The numbers live in ``DONGLE_TIMINGS`` and ``AIRTIME_S``; a calibrated timing model replaces
-them by passing its own ``timings`` to ``estimate_budget``.
+The numbers live in ``DONGLE_COSTS`` and ``AIRTIME_S``; a calibrated timing model replaces
+them by passing its own ``costs`` to ``estimate_budget``.
 """
 
 from __future__ import annotations
@@ -30,18 +30,22 @@ if TYPE_CHECKING:
 
 __all__ = [
     "AIRTIME_S",
-    "DONGLE_TIMINGS",
+    "DONGLE_COSTS",
     "POLL_HZ_PER_VEHICLE",
     "DongleBudget",
-    "DongleTiming",
+    "DongleCost",
     "estimate_budget",
     "switch_transfers",
 ]
 
 
 @dataclass(frozen=True, slots=True)
-class DongleTiming:
-    """How long one dongle model spends per radio transaction and per settings switch."""
+class DongleCost:
+    """What one radio transaction and one settings switch cost a dongle model, for the budget.
+
+    Two published figures per model; the simulated dongle's full timing model (USB stages,
+    ramp-up, ack windows) is :class:`swarmctl.sim.usb.timing.DongleTiming`.
+    """
 
     model: str
     transaction_s: float
@@ -53,10 +57,10 @@ class DongleTiming:
 #: Crazyradio PA: "about 500 packets per second" with the original USB protocol, and "about
 #: 1 ms" per channel change by control request (crtp.md §12). Crazyradio 2.0 in inline mode:
 #: ≈1370 packets/s and no control transfers between vehicles (crtp.md §1.9, §12).
-DONGLE_TIMINGS: Mapping[str, DongleTiming] = MappingProxyType(
+DONGLE_COSTS: Mapping[str, DongleCost] = MappingProxyType(
     {
-        "PA": DongleTiming(model="PA", transaction_s=1 / 500, switch_transfer_s=1e-3),
-        "CR2": DongleTiming(model="CR2", transaction_s=1 / 1370, switch_transfer_s=0.0),
+        "PA": DongleCost(model="PA", transaction_s=1 / 500, switch_transfer_s=1e-3),
+        "CR2": DongleCost(model="CR2", transaction_s=1 / 1370, switch_transfer_s=0.0),
     }
 )
 
@@ -113,13 +117,13 @@ def _round_robin_transfers(vehicles: Sequence[VehicleConfig]) -> int:
     return sum(switch_transfers(a, b) for a, b in zip(uris, uris[1:] + uris[:1], strict=True))
 
 
-def _packet_s(timing: DongleTiming, datarate: DataRate) -> float:
+def _packet_s(cost: DongleCost, datarate: DataRate) -> float:
     """One transaction: the host round trip, but never less than the time on air."""
-    return max(timing.transaction_s, AIRTIME_S[datarate])
+    return max(cost.transaction_s, AIRTIME_S[datarate])
 
 
 def _vehicles_that_fit(
-    vehicles: Sequence[VehicleConfig], rate_hz: float, timing: DongleTiming, poll_hz: float
+    vehicles: Sequence[VehicleConfig], rate_hz: float, cost: DongleCost, poll_hz: float
 ) -> int:
     """How many vehicles like the average one here a dongle serves within its time.
 
@@ -128,12 +132,12 @@ def _vehicles_that_fit(
     """
     per_vehicle_hz = rate_hz + poll_hz
     if vehicles:
-        packet_s = sum(_packet_s(timing, v.uri.datarate) for v in vehicles) / len(vehicles)
+        packet_s = sum(_packet_s(cost, v.uri.datarate) for v in vehicles) / len(vehicles)
     else:
-        packet_s = _packet_s(timing, DataRate.RATE_2M)
+        packet_s = _packet_s(cost, DataRate.RATE_2M)
     transfers = _round_robin_transfers(vehicles) / len(vehicles) if len(vehicles) > 1 else 1.0
     alone = per_vehicle_hz * packet_s
-    shared = alone + transfers * rate_hz * timing.switch_transfer_s
+    shared = alone + transfers * rate_hz * cost.switch_transfer_s
     fit = math.floor(1.0 / shared)
     if fit < 2:
         fit = 1 if alone <= 1.0 else 0
@@ -145,16 +149,16 @@ def _one_dongle(
     model: str,
     vehicles: Sequence[VehicleConfig],
     rate_hz: float,
-    timing: DongleTiming,
+    cost: DongleCost,
     poll_hz: float,
 ) -> DongleBudget:
     per_vehicle_hz = rate_hz + poll_hz
     packets = per_vehicle_hz * len(vehicles)
     switches = _round_robin_transfers(vehicles) * rate_hz
-    busy = switches * timing.switch_transfer_s
-    busy += sum(per_vehicle_hz * _packet_s(timing, v.uri.datarate) for v in vehicles)
-    capacity = packets / busy if busy > 0 else 1.0 / timing.transaction_s
-    fit = _vehicles_that_fit(vehicles, rate_hz, timing, poll_hz)
+    busy = switches * cost.switch_transfer_s
+    busy += sum(per_vehicle_hz * _packet_s(cost, v.uri.datarate) for v in vehicles)
+    capacity = packets / busy if busy > 0 else 1.0 / cost.transaction_s
+    fit = _vehicles_that_fit(vehicles, rate_hz, cost, poll_hz)
     warning = None
     if busy > 1.0:
         warning = (
@@ -180,7 +184,7 @@ def estimate_budget(
     config: StationConfig,
     *,
     models: Mapping[int, str] | None = None,
-    timings: Mapping[str, DongleTiming] = DONGLE_TIMINGS,
+    costs: Mapping[str, DongleCost] = DONGLE_COSTS,
     poll_hz: float = POLL_HZ_PER_VEHICLE,
 ) -> tuple[DongleBudget, ...]:
     """One budget per declared radio, in ``config.radios`` order.
@@ -190,7 +194,7 @@ def estimate_budget(
     only identified when they are opened, so pass the detected models once they are known.
 
     Raises:
-        KeyError: when a model has no entry in ``timings``.
+        KeyError: when a model has no entry in ``costs``.
     """
     chosen = models or {}
     budgets = []
@@ -202,7 +206,7 @@ def estimate_budget(
                 model,
                 config.vehicles_on(radio.index),
                 config.mocap.rate_hz,
-                timings[model],
+                costs[model],
                 poll_hz,
             )
         )
