@@ -1,4 +1,4 @@
-"""The ground loop against engineer C's simulator (physics + firmware chain), not our own plant.
+"""The ground loop against the simulator (physics + firmware chain), not a test plant.
 
 Two vehicles headed 30° and −60° (so the heading rotation is exercised) take off, one flies a
 goto, both land. The commands go through the same wire conversions a real flight's bytes do:

@@ -1,7 +1,7 @@
 """Radio link layer benchmark: vehicles per dongle at 100 Hz, and link throughput against cflib.
 
 Part 1 — **how many vehicles one dongle serves at a 100 Hz setpoint rate**, on the virtual-time
-loop against engineer G's calibrated dongle model (docs/radio.md "Timing model") and the
+loop against the calibrated dongle model (docs/radio.md "Timing model") and the
 simulated Crazyflie firmware. A tick counts as *served* when every vehicle's setpoint of that
 tick was acked before the next tick began and no reply was rejected as stale or misdelivered
 (safelink ``rejected_replies``). Reported per vehicle count: ticks served, the achieved setpoint

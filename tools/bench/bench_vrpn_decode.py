@@ -15,7 +15,7 @@ reads (1448 = one Ethernet TCP segment; 0 = one read per tick) and decoded by
   comparison measures the decoding technique and not the output type.
 
 Usage: ``python tools/bench/bench_vrpn_decode.py [--bodies 50] [--seconds 10] [--chunk 1448]``.
-Target (engineer E brief): at least 200 000 poses/s on one core for ``endpoint``.
+Target: at least 200 000 poses/s on one core for ``endpoint``.
 """
 
 from __future__ import annotations

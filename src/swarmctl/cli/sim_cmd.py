@@ -109,7 +109,7 @@ def register_vrpn(actions: argparse._SubParsersAction[argparse.ArgumentParser]) 
 #: The ``sim`` actions; add ``register_exec`` and friends here.
 SIM_ACTIONS: tuple[Callable[[argparse._SubParsersAction[argparse.ArgumentParser]], None], ...] = (
     register_vrpn,
-    register_exec,  # swarmctl.cli.sim_exec (engineer J)
+    register_exec,  # swarmctl.cli.sim_exec
 )
 
 

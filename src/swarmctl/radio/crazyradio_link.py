@@ -1,4 +1,4 @@
-"""``CrazyradioLink``: engineer G's Crazyradio driver as a ``RadioLink`` for the scheduler.
+"""``CrazyradioLink``: the driver of ``radio.crazyradio`` as a ``RadioLink`` for the scheduler.
 
 Each ``send`` is one hop to the dongle's executor (or one inline call) that does three things
 in order: drain stale IN data when the previous transaction may have left some
