@@ -1,18 +1,12 @@
-"""The one exception tree of swarmctl, and the helper that translates foreign errors into it.
+"""The one exception tree of swarmctl.
 
 Every error a user can cause (bad config, unplugged dongle, dead mocap server, malformed bytes)
 is a ``SwarmctlError``; the CLI turns it into one red line. Foreign exceptions are translated at
 the boundary where they arise, always chained with ``raise ... from exc`` so ``--debug`` still
-shows the cause.
+shows the cause (the USB boundary's ``translated()`` in ``radio.crazyradio`` is one).
 """
 
 from __future__ import annotations
-
-from contextlib import contextmanager
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:
-    from collections.abc import Iterator, Mapping
 
 __all__ = [
     "ConfigError",
@@ -31,7 +25,6 @@ __all__ = [
     "RadioUnplugged",
     "ScriptError",
     "SwarmctlError",
-    "map_exceptions",
 ]
 
 
@@ -97,22 +90,3 @@ class MocapUnreachable(MocapError, ConnectionError):
 
 class IllegalTransition(SwarmctlError):
     """A flight-state machine rejected an event that is not allowed in its current state."""
-
-
-@contextmanager
-def map_exceptions(mapping: Mapping[type[BaseException], type[SwarmctlError]]) -> Iterator[None]:
-    """Translate foreign exceptions raised inside the block into swarmctl errors.
-
-    The first matching entry of ``mapping`` (in insertion order) wins; the original exception is
-    kept as ``__cause__``. Exceptions that match nothing pass through unchanged.
-
-    Raises:
-        SwarmctlError: the mapped subclass, chained from the original exception.
-    """
-    try:
-        yield
-    except Exception as exc:
-        for source, target in mapping.items():
-            if isinstance(exc, source):
-                raise target(str(exc) or type(exc).__name__) from exc
-        raise
