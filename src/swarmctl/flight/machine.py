@@ -133,9 +133,6 @@ ARRIVE_TOLERANCE_M = 0.1
 FLOOR_TIMEOUT_S = 3.0
 
 _OFF = OffSetpoint()
-# Members for the per-tick paths: ``FlightState.X`` is a class attribute look-up that costs
-# ~0.1 µs every time (Python 3.11 enums), several per vehicle per tick.
-_HOVER, _TAKEOFF, _LANDING, _GOTO, _FAILSAFE = S.HOVER, S.TAKEOFF, S.LANDING, S.GOTO, S.FAILSAFE
 _NOWHERE = (math.nan, math.nan, math.nan)
 
 _EMERGENCY_REASONS: dict[type[FlightEvent], str] = {
@@ -396,7 +393,7 @@ class FlightMachine:
         ):
             event = guard_event
             kind = type(event)
-            if kind is MocapFresh and self._state is _FAILSAFE:
+            if kind is MocapFresh and self._state is S.FAILSAFE:
                 resume = self._resume_target
                 if resume is not None:
                     event = MocapResumed(resume)
@@ -418,17 +415,17 @@ class FlightMachine:
     def _progress(self, now: float) -> FlightEvent | None:
         """The progress event due at ``now``, if any (none in HOVER: the common case first)."""
         plan, pose, state = self._plan, self._pose, self._state
-        if state is _HOVER:
+        if state is S.HOVER:
             return None
         fresh = pose is not None and mocap_age_s(now, pose) <= self.flight.mocap_hold_after_s
-        if state is _TAKEOFF and isinstance(plan, RampPlan) and plan.ramp.done(now):
+        if state is S.TAKEOFF and isinstance(plan, RampPlan) and plan.ramp.done(now):
             return TakeoffDone()
-        if state is _LANDING and isinstance(plan, DescentPlan):
+        if state is S.LANDING and isinstance(plan, DescentPlan):
             if fresh and pose is not None and pose.position[2] < self.flight.cutoff_height_m:
                 return Landed()
             if now >= plan.descent.floor_t + FLOOR_TIMEOUT_S:
                 return Landed()
-        if state is _GOTO and isinstance(plan, MovePlan) and plan.move.done(now) and fresh:
+        if state is S.GOTO and isinstance(plan, MovePlan) and plan.move.done(now) and fresh:
             assert pose is not None
             if math.dist(pose.position, plan.move.target) <= ARRIVE_TOLERANCE_M:
                 return Arrived()
@@ -440,7 +437,7 @@ class FlightMachine:
 
     def _setpoint(self, target: Vec3 | None) -> Setpoint:
         """The setpoint kind for the current plan's ``target`` at this tick."""
-        if self._state is _FAILSAFE:
+        if self._state is S.FAILSAFE:
             return LevelDescendSetpoint(self.failsafe_thrust)
         if target is None:
             return _OFF

@@ -36,11 +36,6 @@ __all__ = ["Job", "LinkEngine", "Waiter"]
 
 _log = logging.getLogger("swarmctl.radio")
 _INF = float("inf")
-_EMERGENCY, _SETPOINT, _NORMAL = (
-    int(Priority.EMERGENCY),
-    int(Priority.SETPOINT),
-    int(Priority.NORMAL),
-)
 #: A vehicle whose last setpoint went out this recently counts as streaming (2.5 ticks at 100 Hz).
 _STREAMING_S = 0.025
 
@@ -155,14 +150,13 @@ class LinkEngine:
             return None
         if state is LinkState.CONNECTING:
             return Priority.NORMAL
-        # Asked for every link before every transaction: plain-int indices and comparisons.
         queues = self.queues
-        if queues[_EMERGENCY]:
+        if queues[Priority.EMERGENCY]:
             return Priority.EMERGENCY
         best = self.current.priority if self.current is not None else POLL_LEVEL + 1
-        if best > _SETPOINT and (self.setpoint is not None or queues[_SETPOINT]):
+        if best > Priority.SETPOINT and (self.setpoint is not None or queues[Priority.SETPOINT]):
             return Priority.SETPOINT
-        if best > _NORMAL and queues[_NORMAL]:
+        if best > Priority.NORMAL and queues[Priority.NORMAL]:
             return Priority.NORMAL
         return best if best < POLL_LEVEL else None
 

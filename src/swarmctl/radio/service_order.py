@@ -22,12 +22,6 @@ if TYPE_CHECKING:
 
 __all__ = ["Broadcast", "ServiceOrder"]
 
-# Plain ints: compared several times per transaction (an IntEnum attribute costs a lookup).
-_EMERGENCY, _SETPOINT, _NORMAL = (
-    int(Priority.EMERGENCY),
-    int(Priority.SETPOINT),
-    int(Priority.NORMAL),
-)
 _INF = float("inf")
 
 
@@ -62,7 +56,7 @@ class ServiceOrder:
 
     def choose(self, now: float, head: Broadcast | None) -> VehicleLink | Broadcast | None:
         """The next link or broadcast (``head`` = the oldest waiting one), or None: idle."""
-        if head is not None and head.priority == _EMERGENCY:
+        if head is not None and head.priority == Priority.EMERGENCY:
             return head
         # One pass for the levels, the first emergency and the most overdue keep-alive: this
         # runs before every transaction, so it avoids the intermediate lists.
@@ -74,7 +68,7 @@ class ServiceOrder:
             engine = link.engine
             level = engine.level(now)
             levels.append(level)
-            if level == _EMERGENCY and emergency is None:
+            if level == Priority.EMERGENCY and emergency is None:
                 emergency = link
             due = engine.keepalive_due()
             if due <= overdue_at:
@@ -85,9 +79,9 @@ class ServiceOrder:
             return overdue
         best: VehicleLink | None = None
         best_rank = (_INF, 0.0)
-        if _SETPOINT in levels:
+        if Priority.SETPOINT in levels:
             for link, level in zip(links, levels, strict=True):
-                if level == _SETPOINT:
+                if level == Priority.SETPOINT:
                     rank = link.engine.setpoint_rank()
                     if rank < best_rank:
                         best, best_rank = link, rank
@@ -98,7 +92,7 @@ class ServiceOrder:
         # Param/log traffic and the polls that fetch its replies share one rotation: a vehicle
         # waiting for a reply must not starve behind another one's long queue.
         busy = [
-            level == _NORMAL or (link.ready and link.engine.hungry(now))
+            level == Priority.NORMAL or (link.ready and link.engine.hungry(now))
             for link, level in zip(links, levels, strict=True)
         ]
         if any(busy):
