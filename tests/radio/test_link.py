@@ -16,9 +16,10 @@ from swarmctl.protocol import CrtpPacket, Port
 from swarmctl.radio.base import RadioTarget, open_radio, radio_backend
 from swarmctl.radio.crazyradio_link import open_crazyradio_link
 from swarmctl.radio.executors import LoopClock
-from swarmctl.radio.link import LinkConfig, reply_to
-from swarmctl.radio.link_stats import LinkCounters
+from swarmctl.radio.link import LinkConfig
+from swarmctl.radio.link.stats import LinkCounters
 from swarmctl.radio.scheduler import open_scheduler
+from swarmctl.radio.streams import reply_to
 from swarmctl.runtime import run_lockstep
 from swarmctl.sim.air import Air
 from swarmctl.sim.clock import ManualClock

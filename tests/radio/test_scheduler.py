@@ -14,7 +14,8 @@ import pytest
 from swarmctl.model import DataRate
 from swarmctl.protocol import CrtpPacket, Port, Rpyt, to_packet
 from swarmctl.protocol.crazyradio import RadioModel
-from swarmctl.radio.link import LinkConfig, LinkState, Priority, reply_to
+from swarmctl.radio.link import LinkConfig, LinkState, Priority
+from swarmctl.radio.streams import reply_to
 from swarmctl.runtime import run_lockstep
 from swarmctl.sim.usb.backend import SimDongleSpec
 from tests.vehicle.fakes import SafelinkPeer, echo, make_rig, schedulers

@@ -13,8 +13,9 @@ from swarmctl.protocol import CrtpPacket, Port, Rpyt, to_packet
 from swarmctl.protocol.crazyradio import RadioModel
 from swarmctl.radio.crazyradio_link import open_crazyradio_link
 from swarmctl.radio.executors import InlineExecutor
-from swarmctl.radio.link import LinkConfig, LinkState, reply_to
+from swarmctl.radio.link import LinkConfig, LinkState
 from swarmctl.radio.scheduler import open_scheduler
+from swarmctl.radio.streams import reply_to
 from swarmctl.runtime import run_lockstep
 from swarmctl.sim.usb.backend import SimDongleSpec
 from swarmctl.sim.usb.faults import DongleFaults, LinkFaults

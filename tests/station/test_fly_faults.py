@@ -17,7 +17,7 @@ from tests.station.flying import Flight, Truth, fly, standard_script, truth, two
 if TYPE_CHECKING:
     from pathlib import Path
 
-    from swarmctl.radio.link_stats import LinkStatistics
+    from swarmctl.radio.link.stats import LinkStatistics
     from swarmctl.sim.world import SimWorld
     from swarmctl.station import Station
 

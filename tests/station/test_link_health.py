@@ -5,7 +5,7 @@ from __future__ import annotations
 from hypothesis import given
 from hypothesis import strategies as st
 
-from swarmctl.radio.link_stats import LinkCounters
+from swarmctl.radio.link.stats import LinkCounters
 from swarmctl.station.vehicles import link_health
 
 transactions = st.lists(

@@ -27,7 +27,7 @@ from swarmctl.sim.usb.backend import SimDongleSpec, SimUsbBackend
 if TYPE_CHECKING:
     from collections.abc import AsyncIterator, Mapping, Sequence
 
-    from swarmctl.radio.link_config import LinkConfig
+    from swarmctl.radio.link.config import LinkConfig
 
 ECHO = 0xF0  # port 15, channel 0 (link bits masked)
 

@@ -37,9 +37,7 @@ if TYPE_CHECKING:
         open_crazyradio,
     )
     from swarmctl.radio.executors import InlineExecutor, LoopClock
-    from swarmctl.radio.link import VehicleLink
-    from swarmctl.radio.link_config import LinkConfig, LinkState, Priority
-    from swarmctl.radio.link_stats import LinkStatistics
+    from swarmctl.radio.link import LinkConfig, LinkState, LinkStatistics, Priority, VehicleLink
     from swarmctl.radio.scan import ScanHit, ScanProgress, scan_channels
     from swarmctl.radio.scheduler import RadioScheduler, SchedulerStatistics, open_scheduler
     from swarmctl.radio.setup import open_schedulers, vehicle_targets
@@ -59,9 +57,10 @@ _HOMES = {
         "swarmctl.radio.base",
     ),
     **dict.fromkeys(("InlineExecutor", "LoopClock"), "swarmctl.radio.executors"),
-    "VehicleLink": "swarmctl.radio.link",
-    **dict.fromkeys(("LinkConfig", "LinkState", "Priority"), "swarmctl.radio.link_config"),
-    "LinkStatistics": "swarmctl.radio.link_stats",
+    **dict.fromkeys(
+        ("LinkConfig", "LinkState", "LinkStatistics", "Priority", "VehicleLink"),
+        "swarmctl.radio.link",
+    ),
     **dict.fromkeys(("ScanHit", "ScanProgress", "scan_channels"), "swarmctl.radio.scan"),
     **dict.fromkeys(
         ("RadioScheduler", "SchedulerStatistics", "open_scheduler"), "swarmctl.radio.scheduler"

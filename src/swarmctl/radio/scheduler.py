@@ -36,7 +36,7 @@ from typing import TYPE_CHECKING
 from swarmctl.errors import DecodeError, RadioError, RadioUnplugged, SwarmctlError
 from swarmctl.radio.base import RadioTarget
 from swarmctl.radio.link import VehicleLink
-from swarmctl.radio.link_config import JobKind, LinkConfig, Priority
+from swarmctl.radio.link.config import JobKind, LinkConfig, Priority
 from swarmctl.radio.service_order import Broadcast, ServiceOrder
 from swarmctl.radio.stopping import StopReport, send_stop
 from swarmctl.runtime.service import STATUS_IGNORED, run_service
@@ -47,7 +47,7 @@ if TYPE_CHECKING:
     from swarmctl.model import DataRate
     from swarmctl.protocol import CrtpPacket
     from swarmctl.radio.base import Ack, RadioLink, RadioStatistics
-    from swarmctl.radio.link_stats import LinkStatistics
+    from swarmctl.radio.link.stats import LinkStatistics
     from swarmctl.runtime.service import ServiceStatus
 
 __all__ = ["RadioScheduler", "SchedulerStatistics", "StopReport", "open_scheduler"]

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from swarmctl.radio.link_config import Priority
+from swarmctl.radio.link.config import Priority
 
 if TYPE_CHECKING:
     import asyncio

@@ -20,7 +20,7 @@ if TYPE_CHECKING:
 
     from swarmctl.config.schema import StationConfig
     from swarmctl.radio.executors import InlineExecutor
-    from swarmctl.radio.link_config import LinkConfig
+    from swarmctl.radio.link.config import LinkConfig
 
 __all__ = ["open_schedulers", "vehicle_targets"]
 

@@ -24,8 +24,7 @@ from swarmctl.vehicle.telemetry import open_telemetry
 
 if TYPE_CHECKING:
     from swarmctl.config.schema import VehicleConfig
-    from swarmctl.radio.link import VehicleLink
-    from swarmctl.radio.link_stats import LinkCounters
+    from swarmctl.radio.link import LinkCounters, VehicleLink
     from swarmctl.vehicle.telemetry import Telemetry, TelemetrySample
     from swarmctl.vehicle.toc_cache import TocCache
 

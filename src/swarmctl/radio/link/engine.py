@@ -1,8 +1,12 @@
 """The state machine behind one ``VehicleLink``: queues, safelink, connect/lost, downlink routing.
 
-Pure bookkeeping with ``now`` arguments — no IO, no sleeping. The ``VehicleLink`` facade puts
-work in; the dongle's ``RadioScheduler`` asks ``level``/``hungry``/``poll_due`` to pick a link,
-then ``take_job`` → ``wire`` → (transaction) → ``settle``.
+Synchronous bookkeeping with ``now`` arguments: no IO, no clock, nothing awaited. It is not
+sans-IO in h11's sense, though: it holds the asyncio objects its users wait on and settles them
+itself — a job's ``done`` future, a request's reply future, the ``changed`` event, the downlink
+``PacketStream`` queues — so it needs a running event loop and lives in ``radio``, not in
+``protocol``. The ``VehicleLink`` facade puts work in; the dongle's ``RadioScheduler`` asks
+``level``/``hungry``/``poll_due`` to pick a link, then ``take_job`` → ``wire`` →
+(transaction) → ``settle``.
 
 Safelink (crtp.md §2.5): one ``HostSafelink`` per engine, i.e. per (dongle, address). The packet
 a failed transaction leaves *in flight* must go again with the same bits before anything new;
@@ -23,8 +27,8 @@ from typing import TYPE_CHECKING
 from swarmctl.errors import DecodeError, LinkLost, SwarmctlError
 from swarmctl.protocol import SAFELINK_ENABLE, CrtpPacket, HostSafelink, stamp_link_bits
 from swarmctl.protocol.packet import NULL_HEADER, NULL_PACKET
-from swarmctl.radio.link_config import POLL_LEVEL, JobKind, LinkConfig, LinkState, Priority
-from swarmctl.radio.link_stats import LinkCounters
+from swarmctl.radio.link.config import POLL_LEVEL, JobKind, LinkConfig, LinkState, Priority
+from swarmctl.radio.link.stats import LinkCounters
 from swarmctl.radio.streams import PacketStream
 
 if TYPE_CHECKING:

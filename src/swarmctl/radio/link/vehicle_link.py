@@ -5,7 +5,7 @@ in — ``set_setpoint`` (newest wins, never a backlog), ``send_nowait``/``send``
 by ``Priority``), ``request`` (send and wait for the matching reply, resending on timeout as
 cflib does, crtp.md §2.5) — and takes downlink out — ``receive`` / ``async for`` /
 ``subscribe(port, channel)``. The dongle's ``RadioScheduler`` decides when each piece goes on
-the air, through the link's ``engine`` (``swarmctl.radio.link_engine``).
+the air, through the link's ``engine`` (``swarmctl.radio.link.engine``).
 
 Stale-ack protection has two layers. The backend drains the dongle after any failed
 transaction before it aims anywhere (``radio.base``), and every ack payload is checked against
@@ -25,18 +25,18 @@ import asyncio
 from typing import TYPE_CHECKING
 
 from swarmctl.errors import RadioTimeout
-from swarmctl.radio.link_config import LinkConfig, LinkState, Priority
-from swarmctl.radio.link_engine import LinkEngine, Waiter
-from swarmctl.radio.streams import PacketStream, reply_to
+from swarmctl.radio.link.config import LinkConfig, LinkState, Priority
+from swarmctl.radio.link.engine import LinkEngine, Waiter
+from swarmctl.radio.streams import PacketStream
 
 if TYPE_CHECKING:
     from collections.abc import AsyncIterator, Callable
 
     from swarmctl.protocol import CrtpPacket, Port
     from swarmctl.radio.base import RadioTarget
-    from swarmctl.radio.link_stats import LinkStatistics
+    from swarmctl.radio.link.stats import LinkStatistics
 
-__all__ = ["LinkConfig", "LinkState", "Priority", "VehicleLink", "reply_to"]
+__all__ = ["VehicleLink"]
 
 
 class VehicleLink:
