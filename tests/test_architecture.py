@@ -1,8 +1,9 @@
 """Architecture rules checked mechanically with ``ast`` (design.md lessons 1, 2, 4, 8, 12).
 
-Pure packages may not import IO, time or concurrency modules; each piece of the outside world
-has exactly one importer. The rules name modules by dotted prefix; modules that do not exist yet
-are simply not checked.
+Pure packages may not import IO, time or concurrency modules, except in their named IO shells;
+each piece of the outside world has exactly one importer. The rules name modules by dotted
+prefix; modules that do not exist yet are simply not checked. Which package may import which
+is the import-linter ``layers`` contract in pyproject.toml (``lint-imports``), not this file.
 """
 
 from __future__ import annotations
@@ -14,52 +15,42 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 
-#: Sans-IO code: bytes, values and ``now`` only.
-PURE_PREFIXES = (
+#: Sans-IO packages: bytes, values and ``now`` only, in every module but the IO shells below.
+PURE_PACKAGES = (
     "swarmctl.protocol",
     "swarmctl.control",
     "swarmctl.flight",
-    "swarmctl.mocap.codec",  # the package and its private modules
-    "swarmctl.mocap.frames",
-    "swarmctl.mocap.bodies",
-    "swarmctl.mocap.session",  # one client connection's logic, sans-IO
-    "swarmctl.sim.vrpn_reports",  # what the simulated VRPN server says each tick
-    "swarmctl.radio.budget",  # the radio budget estimate is arithmetic over a config
-    "swarmctl.config.profiles",
-    # the simulated dongle's firmware, radio, timing and fault models take ``now`` arguments;
-    # only sim/usb/backend.py (the pyusb backend) touches pyusb, a lock and the clock
-    "swarmctl.sim.usb.descriptors",
-    "swarmctl.sim.usb.dongle",
-    "swarmctl.sim.usb.faults",
-    "swarmctl.sim.usb.radio",
-    "swarmctl.sim.usb.timing",
-    "swarmctl.sim.dynamics",
-    "swarmctl.sim.onboard",
-    # the rest of the simulated vehicle (physics, firmware control, supervisor, numba glue):
-    # time is the ``now``/``t`` argument everywhere
-    "swarmctl.sim.boot",
-    "swarmctl.sim.estimator",
-    "swarmctl.sim.jit",
-    "swarmctl.sim.kernel_params",
-    "swarmctl.sim.kernels",
-    "swarmctl.sim.params",
-    "swarmctl.sim.state",
-    "swarmctl.sim.supervisor",
-    "swarmctl.sim.swarm",
-    "swarmctl.sim.telemetry",
-    "swarmctl.sim.firmware",  # the simulated firmware's services: ``now`` only
-    "swarmctl.sim.fleet",
+    "swarmctl.core",
+    "swarmctl.mocap",
+    "swarmctl.sim",
+    "swarmctl.scripts",
+    "swarmctl.report",
+    "swarmctl.recording",
+    "swarmctl.config",
+    "swarmctl.lab",
     "swarmctl.model",
     "swarmctl.errors",
+    "swarmctl.commands",
     "swarmctl.lazy",
-    # scripted flights and flight reports: arithmetic over records and times
-    "swarmctl.scripts.schema",
-    "swarmctl.scripts.hand",
-    "swarmctl.scripts.expectations",
-    "swarmctl.report.metrics",
-    "swarmctl.report.analysis",
-    # classroom exercises: numpy maths, randomness from an injected Generator
-    "swarmctl.lab",
+    "swarmctl.radio.budget",
+)
+#: The modules of a pure package that do its IO; everything else there is pure.
+IO_SHELLS = (
+    "swarmctl.mocap.client",  # the asyncio VRPN client and its sockets
+    "swarmctl.mocap.feed",
+    "swarmctl.mocap.transports",
+    "swarmctl.sim.clock",  # the wall clock the simulated dongles run on (a lock, a thread)
+    "swarmctl.sim.radios",  # the real driver over simulated dongles
+    "swarmctl.sim.shim",  # sim exec: other programs' pyusb pointed at simulated dongles
+    "swarmctl.sim.usb.backend",  # the pyusb backend
+    "swarmctl.sim.vrpn_server",  # the asyncio VRPN server
+    "swarmctl.sim.world",  # opens the two above
+    "swarmctl.scripts.loader",  # YAML files
+    "swarmctl.scripts.runner",  # drives a running station
+    "swarmctl.report.log",  # CSV files
+    "swarmctl.report.plots",  # matplotlib
+    "swarmctl.recording.csv_sink",  # the asyncio CSV writer
+    "swarmctl.config.loader",  # YAML files
 )
 BANNED_IN_PURE = (
     "asyncio",
@@ -126,9 +117,17 @@ def test_there_are_modules_to_check() -> None:
     assert len(MODULES) >= 5
 
 
+@pytest.mark.parametrize("shell", IO_SHELLS)
+def test_each_io_shell_is_a_module_of_a_pure_package(shell: str) -> None:
+    assert any(_matches(module, shell) for module, _ in MODULES), f"{shell} does not exist"
+    assert any(_matches(shell, p) for p in PURE_PACKAGES), f"{shell} is in no pure package"
+
+
 @pytest.mark.parametrize(("module", "tree"), MODULES, ids=[m for m, _ in MODULES])
 def test_pure_packages_do_no_io(module: str, tree: ast.Module) -> None:
-    if not any(_matches(module, p) for p in PURE_PREFIXES):
+    if not any(_matches(module, p) for p in PURE_PACKAGES):
+        return
+    if any(_matches(module, shell) for shell in IO_SHELLS):
         return
     bad = sorted(
         name for name in _imports(tree) if any(_matches(name, banned) for banned in BANNED_IN_PURE)
