@@ -80,6 +80,7 @@ def architecture_rules(path: Path = ARCHITECTURE_TEST) -> dict[str, object]:
     wanted = {"PURE_PACKAGES", "IO_SHELLS", "BANNED_IN_PURE", "SOLE_IMPORTERS"}
     found: dict[str, object] = {}
     for node in ast.parse(path.read_text(encoding="utf-8")).body:
+        target: ast.expr
         if isinstance(node, ast.AnnAssign) and node.value is not None:
             target, value = node.target, node.value
         elif isinstance(node, ast.Assign) and len(node.targets) == 1:
