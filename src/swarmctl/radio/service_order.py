@@ -22,6 +22,14 @@ if TYPE_CHECKING:
 
 __all__ = ["Broadcast", "ServiceOrder"]
 
+# Plain ints: compared several times per link before every transaction. ``choose`` over 10
+# saturated links takes 15 µs with them and 32 µs with ``Priority`` members (best of 60 runs of
+# tools/bench/bench_link_pick.py each way), at up to ~1400 transactions/s per dongle.
+_EMERGENCY, _SETPOINT, _NORMAL = (
+    int(Priority.EMERGENCY),
+    int(Priority.SETPOINT),
+    int(Priority.NORMAL),
+)
 _INF = float("inf")
 
 
@@ -56,7 +64,7 @@ class ServiceOrder:
 
     def choose(self, now: float, head: Broadcast | None) -> VehicleLink | Broadcast | None:
         """The next link or broadcast (``head`` = the oldest waiting one), or None: idle."""
-        if head is not None and head.priority == Priority.EMERGENCY:
+        if head is not None and head.priority == _EMERGENCY:
             return head
         # One pass for the levels, the first emergency and the most overdue keep-alive: this
         # runs before every transaction, so it avoids the intermediate lists.
@@ -68,7 +76,7 @@ class ServiceOrder:
             engine = link.engine
             level = engine.level(now)
             levels.append(level)
-            if level == Priority.EMERGENCY and emergency is None:
+            if level == _EMERGENCY and emergency is None:
                 emergency = link
             due = engine.keepalive_due()
             if due <= overdue_at:
@@ -79,9 +87,9 @@ class ServiceOrder:
             return overdue
         best: VehicleLink | None = None
         best_rank = (_INF, 0.0)
-        if Priority.SETPOINT in levels:
+        if _SETPOINT in levels:
             for link, level in zip(links, levels, strict=True):
-                if level == Priority.SETPOINT:
+                if level == _SETPOINT:
                     rank = link.engine.setpoint_rank()
                     if rank < best_rank:
                         best, best_rank = link, rank
@@ -92,7 +100,7 @@ class ServiceOrder:
         # Param/log traffic and the polls that fetch its replies share one rotation: a vehicle
         # waiting for a reply must not starve behind another one's long queue.
         busy = [
-            level == Priority.NORMAL or (link.ready and link.engine.hungry(now))
+            level == _NORMAL or (link.ready and link.engine.hungry(now))
             for link, level in zip(links, levels, strict=True)
         ]
         if any(busy):

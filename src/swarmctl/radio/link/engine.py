@@ -40,6 +40,14 @@ __all__ = ["Job", "LinkEngine", "Waiter"]
 
 _log = logging.getLogger("swarmctl.radio")
 _INF = float("inf")
+# Plain ints: ``level`` is asked of every link before every transaction. With them it takes
+# 0.7 µs a call, with ``Priority`` members 1.6 µs (a class look-up per read on Python 3.11;
+# best of 60 runs of tools/bench/bench_link_pick.py each way).
+_EMERGENCY, _SETPOINT, _NORMAL = (
+    int(Priority.EMERGENCY),
+    int(Priority.SETPOINT),
+    int(Priority.NORMAL),
+)
 #: A vehicle whose last setpoint went out this recently counts as streaming (2.5 ticks at 100 Hz).
 _STREAMING_S = 0.025
 
@@ -155,12 +163,12 @@ class LinkEngine:
         if state is LinkState.CONNECTING:
             return Priority.NORMAL
         queues = self.queues
-        if queues[Priority.EMERGENCY]:
+        if queues[_EMERGENCY]:
             return Priority.EMERGENCY
         best = self.current.priority if self.current is not None else POLL_LEVEL + 1
-        if best > Priority.SETPOINT and (self.setpoint is not None or queues[Priority.SETPOINT]):
+        if best > _SETPOINT and (self.setpoint is not None or queues[_SETPOINT]):
             return Priority.SETPOINT
-        if best > Priority.NORMAL and queues[Priority.NORMAL]:
+        if best > _NORMAL and queues[_NORMAL]:
             return Priority.NORMAL
         return best if best < POLL_LEVEL else None
 
