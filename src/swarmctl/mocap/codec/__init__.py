@@ -3,20 +3,20 @@
 VRPN has no Python package, so we speak it ourselves (vrpn.md). The codec is layered, each
 layer usable on its own and none doing any IO:
 
-1. **Records** (``codec_wire``, ``codec_payloads``): :class:`Cookie`, :class:`Message` (the
+1. **Records** (``_wire``, ``_payloads``): :class:`Cookie`, :class:`Message` (the
    24-byte header plus payload), :class:`LobRequest`, and the payloads — :class:`NamePayload`
    (sender/type descriptions), :class:`UdpHostPayload`, :class:`LogNamesPayload`,
    :class:`PosQuatPayload`, :class:`VelocityPayload`, :class:`AccelerationPayload`,
    :class:`TextPayload`. Frozen dataclasses with ``encode()``/``decode()``.
-2. **Framing** (``codec_stream``): :class:`StreamDecoder` for TCP (any split, bounded buffer,
+2. **Framing** (``_stream``): :class:`StreamDecoder` for TCP (any split, bounded buffer,
    broken for good after a framing error), :func:`decode_datagram` for UDP (both also return
    lightweight :data:`Frame` tuples: ``feed_frames``/:func:`split_datagram`),
    :class:`MessageEncoder` (per-transport sequence numbers) and :class:`DatagramPacker`.
-3. **Connection** (``codec_endpoint``, ``codec_events``): :class:`VrpnEndpoint`, the per-
+3. **Connection** (``_endpoint``, ``_events``): :class:`VrpnEndpoint`, the per-
    connection state machine that resolves the peer's ids to names and turns messages into
    events such as :class:`TrackerReport`, and queues our own descriptions, reports and pongs.
-   It composes an :class:`IncomingRouter` (``codec_router``: the peer's name tables) and an
-   :class:`OutgoingQueue` (``codec_outbox``: our names, sequence counters, output buffers).
+   It composes an :class:`IncomingRouter` (``_router``: the peer's name tables) and an
+   :class:`OutgoingQueue` (``_outbox``: our names, sequence counters, output buffers).
 
 Typical client loop (``tcp://`` mode)::
 
