@@ -50,7 +50,10 @@ IO_SHELLS = (
     "swarmctl.report.log",  # CSV files
     "swarmctl.report.plots",  # matplotlib
     "swarmctl.recording.csv_sink",  # the asyncio CSV writer
+    "swarmctl.recording.line_file",  # the flight's files
+    "swarmctl.recording.preflight",  # the log directory: writable, room for the flight
     "swarmctl.config.loader",  # YAML files
+    "swarmctl.config.files",
 )
 BANNED_IN_PURE = (
     "asyncio",
