@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from swarmctl.radio.link_stats import LinkCounters
+from swarmctl.radio.link.stats import LinkCounters
 from swarmctl.radio.saturation import (
     SaturationWatch,
     WatchedLink,

@@ -7,7 +7,7 @@ from types import SimpleNamespace
 from typing import Any
 
 from swarmctl.config import load
-from swarmctl.radio.link_stats import LinkCounters
+from swarmctl.radio.link.stats import LinkCounters
 from swarmctl.station.control_loop import ControlLoop
 from swarmctl.station.vehicles import VehicleRuntime
 from tests.station.test_control_loop import CONFIG, FakeLink, FakeMocap, FakeTelemetry, _pose
