@@ -70,3 +70,16 @@ def test_an_immediate_quit_stops_at_once() -> None:
     operator = Operator(NAMES)
     operator.apply(cmd.Quit(immediate=True), None)
     assert operator.quit is QuitMode.NOW
+
+
+def test_once_quitting_only_land_stop_select_and_quit_act() -> None:
+    operator = Operator(["cf1", "cf2"])
+    operator.apply(cmd.Quit(), None)
+    for command in (cmd.Takeoff(), cmd.GoTo(0.0, 0.0, 1.0), cmd.Nudge(dz=0.1), cmd.ToggleFollow()):
+        refused = operator.apply(command, (0.0, 0.0, 1.0))
+        assert refused.broadcast is None
+        assert refused.events == ()
+        assert refused.notes == (f"quitting: {type(command).__name__} refused",)
+    assert operator.apply(cmd.Land(), None).broadcast is not None
+    assert operator.apply(cmd.Select(2), None).notes == ("keys act on cf2",)
+    assert operator.apply(cmd.EmergencyStop(), None).events == ((1, ev.EmergencyStop()),)

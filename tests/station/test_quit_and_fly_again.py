@@ -133,8 +133,8 @@ def test_stopping_in_the_air_latches_the_simulated_firmware_until_power_cycled(
     async def try_to_take_off(station: Station) -> None:
         await until(
             station,
-            lambda s: all(v.link == "ready" and v.progress == "" for v in s.vehicles),
-            "connected",
+            lambda s: all(v.link == "ready" and "locked" in v.progress for v in s.vehicles),
+            "connected, and shown as locked",
         )
         await asyncio.sleep(0.5)
         await station.commands.put(cmd.Takeoff())
@@ -186,3 +186,26 @@ def test_a_quit_is_bounded_by_quit_timeout_s_then_the_motors_stop(tmp_path: Path
     assert stop.plan.latched == ("cf1",)  # cf2 had landed and is on another channel
     assert supervisor[0] == ["Locked", supervisor[0][1]]
     assert supervisor[0][1] != "Locked"
+
+
+def test_a_take_off_during_a_quits_landing_is_refused_and_the_landing_completes(
+    tmp_path: Path,
+) -> None:
+    async def quit_then_take_off(station: Station) -> None:
+        await until_ready(station)
+        await station.commands.put(cmd.Takeoff())
+        await until(station, in_state("HOVER"), "all hovering")
+        await station.commands.put(cmd.Quit())
+        await asyncio.sleep(0.3)  # landing: a scripted take-off step arrives
+        await station.commands.put(cmd.Takeoff())
+
+    results, notes, _supervisor = fly_in_one_world(
+        loads(TWO_DONGLES_TWO_VEHICLES.replace("FAULTS", "[]"), "two.yaml"),
+        tmp_path,
+        [quit_then_take_off],
+    )
+    assert "info: quitting: Takeoff refused" in notes[0]
+    assert results[0].final_states == {"cf1": "GROUNDED", "cf2": "GROUNDED"}
+    stop = results[0].safety_stop
+    assert stop is not None
+    assert not stop.plan.needed

@@ -16,7 +16,8 @@ Each turn picks one thing to put on the air, in this order:
 
 When the dongle cannot carry every setpoint every tick, each vehicle simply gets fewer — evenly,
 because the oldest pending setpoint goes first — and the shortfall is explicit: per-vehicle
-``setpoint_rate_hz`` against ``setpoint_submit_hz`` in ``statistics()``, plus a logged warning.
+``setpoint_rate_hz`` against ``setpoint_submit_hz`` in ``statistics()`` (the station turns it
+into an alert that says whether the dongle or the station is the bottleneck).
 
 A lost vehicle never blocks the others: failed packets are retried on that vehicle's next turn,
 not in a loop. An unplugged dongle (``RadioUnplugged``) ends ``run()`` *normally* — its links go
@@ -36,9 +37,10 @@ from typing import TYPE_CHECKING
 from swarmctl.errors import DecodeError, RadioError, RadioUnplugged, SwarmctlError
 from swarmctl.radio.base import RadioTarget
 from swarmctl.radio.link import VehicleLink
-from swarmctl.radio.link_config import JobKind, LinkConfig, Priority
+from swarmctl.radio.link.config import JobKind, LinkConfig, Priority
 from swarmctl.radio.service_order import Broadcast, ServiceOrder
 from swarmctl.radio.stopping import StopProgress, StopReport, pipe_of, send_stop
+from swarmctl.runtime.service import STATUS_IGNORED, run_service
 
 if TYPE_CHECKING:
     from collections.abc import AsyncIterator, Callable, Collection, Mapping
@@ -46,8 +48,9 @@ if TYPE_CHECKING:
     from swarmctl.model import DataRate
     from swarmctl.protocol import CrtpPacket
     from swarmctl.radio.base import Ack, RadioLink, RadioStatistics
-    from swarmctl.radio.link_stats import LinkStatistics
+    from swarmctl.radio.link.stats import LinkStatistics
     from swarmctl.radio.stopping import Pipe
+    from swarmctl.runtime.service import ServiceStatus
 
 __all__ = ["RadioScheduler", "SchedulerStatistics", "StopReport", "open_scheduler"]
 
@@ -209,8 +212,10 @@ class RadioScheduler:
 
     # -- the owner loop ----------------------------------------------------------------------
 
-    async def run(self) -> None:
+    async def run(self, status: ServiceStatus = STATUS_IGNORED) -> None:
         """Serve the dongle until ``close()`` or until it is unplugged (then return normally).
+
+        ``status.started()`` is called once the scheduler is running (see ``run_service``).
 
         Raises:
             RadioError: when called while already running.
@@ -218,6 +223,7 @@ class RadioScheduler:
         if self._running:
             raise RadioError(f"Crazyradio {self.radio.info.index}: scheduler already running")
         self._running, self._started_at = True, self._clock()
+        status.started()
         ending: SwarmctlError = RadioError(f"radio {self.radio.info.index}: scheduler closed")
         try:
             while not self._closing:
@@ -311,7 +317,9 @@ class RadioScheduler:
                 rate_hz, submit_hz = counters.setpoint_rates(self._clock())
                 if rate_hz < 0.9 * submit_hz:
                     self._warned_at = now
-                    _log.warning(
+                    # Debug only: the station raises the operator's alert, with its cause
+                    # and repeats counted (``radio.saturation``, ``swarmctl.alerts``).
+                    _log.debug(
                         "radio %d saturated: %s gets %.0f of %.0f setpoints/s",
                         self.radio.info.index, link.name, rate_hz, submit_hz,
                     )  # fmt: skip
@@ -419,18 +427,12 @@ async def open_scheduler(
 ) -> AsyncIterator[RadioScheduler]:
     """``async with open_scheduler(radio, {name: target}) as sched``: run a scheduler meanwhile.
 
-    The scheduler's ``run()`` is a child of a TaskGroup opened here (design.md lesson 8); on
-    exit it is closed and awaited. An exception from the body propagates unchanged.
+    The scheduler's ``run()`` is a service of :func:`~swarmctl.runtime.service.run_service`
+    (design.md lesson 8): on exit it is closed and awaited; an exception from the body
+    propagates unchanged, one from ``run()`` is raised in its place.
     """
     scheduler = RadioScheduler(radio, vehicles, clock=clock, config=config)
-    failure: BaseException | None = None
-    async with asyncio.TaskGroup() as group:
-        group.create_task(scheduler.run())
-        try:
-            yield scheduler
-        except BaseException as exc:  # noqa: BLE001 - re-raised below, outside the TaskGroup
-            failure = exc
-        finally:
-            scheduler.close()
-    if failure is not None:
-        raise failure
+    async with run_service(
+        scheduler.run, name=f"radio {radio.info.index} scheduler", stop=scheduler.close
+    ):
+        yield scheduler

@@ -28,7 +28,7 @@ from swarmctl.protocol import (
     to_packet,
 )
 from swarmctl.radio.base import RadioTarget
-from swarmctl.radio.link_config import LinkState
+from swarmctl.radio.link.config import LinkState
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Collection, Sequence

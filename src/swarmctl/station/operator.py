@@ -23,6 +23,10 @@ if TYPE_CHECKING:
 __all__ = ["Decision", "Operator", "QuitMode"]
 
 
+#: What still acts once a quit has begun: landing, stopping and selecting.
+_WHILE_QUITTING = (cmd.Land, cmd.EmergencyStop, cmd.Quit, cmd.Select)
+
+
 class QuitMode(enum.Enum):
     """How far the operator has asked the station to go towards exiting."""
 
@@ -77,6 +81,9 @@ class Operator:
 
     def apply(self, command: cmd.Command, leader: Vec3 | None) -> Decision:
         """Decide what ``command`` does now; ``leader`` is the leader body's position."""
+        if self.quit is not QuitMode.RUNNING and not isinstance(command, _WHILE_QUITTING):
+            # A take-off (or a move) during a quit's landing would fly a vehicle up again.
+            return Decision(notes=(f"quitting: {type(command).__name__} refused",))
         if isinstance(command, cmd.Takeoff):
             return self._decide(command.vehicle, ev.Takeoff())
         if isinstance(command, cmd.Land):

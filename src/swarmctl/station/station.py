@@ -198,6 +198,7 @@ class Station:
                     for extra in self.extras:
                         group.create_task(extra(self))
                     group.create_task(self._finish_when_done())
+                    group.create_task(self._alert_when_recording_fails(control))
             except* _Finished:
                 pass
             finally:
@@ -206,6 +207,7 @@ class Station:
                 report = await stop_and_record(control, radios, self._flew)
                 self._stop_report = report
                 reports.extend(report.dongles)
+                control.flush_alerts(asyncio.get_running_loop().time())
                 self._publish(control)
                 self.done.set()
                 if report.interruptions:
@@ -265,6 +267,21 @@ class Station:
             self.done.set()
 
         self._quit_deadline = asyncio.get_running_loop().call_later(limit, expired)
+
+    async def _alert_when_recording_fails(self, control: ControlLoop) -> None:
+        """One alert when the flight log stops being written; the flight itself goes on."""
+        if self.sink is None:
+            return
+        failed = asyncio.Event()
+        self.sink.on_error = lambda _error: failed.set()
+        if self.sink.statistics().error is None:
+            await failed.wait()
+        error = self.sink.statistics().error
+        control.alert(
+            asyncio.get_running_loop().time(),
+            "error",
+            f"{error}: recording stopped, flying on; the events go to stderr at exit",
+        )
 
     async def _finish_when_done(self) -> None:
         await self.done.wait()
@@ -326,6 +343,9 @@ class Station:
         Take-off goes vehicle by vehicle through the readiness rule; follow on/off also sets
         the operator's follow state, so ``f`` afterwards toggles from what is really flying.
         """
+        quitting = self.operator.quit is not QuitMode.RUNNING
+        if quitting and isinstance(event, ev.Takeoff | ev.FollowOn | ev.GoTo):
+            return  # a take-off gesture during a quit's landing must not fly anyone up again
         if isinstance(event, ev.FollowOn | ev.FollowOff):
             self.operator.follow = isinstance(event, ev.FollowOn)
         if isinstance(event, ev.Takeoff):

@@ -1,8 +1,12 @@
 """The state machine behind one ``VehicleLink``: queues, safelink, connect/lost, downlink routing.
 
-Pure bookkeeping with ``now`` arguments — no IO, no sleeping. The ``VehicleLink`` facade puts
-work in; the dongle's ``RadioScheduler`` asks ``level``/``hungry``/``poll_due`` to pick a link,
-then ``take_job`` → ``wire`` → (transaction) → ``settle``.
+Synchronous bookkeeping with ``now`` arguments: no IO, no clock, nothing awaited. It is not
+sans-IO in h11's sense, though: it holds the asyncio objects its users wait on and settles them
+itself — a job's ``done`` future, a request's reply future, the ``changed`` event, the downlink
+``PacketStream`` queues — so it needs a running event loop and lives in ``radio``, not in
+``protocol``. The ``VehicleLink`` facade puts work in; the dongle's ``RadioScheduler`` asks
+``level``/``hungry``/``poll_due`` to pick a link, then ``take_job`` → ``wire`` →
+(transaction) → ``settle``.
 
 Safelink (crtp.md §2.5): one ``HostSafelink`` per engine, i.e. per (dongle, address). The packet
 a failed transaction leaves *in flight* must go again with the same bits before anything new;
@@ -23,8 +27,8 @@ from typing import TYPE_CHECKING
 from swarmctl.errors import DecodeError, LinkLost, SwarmctlError
 from swarmctl.protocol import SAFELINK_ENABLE, CrtpPacket, HostSafelink, stamp_link_bits
 from swarmctl.protocol.packet import NULL_HEADER, NULL_PACKET
-from swarmctl.radio.link_config import POLL_LEVEL, JobKind, LinkConfig, LinkState, Priority
-from swarmctl.radio.link_stats import LinkCounters
+from swarmctl.radio.link.config import POLL_LEVEL, JobKind, LinkConfig, LinkState, Priority
+from swarmctl.radio.link.stats import LinkCounters
 from swarmctl.radio.streams import PacketStream
 
 if TYPE_CHECKING:
@@ -36,6 +40,9 @@ __all__ = ["Job", "LinkEngine", "Waiter"]
 
 _log = logging.getLogger("swarmctl.radio")
 _INF = float("inf")
+# Plain ints: ``level`` is asked of every link before every transaction. With them it takes
+# 0.7 µs a call, with ``Priority`` members 1.6 µs (a class look-up per read on Python 3.11;
+# best of 60 runs of tools/bench/bench_link_pick.py each way).
 _EMERGENCY, _SETPOINT, _NORMAL = (
     int(Priority.EMERGENCY),
     int(Priority.SETPOINT),
@@ -155,7 +162,6 @@ class LinkEngine:
             return None
         if state is LinkState.CONNECTING:
             return Priority.NORMAL
-        # Asked for every link before every transaction: plain-int indices and comparisons.
         queues = self.queues
         if queues[_EMERGENCY]:
             return Priority.EMERGENCY
