@@ -67,7 +67,23 @@ def test_one_is_the_step_test() -> None:
     assert config.flight.takeoff_height_m == 0.5
 
 
-@pytest.mark.parametrize("name", ["one.yaml", "four.yaml"])
+def test_rig10_is_the_cflib_swarm_test_rig() -> None:
+    config = load(CONFIGS / "rig10.yaml")
+    assert [r.index for r in config.radios] == [0]
+    assert [v.name for v in config.vehicles] == [f"cf{i}" for i in range(1, 11)]
+    assert [str(v.uri) for v in config.vehicles] == [
+        f"radio://0/42/2M/E7E7E742{i:02X}" for i in range(1, 11)
+    ]
+    assert str(config.vehicle("cf10").uri) == "radio://0/42/2M/E7E7E7420A"
+    assert [v.name for v in config.vehicles_on(0)] == [v.name for v in config.vehicles]
+    starts = [v.start for v in config.vehicles]
+    assert len(set(starts)) == 10
+    assert all(config.flight.geofence.contains((x, y, 0.5)) for x, y, _z in starts)
+    assert (config.mocap.host, config.mocap.port) == ("127.0.0.1", 3883)
+    assert config.sim.faults == ()
+
+
+@pytest.mark.parametrize("name", ["one.yaml", "four.yaml", "rig10.yaml"])
 def test_shipped_configs_document_every_section(name: str) -> None:
     text = (CONFIGS / name).read_text(encoding="utf-8")
     for section in ("radios:", "mocap:", "control:", "vehicles:", "flight:", "sim:"):
