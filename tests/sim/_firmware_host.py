@@ -78,7 +78,8 @@ class HostLink:
         ack = self.vehicle.on_unicast(self.link.transmit(raw), self.t)
         assert ack is not None, "a Crazyflie always acks"
         payload = self.link.on_ack(ack)
-        if payload is not None and not p.is_empty_ack(payload):
+        # A null-class ack (bare, or the nRF's ``F3 01 rssi``) carries no CRTP packet.
+        if payload and not p.is_null_header(payload[0]):
             reply = p.CrtpPacket.decode(payload)
             if reply.port is p.Port.CONSOLE:
                 self.console.append(reply.data)

@@ -11,14 +11,16 @@ from swarmctl import protocol as p
 from swarmctl.model import DataRate
 from swarmctl.sim.firmware.nrf import NRF_QUEUE_CAPACITY
 from swarmctl.sim.firmware.param_table import FirmwareBuild
+from swarmctl.sim.firmware.nrf import RSSI_SAMPLE
 from swarmctl.sim.firmware.stats import IgnoreReason
 from tests.sim._firmware_host import PIPE, HostLink, make_vehicle, packet
 
 
 def test_every_unicast_packet_is_acked_and_null_pings_get_the_empty_ack() -> None:
     _, vehicle = make_vehicle()
-    assert vehicle.on_unicast(b"\xff", 0.01) == b"\xf3"
-    assert vehicle.on_unicast(b"", 0.02) == b"\xf3"
+    rssi_ack = bytes((0xF3, 0x01, RSSI_SAMPLE))  # RSSI_ACK_PACKET: header, 01, −dBm
+    assert vehicle.on_unicast(b"\xff", 0.01) == rssi_ack
+    assert vehicle.on_unicast(b"", 0.02) == rssi_ack
     assert vehicle.statistics().ignored_for(IgnoreReason.NULL_PACKET) == 1
 
 
@@ -31,9 +33,10 @@ def test_a_reply_arrives_two_packets_after_its_request() -> None:
     for _ in range(NRF_QUEUE_CAPACITY + 1):
         vehicle.on_unicast(b"\xff", 0.02)
     request = p.to_packet(p.VersionRequest(p.VersionCommand.GET_DEVICE_TYPE)).encode()
-    # Without safelink the empty ack alternates F3/F7 (the nRF's down bit still toggles).
-    assert p.is_empty_ack(vehicle.on_unicast(request, 0.03) or b"?")  # preloaded already
-    assert p.is_empty_ack(vehicle.on_unicast(b"\xff", 0.04) or b"?")  # the STM32 hands it …
+    # Without safelink the empty ack alternates F3/F7 (the nRF's down bit still toggles); it
+    # carries the RSSI sample (F3 01 rssi).
+    assert (vehicle.on_unicast(request, 0.03) or b"?")[:2] in (b"\xf3\x01", b"\xf7\x01")
+    assert (vehicle.on_unicast(b"\xff", 0.04) or b"?")[:2] in (b"\xf3\x01", b"\xf7\x01")
     reply = vehicle.on_unicast(b"\xff", 0.05)  # … and the nRF sends it in the next ack
     assert reply is not None
     assert p.CrtpPacket.decode(reply) == p.CrtpPacket(

@@ -62,6 +62,7 @@ def simulated_radios(
     from swarmctl.sim.usb.backend import sim_backend_from_config
 
     fleet = SimFleet.from_config(config, compiled=compiled)
+    fleet.swarm.load_kernel()  # not inside the first packet that reaches a vehicle
     executor: InlineExecutor | None
     if lockstep:
         loop_clock = LoopClock(asyncio.get_running_loop().time)

@@ -128,6 +128,19 @@ class SimSwarm:
         """Simulated time now (s): whole ticks since the start."""
         return self._tick * float(self._p[kp.DT, 0])  # the kernel's own k·dt
 
+    def load_kernel(self) -> None:
+        """Load the physics kernel now, without moving time.
+
+        With ``compiled`` the first kernel call makes numba load its CPU target and the cached
+        machine code: 0.5-2 s. Left to the first :meth:`advance`, that stall lands inside the
+        first radio packet that reaches a vehicle (a real-time program then sees its first
+        reply 1-2 s late). Calling this while the hardware is being built moves it there.
+        """
+        if self._run is None:
+            args = (self._p, self._schedule, self._tables, self._s, self._noise(0), self._tick, 0)
+            self._runner(*args)
+            self._run = entry_point(self._runner, *args)
+
     def advance(self, to_time: float) -> int:
         """Integrate whole ticks up to ``to_time``; returns how many (0 if already past)."""
         target = math.floor(to_time * self.params.physics_rate_hz + 1e-6)

@@ -41,7 +41,7 @@ from swarmctl.sim.firmware.effects import apply_param_effects
 from swarmctl.sim.firmware.hl import HighLevelCommander
 from swarmctl.sim.firmware.localization import Localization
 from swarmctl.sim.firmware.log import LogService
-from swarmctl.sim.firmware.nrf import NrfAction, NrfRadio, SideChannel
+from swarmctl.sim.firmware.nrf import RSSI_SAMPLE, NrfAction, NrfRadio, SideChannel
 from swarmctl.sim.firmware.param_table import FirmwareBuild, param_specs
 from swarmctl.sim.firmware.params import ParamService, ParamStore
 from swarmctl.sim.firmware.platform import PlatformServices, boot_banner, console_packets
@@ -64,7 +64,7 @@ __all__ = ["RADIO_ACTIVITY_TIMEOUT_S", "SimCrazyflie"]
 #: A Crazyflie counts the radio as connected while a packet arrived this recently (§2.4).
 RADIO_ACTIVITY_TIMEOUT_S = 1.0
 #: RSSI the simulated link reports (radio.rssi, −dBm): a strong signal across a room.
-_RSSI = 40.0
+_RSSI = float(RSSI_SAMPLE)
 
 
 class SimCrazyflie:

@@ -7,6 +7,11 @@ move the vehicle to another pipe), the bootloader and power commands (``F3 FE ..
 What the STM32 must do — reboot, power its half off, answer a battery query — comes back as an
 :class:`NrfAction` for the firmware to carry out, because only it holds the physics.
 
+An ack with nothing to carry is not the bare ``F3`` header: the released nRF firmware is built
+with ``RSSI_ACK_PACKET`` and fills it as ``[F3|down, 01, rssi]``, the signal strength (−dBm)
+it sampled on the packet it acks. cflib's radio link statistics read the uplink RSSI from
+exactly these acks.
+
 "One up, one down" (crtp.md §2.4): the STM32 hands one downlink packet to the nRF for every
 radio packet the nRF forwards to it, null pings included; ``stm_exchange`` says whether this
 packet was such a forward. Pure: no time, no IO.
@@ -30,10 +35,22 @@ from swarmctl.protocol import (
 if TYPE_CHECKING:
     from swarmctl.sim.air import RadioPipe
 
-__all__ = ["NRF_QUEUE_CAPACITY", "NrfAction", "NrfRadio", "NrfReception", "SideChannel"]
+__all__ = [
+    "NRF_QUEUE_CAPACITY",
+    "RSSI_SAMPLE",
+    "NrfAction",
+    "NrfRadio",
+    "NrfReception",
+    "SideChannel",
+]
 
 #: Downlink packets the nRF can hold (crtp.md §2.4: 8-deep RX and TX queues).
 NRF_QUEUE_CAPACITY = 8
+#: The nRF's RSSI sample (−dBm) on every packet: a strong signal across a room (the same
+#: figure the ``radio.rssi`` log variable reports).
+RSSI_SAMPLE = 40
+#: Second byte of the RSSI ack (``F3 01 rssi``).
+_RSSI_ACK = 0x01
 #: Highest channel the nRF accepts from radio control (crtp.md §1.5: 2400 + 0..125 MHz).
 _MAX_CHANNEL = 125
 
@@ -97,12 +114,14 @@ class NrfRadio:
 
     Args:
         pipe: the configured channel, data rate and address (restored on every reboot).
+        rssi: the RSSI sample (−dBm) the empty acks carry.
     """
 
-    def __init__(self, pipe: RadioPipe) -> None:
+    def __init__(self, pipe: RadioPipe, *, rssi: int = RSSI_SAMPLE) -> None:
         self._configured = pipe
         self._pipe = pipe
         self._safelink = VehicleSafelink(queue_capacity=NRF_QUEUE_CAPACITY)
+        self._rssi = rssi
 
     @property
     def pipe(self) -> RadioPipe:
@@ -149,13 +168,19 @@ class NrfRadio:
     def receive(self, packet: bytes) -> NrfReception:
         """Handle one unicast packet addressed to this radio."""
         reception = self._safelink.on_unicast(packet)
-        delivered = reception.delivered
+        ack, delivered = self._with_rssi(reception.ack), reception.delivered
         if delivered is None:
             duplicate = bool(packet) and not is_safelink_handshake(packet)
-            return NrfReception(ack=reception.ack, duplicate=duplicate)
+            return NrfReception(ack=ack, duplicate=duplicate)
         if delivered[0] & HEADER_MASK != NULL_HEADER:
-            return NrfReception(ack=reception.ack, crtp=delivered, stm_exchange=True)
-        return self._side_channel(delivered, reception.ack)
+            return NrfReception(ack=ack, crtp=delivered, stm_exchange=True)
+        return self._side_channel(delivered, ack)
+
+    def _with_rssi(self, ack: bytes) -> bytes:
+        """A bare ``F3``/``F7`` empty ack as the nRF sends it: with the RSSI sample."""
+        if len(ack) == 1 and ack[0] & HEADER_MASK == NULL_HEADER:
+            return bytes((ack[0], _RSSI_ACK, self._rssi))
+        return ack
 
     def _side_channel(self, packet: bytes, ack: bytes) -> NrfReception:
         if len(packet) == 1:
