@@ -9,9 +9,8 @@ import pytest
 
 from swarmctl import protocol as p
 from swarmctl.model import DataRate
-from swarmctl.sim.firmware.nrf import NRF_QUEUE_CAPACITY
+from swarmctl.sim.firmware.nrf import NRF_QUEUE_CAPACITY, RSSI_SAMPLE
 from swarmctl.sim.firmware.param_table import FirmwareBuild
-from swarmctl.sim.firmware.nrf import RSSI_SAMPLE
 from swarmctl.sim.firmware.stats import IgnoreReason
 from tests.sim._firmware_host import PIPE, HostLink, make_vehicle, packet
 

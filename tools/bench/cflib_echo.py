@@ -42,9 +42,9 @@ def _echo_round(links: list[Any], seq: int, timeout_s: float = 3.0) -> list[floa
                 continue
             reply = link.receive_packet(0)
             while reply is not None:
-                if (reply.port, reply.channel) == (CRTPPort.LINKCTRL, ECHO) and reply.datat[
-                    :1
-                ] == (seq,):
+                if (reply.port, reply.channel) == (CRTPPort.LINKCTRL, ECHO) and reply.datat[:1] == (
+                    seq,
+                ):
                     answered[link.uri] = time.time() - start
                     break
                 reply = link.receive_packet(0)

@@ -21,8 +21,8 @@ from __future__ import annotations
 
 import enum
 import struct
+from collections import deque
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
 
 from swarmctl.model import DataRate
 from swarmctl.protocol import (
@@ -31,9 +31,13 @@ from swarmctl.protocol import (
     VehicleSafelink,
     is_safelink_handshake,
 )
-
-if TYPE_CHECKING:
-    from swarmctl.sim.air import RadioPipe
+from swarmctl.sim.air import RadioPipe
+from swarmctl.sim.firmware.bootloader import (
+    BOOTLOADER_CHANNEL,
+    BOOTLOADER_DATARATE,
+    bootloader_address,
+    bootloader_answer,
+)
 
 __all__ = [
     "NRF_QUEUE_CAPACITY",
@@ -122,6 +126,10 @@ class NrfRadio:
         self._pipe = pipe
         self._safelink = VehicleSafelink(queue_capacity=NRF_QUEUE_CAPACITY)
         self._rssi = rssi
+        self._in_bootloader = False
+        self._boot_replies: deque[bytes] = deque()
+        self.flash_refusals = 0
+        """Flash writes the bootloader refused (flashing is not simulated)."""
 
     @property
     def pipe(self) -> RadioPipe:
@@ -143,10 +151,23 @@ class NrfRadio:
         """A 6-byte chip address, as the reset-init reply carries (derived from the pipe)."""
         return self._configured.address.to_bytes(6, "little")
 
+    @property
+    def in_bootloader(self) -> bool:
+        """True between a reset into the bootloader and the reset back into the firmware."""
+        return self._in_bootloader
+
     def reset(self) -> None:
-        """Power-on state: safelink off, empty queue, the configured pipe."""
+        """Power-on state: safelink off, empty queue, the configured pipe, the firmware."""
         self._pipe = self._configured
         self._safelink = VehicleSafelink(queue_capacity=NRF_QUEUE_CAPACITY)
+        self._in_bootloader = False
+        self._boot_replies.clear()
+
+    def _enter_bootloader(self) -> None:
+        address = bootloader_address(self.device_address)
+        self._pipe = RadioPipe(BOOTLOADER_CHANNEL, BOOTLOADER_DATARATE, address)
+        self._boot_replies.clear()
+        self._in_bootloader = True
 
     def reconfigure(self, pipe: RadioPipe) -> None:
         """Listen on ``pipe`` from now on and after every reboot (a changed radio config)."""
@@ -167,6 +188,8 @@ class NrfRadio:
 
     def receive(self, packet: bytes) -> NrfReception:
         """Handle one unicast packet addressed to this radio."""
+        if self._in_bootloader:
+            return self._bootloader_mode(packet)
         reception = self._safelink.on_unicast(packet)
         ack, delivered = self._with_rssi(reception.ack), reception.delivered
         if delivered is None:
@@ -175,6 +198,22 @@ class NrfRadio:
         if delivered[0] & HEADER_MASK != NULL_HEADER:
             return NrfReception(ack=ack, crtp=delivered, stm_exchange=True)
         return self._side_channel(delivered, ack)
+
+    def _bootloader_mode(self, packet: bytes) -> NrfReception:
+        """The bootloader: plain ESB (no safelink: a handshake gets no echo, so cflib leaves it
+        off), ``FF``-headed commands only, each ack carrying the next reply or nothing."""
+        # The ack leaves before the packet is handled: a reply rides on the next one.
+        ack = self._boot_replies.popleft() if self._boot_replies else b""
+        if packet and packet[0] & HEADER_MASK == NULL_HEADER and not is_safelink_handshake(packet):
+            answer = bootloader_answer(packet, self.device_address, self.device_address * 2)
+            if answer.reply is not None and len(self._boot_replies) < NRF_QUEUE_CAPACITY:
+                self._boot_replies.append(answer.reply)
+            self.flash_refusals += answer.flash_refused
+            action = NrfAction.REBOOT_FIRMWARE if answer.to_firmware else None
+            return NrfReception(ack=ack, side=SideChannel.BOOTLOADER, action=action)
+        if packet and packet[0] & HEADER_MASK != NULL_HEADER:
+            return NrfReception(ack=ack, crtp=packet)  # the STM32 is not running: dropped
+        return NrfReception(ack=ack)
 
     def _with_rssi(self, ack: bytes) -> bytes:
         """A bare ``F3``/``F7`` empty ack as the nRF sends it: with the RSSI sample."""
@@ -219,8 +258,10 @@ class NrfRadio:
         if command == _CMD_RESET:
             if len(packet) != 4:  # the reset command must be exactly 4 bytes (crtp.md §2.3)
                 return NrfReception(ack=ack, side=SideChannel.MALFORMED)
-            target = NrfAction.REBOOT_FIRMWARE if packet[3] else NrfAction.REBOOT_BOOTLOADER
-            return NrfReception(ack=ack, side=side, action=target)
+            if not packet[3]:
+                self._enter_bootloader()
+                return NrfReception(ack=ack, side=side, action=NrfAction.REBOOT_BOOTLOADER)
+            return NrfReception(ack=ack, side=side, action=NrfAction.REBOOT_FIRMWARE)
         actions = {
             _CMD_ALL_OFF: NrfAction.ALL_OFF,
             _CMD_STM_OFF: NrfAction.STM_OFF,
