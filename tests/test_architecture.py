@@ -75,10 +75,16 @@ BANNED_IN_PURE = (
 
 #: External module → the only module prefixes allowed to import it.
 SOLE_IMPORTERS: dict[str, tuple[str, ...]] = {
-    # sim.shim (sim exec) points other programs' pyusb backend lookups at the simulated dongles
-    "usb": ("swarmctl.radio.crazyradio", "swarmctl.sim.usb.backend", "swarmctl.sim.shim"),
+    # sim.shim (sim exec) points other programs' pyusb backend lookups at the simulated dongles;
+    # sim.remote serves the one world's backend to them over a Unix socket
+    "usb": (
+        "swarmctl.radio.crazyradio",
+        "swarmctl.sim.usb.backend",
+        "swarmctl.sim.shim",
+        "swarmctl.sim.remote",
+    ),
     "libusb_package": ("swarmctl.radio.crazyradio", "swarmctl.sim.shim"),
-    "socket": ("swarmctl.mocap.client", "swarmctl.sim.vrpn_server"),
+    "socket": ("swarmctl.mocap.client", "swarmctl.sim.vrpn_server", "swarmctl.sim.remote"),
     "yaml": ("swarmctl.config.loader", "swarmctl.scripts.loader"),
     "rich": ("swarmctl.ui",),
     "prompt_toolkit": ("swarmctl.ui",),
@@ -87,7 +93,7 @@ SOLE_IMPORTERS: dict[str, tuple[str, ...]] = {
         "swarmctl.radio.crazyradio",
         "swarmctl.sim.usb.backend",
         "swarmctl.sim.clock",
-        "swarmctl.sim.shim",  # the sim exec child runs the simulated world on a daemon thread
+        "swarmctl.sim.remote",  # the world on a daemon thread, a thread per client connection
     ),
     "matplotlib": ("swarmctl.report.plots",),
 }

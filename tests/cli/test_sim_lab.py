@@ -12,6 +12,7 @@ import contextlib
 import json
 import os
 import signal
+import socket
 import subprocess
 import sys
 from pathlib import Path
@@ -29,9 +30,12 @@ SCRIPTS = Path(__file__).resolve().parent / "lab_scripts"
 RIG = [f"radio://0/42/2M/E7E7E742{i:02X}" for i in range(1, 11)]
 
 
-def sim_exec(*command: str | Path, timeout: float = 200.0) -> subprocess.CompletedProcess[str]:
-    """Run ``swarmctl sim exec rig10 --no-vrpn -- COMMAND``; reap its process group always."""
-    words = [sys.executable, "-m", "swarmctl", "sim", "exec", str(RIG10), "--no-vrpn", "--"]
+def sim_exec(
+    *command: str | Path, config: Path = RIG10, vrpn: bool = False, timeout: float = 200.0
+) -> subprocess.CompletedProcess[str]:
+    """Run ``swarmctl sim exec CONFIG [--no-vrpn] -- COMMAND``; reap its process group always."""
+    words = [sys.executable, "-m", "swarmctl", "sim", "exec", str(config)]
+    words += ["--"] if vrpn else ["--no-vrpn", "--"]
     child = subprocess.Popen(
         [*words, *map(str, command)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
@@ -98,3 +102,36 @@ def test_every_echo_comes_back_as_cflib_measures_it(vehicles: int) -> None:
     assert 0 < report["first_max_ms"] < 3000
     assert 0 < report["steady_max_ms"] < 3000
     assert report["steady_mean_ms"] <= report["steady_max_ms"]
+
+
+def _mocap_pose(line: str) -> list[float]:
+    record = json.loads(line)
+    assert record["name"] == "cf1"
+    assert not record["stale"]
+    return [float(v) for v in record["position"]]
+
+
+def _free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
+        probe.bind(("127.0.0.1", 0))
+        port: int = probe.getsockname()[1]
+        return port
+
+
+def test_two_programs_at_once_and_two_in_a_row_share_one_world(tmp_path: Path) -> None:
+    """A cflib script hops cf1 while a mocap monitor watches; a later step reads it again."""
+    config = tmp_path / "rig10.yaml"  # rig10 on a free VRPN port (the machine is shared)
+    text = RIG10.read_text(encoding="utf-8")
+    config.write_text(text.replace(":3883", f":{_free_port()}"), encoding="utf-8")
+    mocap = f"{sys.executable} -m swarmctl mocap {config} --body cf1 --json"
+    move = f"{sys.executable} {SCRIPTS / 'move.py'} {RIG[0]} 0.6"
+    script = f"{mocap} --duration 8 & {move}; wait; {mocap} --duration 0.5"
+    result = sim_exec("sh", "-c", script, config=config, vrpn=True)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "address already in use" not in result.stderr
+    assert _lines(result.stdout, "MOVED") == [[RIG[0]]]
+    during, after = (line for line in result.stdout.splitlines() if line.startswith("{"))
+    watched, later = _mocap_pose(during), _mocap_pose(after)
+    start_x = -1.0  # cf1's start in rig10.yaml
+    assert watched[0] - start_x > 0.05, "the monitor saw the hop move cf1"
+    assert later == pytest.approx(watched, abs=0.01)  # the next step finds it where it landed

@@ -1,11 +1,14 @@
 """``swarmctl sim exec CONFIG -- COMMAND ...``: run a program against the simulated hardware.
 
-COMMAND — a cflib script, cfclient, anything that finds its Crazyradio through pyusb — runs
-unmodified in a child process whose ``PYTHONPATH`` starts with the shim directory
-(``swarmctl.sim.shim``): the child builds CONFIG's simulated dongles and Crazyflies on the wall
-clock, serves the simulated VRPN server on the configured mocap port (``--no-vrpn`` leaves it
-out), and gets the simulated dongles wherever it asks pyusb for a backend. "Test your cflib
-scripts before you fly" (docs/radio.md). The exit code is COMMAND's.
+This process builds CONFIG's simulated world once — dongles and Crazyflies on the wall clock,
+and the simulated VRPN server on the configured mocap port (``--no-vrpn`` leaves it out) — and
+serves the dongles' pyusb backend on a Unix socket in a private directory
+(``swarmctl.sim.remote``). COMMAND — a cflib script, cfclient, a shell script running several
+programs, anything that finds its Crazyradio through pyusb — runs unmodified in a child process
+whose ``PYTHONPATH`` starts with the shim directory (``swarmctl.sim.shim``): every Python process
+it starts gets the simulated dongles wherever it asks pyusb for a backend, all of them the same
+world, which keeps its state from one step of the command to the next. "Test your cflib scripts
+before you fly" (docs/sim.md). The exit code is COMMAND's.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ import argparse
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -28,10 +32,13 @@ __all__ = ["child_environment", "register_exec", "run_exec"]
 EXIT_NOT_FOUND = 127
 
 
-def child_environment(parent: Mapping[str, str], config_path: str, *, vrpn: bool) -> dict[str, str]:
-    """The child's environment: shim and swarmctl first on ``PYTHONPATH``, the config named."""
+def child_environment(
+    parent: Mapping[str, str], config_path: str, *, vrpn: bool, socket: Path | None = None
+) -> dict[str, str]:
+    """The child's environment: shim and swarmctl first on ``PYTHONPATH``, the config named,
+    and the world's backend socket (without one, each child builds a world of its own)."""
     import swarmctl
-    from swarmctl.sim.shim import CONFIG_VARIABLE, SHIM_DIRECTORY, VRPN_VARIABLE
+    from swarmctl.sim.shim import CONFIG_VARIABLE, SHIM_DIRECTORY, SOCKET_VARIABLE, VRPN_VARIABLE
 
     source_root = str(Path(swarmctl.__file__).resolve().parent.parent)
     entries = [str(SHIM_DIRECTORY), source_root]
@@ -42,6 +49,10 @@ def child_environment(parent: Mapping[str, str], config_path: str, *, vrpn: bool
     env["PYTHONPATH"] = os.pathsep.join(entries)
     env[CONFIG_VARIABLE] = str(Path(config_path).resolve())
     env[VRPN_VARIABLE] = "1" if vrpn else "0"
+    if socket is None:
+        env.pop(SOCKET_VARIABLE, None)
+    else:
+        env[SOCKET_VARIABLE] = str(socket)
     return env
 
 
@@ -59,10 +70,12 @@ def run_exec(args: argparse.Namespace) -> int:
 
     Raises:
         ConfigError: the configuration is missing or invalid.
+        MocapError: the VRPN port is taken.
+        SwarmctlError: the simulated world did not start.
     """
     from swarmctl.config import load
 
-    load(args.config)  # fail here, with the usual one-line error, not inside the child
+    config = load(args.config)  # fail here, with the usual one-line error, not in a child
     options, command = _split(args.command)
     unknown = [word for word in options if word != "--no-vrpn"]
     if unknown or not command:
@@ -70,12 +83,22 @@ def run_exec(args: argparse.Namespace) -> int:
         print(f"swarmctl sim exec: error: {problem}", file=sys.stderr)
         return EXIT_USAGE
     vrpn = not (args.no_vrpn or "--no-vrpn" in options)
-    env = child_environment(os.environ, args.config, vrpn=vrpn)
-    try:
-        completed = subprocess.run(command, env=env, check=False)
-    except FileNotFoundError:
-        print(f"swarmctl sim exec: error: {command[0]}: command not found", file=sys.stderr)
-        return EXIT_NOT_FOUND
+    from swarmctl.sim.remote import serve_backend
+    from swarmctl.sim.remote.host import host_world
+    from swarmctl.sim.shim.install import announcement
+
+    world = host_world(config, vrpn=vrpn)
+    with tempfile.TemporaryDirectory(prefix="swarmctl-sim-") as private:  # mode 0700
+        socket = Path(private) / "usb"
+        with serve_backend(world.backend, socket):
+            sys.stderr.write(announcement(world.config, world.vrpn_address))
+            sys.stderr.flush()
+            env = child_environment(os.environ, args.config, vrpn=vrpn, socket=socket)
+            try:
+                completed = subprocess.run(command, env=env, check=False)
+            except FileNotFoundError:
+                print(f"swarmctl sim exec: error: {command[0]}: command not found", file=sys.stderr)
+                return EXIT_NOT_FOUND
     code = completed.returncode
     return 128 - code if code < 0 else code  # killed by signal N: 128 + N, as shells report
 

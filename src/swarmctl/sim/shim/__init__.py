@@ -2,9 +2,10 @@
 
 ``swarmctl sim exec CONFIG -- COMMAND`` starts COMMAND with this directory first on its
 ``PYTHONPATH`` and the configuration's path in ``SWARMCTL_SIM_CONFIG``. Python imports the
-``sitecustomize`` module found here at start-up, before the program's own code; it builds the
-configuration's simulated Crazyradios and Crazyflies (and the simulated VRPN server) in the child
-process, on the wall clock, and makes the pyusb backend lookups that cflib uses —
+``sitecustomize`` module found here at start-up, before the program's own code; it connects to
+the world ``sim exec`` runs (``SWARMCTL_SIM_SOCKET``: simulated Crazyradios, Crazyflies and the
+VRPN server, on the wall clock, in the ``sim exec`` process) and makes the pyusb backend lookups
+that cflib uses —
 ``libusb_package.get_libusb1_backend()`` and ``usb.backend.libusb1.get_backend()`` — return the
 simulated backend. That substitution is the one place swarmctl replaces a function of another
 library, because a program we do not control offers no other way in (design.md lesson 6 keeps
@@ -21,6 +22,7 @@ from swarmctl.sim.shim.install import InstalledSimulation, install
 __all__ = [
     "CONFIG_VARIABLE",
     "SHIM_DIRECTORY",
+    "SOCKET_VARIABLE",
     "VRPN_VARIABLE",
     "InstalledSimulation",
     "install",
@@ -32,3 +34,5 @@ SHIM_DIRECTORY = Path(__file__).resolve().parent
 CONFIG_VARIABLE = "SWARMCTL_SIM_CONFIG"
 #: Environment variable: ``0`` leaves the simulated VRPN server out.
 VRPN_VARIABLE = "SWARMCTL_SIM_VRPN"
+#: Environment variable naming the world's backend socket (``sim exec`` serves one).
+SOCKET_VARIABLE = "SWARMCTL_SIM_SOCKET"

@@ -24,7 +24,13 @@ def _install() -> None:
     try:
         from swarmctl.sim.shim.install import install
 
-        install(config, vrpn=os.environ.get("SWARMCTL_SIM_VRPN", "1") != "0")
+        socket_path = os.environ.get("SWARMCTL_SIM_SOCKET") or None
+        install(
+            config,
+            vrpn=os.environ.get("SWARMCTL_SIM_VRPN", "1") != "0",
+            announce=socket_path is None,  # ``sim exec`` announces its world once itself
+            socket_path=socket_path,
+        )
     except Exception as exc:  # noqa: BLE001 - any failure must stop the child before USB
         sys.stderr.write(f"swarmctl sim exec: cannot start the simulation: {exc}\n")
         sys.stderr.flush()
