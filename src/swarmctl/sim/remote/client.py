@@ -55,8 +55,11 @@ class RemoteUsbBackend(usb.backend.IBackend):  # type: ignore[misc]  # pyusb shi
 
     def _call(self, method: str, *args: Any) -> Any:
         connection = self._connection()
+        # Integer enums (a driver's request codes) travel as plain ints: the server's
+        # unpickler builds no classes of ours beyond the descriptors.
+        plain = tuple(int(a) if isinstance(a, int) and type(a) is not int else a for a in args)
         try:
-            write_message(connection.sendall, (method, args))
+            write_message(connection.sendall, (method, plain))
             ok, value = read_message(connection.recv_into)
         except (OSError, WireError) as exc:
             self._local.connection = None
