@@ -38,6 +38,8 @@ class RemoteUsbBackend(usb.backend.IBackend):  # type: ignore[misc]  # pyusb shi
     def __init__(self, path: Path) -> None:
         self.path = path
         self._local = threading.local()
+        self._lock = threading.Lock()
+        self._open: list[socket.socket] = []
         self._call("enumerate_devices")  # fail now, with a clear error, if nothing listens
 
     def _connection(self) -> socket.socket:
@@ -51,7 +53,18 @@ class RemoteUsbBackend(usb.backend.IBackend):  # type: ignore[misc]  # pyusb shi
                 raise SwarmctlError(f"simulated USB: cannot reach {self.path}: {exc}") from exc
             write_message(connection.sendall, os.getpid())
             self._local.connection = connection
+            with self._lock:
+                self._open.append(connection)
         return connection
+
+    def close(self) -> None:
+        """Close every thread's connection (the server then releases this program's handles
+        once the last one goes); a later call connects again."""
+        with self._lock:
+            connections, self._open = self._open, []
+        for connection in connections:
+            connection.close()
+        self._local = threading.local()
 
     def _call(self, method: str, *args: Any) -> Any:
         connection = self._connection()
@@ -63,6 +76,9 @@ class RemoteUsbBackend(usb.backend.IBackend):  # type: ignore[misc]  # pyusb shi
             ok, value = read_message(connection.recv_into)
         except (OSError, WireError) as exc:
             self._local.connection = None
+            with self._lock:
+                if connection in self._open:
+                    self._open.remove(connection)
             connection.close()
             # What libusb says when the device is gone: the program's own error path runs.
             raise usb.core.USBError(f"simulated USB world is gone ({exc})", -4, 19) from exc
