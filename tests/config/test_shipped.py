@@ -8,6 +8,8 @@ from swarmctl.config import DEFAULT, FAULT_KINDS, SimBodyConfig, load, loads
 from swarmctl.model import DataRate
 from tests.config.build import CONFIGS
 
+CONFIG_DIR_SIXTEEN = CONFIGS / "sixteen.yaml"
+
 
 def test_four_is_the_gesture_demo() -> None:
     config = load(CONFIGS / "four.yaml")
@@ -83,7 +85,20 @@ def test_rig10_is_the_cflib_swarm_test_rig() -> None:
     assert config.sim.faults == ()
 
 
-@pytest.mark.parametrize("name", ["one.yaml", "four.yaml", "rig10.yaml"])
+def test_sixteen_is_four_vehicles_on_each_of_four_crazyradio_2() -> None:
+    config = load(CONFIG_DIR_SIXTEEN)
+    assert [r.index for r in config.radios] == [0, 1, 2, 3]
+    assert all(config.sim.model_of(r.index) == "CR2" for r in config.radios)
+    assert len(config.vehicles) == 16
+    for radio in range(4):
+        served = config.vehicles_on(radio)
+        assert [v.name for v in served] == [f"cf{4 * radio + k}" for k in range(1, 5)]
+        assert {v.uri.channel for v in served} == {20 * (radio + 1)}
+    assert len({v.uri.address for v in config.vehicles}) == 16
+    assert len({v.start for v in config.vehicles}) == 16
+
+
+@pytest.mark.parametrize("name", ["one.yaml", "four.yaml", "rig10.yaml", "sixteen.yaml"])
 def test_shipped_configs_document_every_section(name: str) -> None:
     text = (CONFIGS / name).read_text(encoding="utf-8")
     for section in ("radios:", "mocap:", "control:", "vehicles:", "flight:", "sim:"):
