@@ -118,3 +118,31 @@ def test_the_wire_builds_no_class_outside_its_allow_list() -> None:
     with pytest.raises(WireError, match="not allowed"):
         read_message(stream.readinto)
     assert pickle.loads(buffer.getvalue()[4:]).__class__ is tuple
+
+
+def test_a_world_process_serves_dongles_and_vrpn_and_is_reaped(tmp_path: Path) -> None:
+    import asyncio
+    import os
+
+    from swarmctl.sim.remote.process import open_world_process
+
+    config = tmp_path / "lab.yaml"
+    config.write_text(CONFIG, encoding="utf-8")
+    seen: dict[str, object] = {}
+
+    async def run() -> None:
+        async with open_world_process(str(config), vrpn_port=0) as world:
+            seen["pid"] = world.pid
+            seen["dongles"] = len(world.backend.enumerate_devices())
+            reader, writer = await asyncio.open_connection(world.vrpn_host, world.vrpn_port)
+            seen["banner"] = (await reader.read(13)).decode()
+            writer.close()
+            await writer.wait_closed()
+
+    asyncio.run(run())
+    assert seen["dongles"] == 1
+    assert seen["banner"] == "vrpn: ver. 07"
+    pid = seen["pid"]
+    assert isinstance(pid, int)
+    with pytest.raises(ProcessLookupError):  # stopped and reaped: no such process any more
+        os.kill(pid, 0)

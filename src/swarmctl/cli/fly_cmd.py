@@ -13,6 +13,7 @@ to every vehicle).
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import gc
 import logging
 import os
@@ -65,8 +66,23 @@ def _hand_poses(script: Script | None, config: StationConfig, origin: float) -> 
     return lambda now: [hand.pose(now - origin)]
 
 
+def _world_apart(args: argparse.Namespace, script: Script | None) -> bool:
+    """Whether ``--sim`` runs the world in a process of its own: on the wall clock, unless a
+    script reaches into it (a scripted hand, mocap or simulator faults)."""
+    if not args.sim or args.lockstep:
+        return False
+    if script is None:
+        return True
+    from swarmctl.scripts.schema import CommandStep
+
+    return not script.hand and all(isinstance(step, CommandStep) for step in script.steps)
+
+
 async def _fly(
-    args: argparse.Namespace, config: StationConfig, script: Script | None = None
+    args: argparse.Namespace,
+    config: StationConfig,
+    script: Script | None = None,
+    config_path: str | None = None,
 ) -> tuple[StationResult, Path | None, float]:
     """Fly; return how it ended, the tick log's path and the script's time origin."""
     from swarmctl.mocap.client import open_vrpn
@@ -87,7 +103,28 @@ async def _fly(
         config = bind_script(script, config, origin)
     bodies = _bodies(config)
     async with AsyncExitStack() as stack:
-        if args.sim:
+        if config_path is not None and _world_apart(args, script):
+            from swarmctl.sim.remote.process import open_world_process
+
+            apart = await stack.enter_async_context(
+                open_world_process(config_path, vrpn_port=config.sim.vrpn_port)
+            )
+            if script is not None:
+                from swarmctl.scripts import play_script
+
+                steps = script
+                extras.append(lambda st: play_script(st, steps, origin=origin, world=None))
+            scheme = "tcp://" if config.mocap.tcp_only else ""
+            address = f"{apart.vrpn_host}:{apart.vrpn_port}"
+            remote_mocap = dataclasses.replace(
+                config.mocap, host=apart.vrpn_host, port=apart.vrpn_port, server=scheme + address
+            )
+            remote_backend = apart.backend
+            backends = Backends(
+                open_mocap=lambda: open_vrpn(remote_mocap, bodies=bodies),
+                open_radios=lambda: open_schedulers(config, backend=remote_backend),
+            )
+        elif args.sim:
             from swarmctl.sim.world import open_sim_world
 
             hand = _hand_poses(script, config, origin)
@@ -191,7 +228,8 @@ def run_fly(args: argparse.Namespace) -> int:
         if args.lockstep:
             result, tick_path, origin = run_lockstep(_fly(args, config, script))
         else:
-            result, tick_path, origin = run_realtime(_fly(args, config, script))
+            path = str(Path(config_path).resolve())
+            result, tick_path, origin = run_realtime(_fly(args, config, script, path))
     except asyncio.CancelledError:
         print("swarmctl: terminated; every vehicle was sent stop setpoints", file=sys.stderr)
         return EXIT_TERMINATED

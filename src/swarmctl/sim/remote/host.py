@@ -38,11 +38,12 @@ class HostedWorld:
     """``host:port`` of the simulated VRPN server, or None without one."""
 
 
-def host_world(config: StationConfig, *, vrpn: bool) -> HostedWorld:
+def host_world(config: StationConfig, *, vrpn: bool, vrpn_port: int | None = None) -> HostedWorld:
     """Build and start the world of ``config`` (see the module docstring).
 
-    With ``vrpn`` the simulated VRPN server listens on ``sim.vrpn_port``, else on the port of
-    ``mocap.server`` — where programs expect the lab's server.
+    With ``vrpn`` the simulated VRPN server listens on ``vrpn_port`` (0: any free port); None
+    means ``sim.vrpn_port``, else the port of ``mocap.server`` — where programs expect the
+    lab's server.
 
     Raises:
         ConfigError: for a ``sim`` section the simulator cannot build.
@@ -55,7 +56,7 @@ def host_world(config: StationConfig, *, vrpn: bool) -> HostedWorld:
 
         backend = simulated_radios(config, lockstep=False, clock=WallClock()).backend
         return HostedWorld(config, backend, None)
-    port = config.sim.vrpn_port or config.mocap.port
+    port = vrpn_port if vrpn_port is not None else (config.sim.vrpn_port or config.mocap.port)
     config = dataclasses.replace(config, sim=dataclasses.replace(config.sim, vrpn_port=port))
     backend, address = _start(config)
     return HostedWorld(config, backend, address)
