@@ -26,12 +26,14 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from swarmctl.cli import EXIT_ERROR, EXIT_OK, add_common_options
+from swarmctl.cli.numbers import positive_seconds
 
 if TYPE_CHECKING:
     import argparse
     from collections.abc import Callable, Coroutine
 
     from swarmctl.config.schema import StationConfig
+    from swarmctl.recording.csv_sink import CsvSink
     from swarmctl.scripts import Script
     from swarmctl.sim.vrpn_reports import PoseSource
     from swarmctl.station import Station, StationResult, UiRunner
@@ -151,7 +153,7 @@ async def _fly(
             )
         log_dir = args.log_dir or config.logging.directory
         sink = CsvSink.create(log_dir, datetime.now())
-        stack.callback(sink.close)
+        stack.callback(_close_log, sink)
         print(f"flight log: {sink.tick_path} (events: {sink.event_path})", file=sys.stderr)
         station = Station(
             config,
@@ -168,6 +170,14 @@ async def _fly(
         gc.collect()
         gc.freeze()
         return await station.run(), sink.tick_path, origin
+
+
+def _close_log(sink: CsvSink) -> None:
+    """Close the flight log; print what it could not keep (a write error, removed files)."""
+    sink.close()
+    report = sink.exit_report()
+    if report:
+        sys.stderr.write(report)
 
 
 def _ui(args: argparse.Namespace, config: StationConfig) -> UiRunner:
@@ -222,6 +232,7 @@ def run_fly(args: argparse.Namespace) -> int:
     if config_path is None:
         raise ConfigError("give a CONFIG, or a --script whose 'config:' names one")
     config = load(config_path)
+    _check_log_room(args, config, script)
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     started = time.perf_counter()
     try:
@@ -246,6 +257,24 @@ def run_fly(args: argparse.Namespace) -> int:
     if script is not None:
         return _judge(script, tick_path, origin)
     return EXIT_OK
+
+
+def _check_log_room(args: argparse.Namespace, config: StationConfig, script: Script | None) -> None:
+    """Refuse to start when the log directory is not writable or too full for the flight.
+
+    Raises:
+        ConfigError: naming the directory and what is wrong (recording/preflight.py).
+    """
+    from swarmctl.recording.preflight import LogBudget, check_log_directory
+
+    if script is not None:
+        duration, source = script.duration_s, f"{script.path} duration_s"
+    elif args.duration is not None:
+        duration, source = args.duration, "--duration"
+    else:
+        duration, source = config.logging.longest_flight_s, "logging.longest_flight_s"
+    budget = LogBudget(len(config.vehicles), config.mocap.rate_hz, duration, source)
+    check_log_directory(args.log_dir or config.logging.directory, budget)
 
 
 def _judge(script: Script, tick_path: Path | None, origin: float) -> int:
@@ -291,7 +320,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--headless", action="store_true", help="no terminal UI: progress as log lines"
     )
-    parser.add_argument("--duration", type=float, metavar="S", help="land and quit after S seconds")
+    parser.add_argument(
+        "--duration", type=positive_seconds, metavar="S", help="land and quit after S seconds"
+    )
     parser.add_argument("--log-dir", metavar="DIR", help="where the CSV log goes")
     parser.add_argument(
         "--lockstep",

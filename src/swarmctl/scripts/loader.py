@@ -18,8 +18,13 @@ from typing import TYPE_CHECKING, Any
 import yaml
 
 from swarmctl import commands as cmd
+from swarmctl.config._node import line_of
+from swarmctl.config.files import read_small_text
+from swarmctl.config.loader import key_lines
 from swarmctl.config.schema import FaultConfig
 from swarmctl.errors import ScriptError
+from swarmctl.flight.states import FlightState
+from swarmctl.scripts._keys import one_of, unknown
 from swarmctl.scripts.schema import (
     EXPECTATION_KINDS,
     CommandStep,
@@ -62,21 +67,28 @@ _STEP_OPTIONS = {
 }
 _WAYPOINT_KEYS = ("after", "position", "tilt_toward_deg", "tilt_side_deg")
 _EXPECT_OPTIONS = ("vehicle", "vehicles", "after", "from", "until", "band_m")
+_STATE_NAMES = tuple(state.name for state in FlightState)
+#: The key names ``key:`` accepts (commands.parse_key), as the user guide spells them.
+_KEY_NAMES = "t, l, space, f, a, q, 1-9, up, down, left, right, pageup, pagedown"
 
 
 class _Where:
-    """A place in the script for error messages: ``path: steps[2].goto``."""
+    """A place in the script for error messages: ``path:9: steps[2].goto`` (its line when the
+    text had lines, as configuration errors give theirs)."""
 
-    def __init__(self, path: str, where: str = "") -> None:
-        self.path, self.where = path, where
+    def __init__(self, path: str, where: str = "", lines: Mapping[str, int] | None = None) -> None:
+        self.path, self.where, self.lines = path, where, lines or {}
 
     def at(self, part: str) -> _Where:
         sep = "" if not self.where or part.startswith("[") else "."
-        return _Where(self.path, f"{self.where}{sep}{part}")
+        return _Where(self.path, f"{self.where}{sep}{part}", self.lines)
 
     def error(self, message: str) -> ScriptError:
-        prefix = f"{self.path}: {self.where}: " if self.where else f"{self.path}: "
-        return ScriptError(prefix + message)
+        if not self.where:
+            return ScriptError(f"{self.path}: {message}")
+        line = line_of(self.lines, self.where)
+        source = self.path if line is None else f"{self.path}:{line}"
+        return ScriptError(f"{source}: {self.where}: {message}")
 
 
 def _mapping(raw: object, where: _Where, allowed: tuple[str, ...]) -> Mapping[str, Any]:
@@ -84,7 +96,7 @@ def _mapping(raw: object, where: _Where, allowed: tuple[str, ...]) -> Mapping[st
         raise where.error(f"expected a mapping, got {type(raw).__name__}")
     for key in raw:
         if key not in allowed:
-            raise where.error(f"unknown key {key!r}; expected one of {', '.join(allowed)}")
+            raise where.error(unknown(key, allowed))
     return raw
 
 
@@ -121,10 +133,11 @@ def _name(raw: object, where: _Where) -> str | None:
 def _parse_step(raw: object, index: int, where: _Where) -> tuple[Step | None, list[HandWaypoint]]:
     if not isinstance(raw, dict):
         raise where.error(f"expected a mapping with 'at' and an action, got {raw!r}")
-    actions = [key for key in raw if key in _ACTIONS]
-    if len(actions) != 1:
-        raise where.error(f"expected exactly one action of {', '.join(_ACTIONS)}, got {actions}")
-    action = actions[0]
+    options = tuple(dict.fromkeys(o for opts in _STEP_OPTIONS.values() for o in opts))
+    try:
+        action = one_of(raw, _ACTIONS, ("at", *options))
+    except ValueError as exc:
+        raise where.error(str(exc)) from None
     table = _mapping(raw, where, ("at", action, *_STEP_OPTIONS.get(action, ())))
     if "at" not in table:
         raise where.error("missing 'at' (seconds)")
@@ -168,7 +181,7 @@ def _command(action: str, value: object, table: Mapping[str, Any], where: _Where
     key = str(value)
     command = cmd.parse_key(key)
     if command is None:
-        raise here.error(f"{key!r} is not a key of the station (see KEY_HELP)")
+        raise here.error(f"{key!r} is not a key of the station; keys: {_KEY_NAMES}")
     return command
 
 
@@ -221,10 +234,10 @@ def _signed(raw: object, where: _Where) -> float:
 def _parse_expectation(raw: object, index: int, where: _Where) -> Expectation:
     if not isinstance(raw, dict):
         raise where.error(f"expected a mapping, got {raw!r}")
-    kinds = [key for key in raw if key in EXPECTATION_KINDS]
-    if len(kinds) != 1:
-        raise where.error(f"expected exactly one of {', '.join(EXPECTATION_KINDS)}, got {kinds}")
-    kind = kinds[0]
+    try:
+        kind = one_of(raw, tuple(EXPECTATION_KINDS), _EXPECT_OPTIONS)
+    except ValueError as exc:
+        raise where.error(str(exc)) from None
     table = _mapping(raw, where, (kind, *_EXPECT_OPTIONS))
     value = table[kind]
     here = where.at(kind)
@@ -232,6 +245,8 @@ def _parse_expectation(raw: object, index: int, where: _Where) -> Expectation:
         if not isinstance(value, str):
             raise here.error(f"expected a state name, got {value!r}")
         value = value.upper()
+        if value not in _STATE_NAMES:
+            raise here.error(unknown(value, _STATE_NAMES, "state"))
     elif kind.endswith("_below") or kind == "no_stale_data":
         value = _number(value, here, positive=True)
     elif value is not True:
@@ -267,11 +282,17 @@ def loads_script(text: str, path: str = "<script>") -> Script:
     Raises:
         ScriptError: for YAML that does not parse or a script that is not valid.
     """
-    top = _Where(path)
     try:
-        raw = yaml.safe_load(text)
+        loader = yaml.SafeLoader(text)
+        try:
+            node = loader.get_single_node()
+            raw = None if node is None else loader.construct_document(node)
+        finally:
+            loader.dispose()
     except yaml.YAMLError as exc:
-        raise top.error(f"not valid YAML: {str(exc).splitlines()[0]}") from exc
+        raise _Where(path).error(f"not valid YAML: {str(exc).splitlines()[0]}") from exc
+    lines = MappingProxyType({} if node is None else key_lines(node))
+    top = _Where(path, lines=lines)
     table = _mapping(raw, top, _TOP_KEYS)
     if "duration_s" not in table:
         raise top.error("missing 'duration_s'")
@@ -310,6 +331,7 @@ def loads_script(text: str, path: str = "<script>") -> Script:
         steps=tuple(sorted(steps, key=lambda s: s.at)),
         hand=tuple(sorted(hand, key=lambda p: p.at)),
         expectations=expectations,
+        lines=lines,
     )
 
 
@@ -319,10 +341,7 @@ def load_script(path: str | Path) -> Script:
     Raises:
         ScriptError: when the file cannot be read or is not a valid script.
     """
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ScriptError(f"{path}: cannot read the script: {exc.strerror}") from exc
+    text = read_small_text(path, "flight script", ScriptError)
     return loads_script(text, str(path))
 
 
@@ -342,7 +361,7 @@ def bind_script(script: Script, config: StationConfig, origin: float = 0.0) -> S
     Raises:
         ScriptError: for a vehicle, body or radio the configuration does not have.
     """
-    top = _Where(script.path)
+    top = _Where(script.path, lines=script.lines)
     bodies = {v.body for v in config.vehicles} | {b.name for b in config.sim.bodies}
     radios = {r.index for r in config.radios}
     faults = list(config.sim.faults)
