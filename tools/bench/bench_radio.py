@@ -11,7 +11,7 @@ Targets: Crazyradio PA ≥ 3 vehicles at ≥ 99 %, Crazyradio 2.0 (inline mode) 
 Part 2 — **link throughput and CPU per packet against cflib** driving the same simulated dongle
 and firmware on the wall clock: the connect-time TOC download of one vehicle (log + param TOCs,
 152 request/reply exchanges, no cache). Ours runs the scheduler and ``VehicleConnection`` in this
-process; cflib 0.1.34 runs unmodified in a child under ``swarmctl sim exec`` (its ``connected``
+process; cflib 0.1.34 runs unmodified in a child with the ``sim exec`` shim (its ``connected``
 callback fires after exactly these TOCs). Each side connects twice and the second connect is
 measured (imports, JIT and first-use costs excluded). Both processes carry the same simulator,
 so their CPU times include it alike. Reported: exchanges/s, radio transactions/s and per
@@ -34,6 +34,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from swarmctl.cli.sim_exec import child_environment
 from swarmctl.config import loads
 from swarmctl.protocol import Rpyt, to_packet
 from swarmctl.radio.setup import open_schedulers
@@ -181,10 +182,13 @@ def _cflib(model: str) -> ThroughputResult:
     with tempfile.TemporaryDirectory() as directory:
         path = Path(directory, "bench.yaml")
         path.write_text(station_yaml(1, model), encoding="utf-8")
-        command = [sys.executable, "-m", "swarmctl", "sim", "exec", str(path), "--no-vrpn", "--"]
+        # The sim exec shim without a world socket: the child builds the simulator itself, so
+        # cflib's process carries the same simulator as ours (``sim exec`` would serve it
+        # from its own process instead).
+        env = child_environment(os.environ, str(path), vrpn=False)
         result = subprocess.run(
-            [*command, sys.executable, "-c", _CFLIB_CHILD],
-            capture_output=True, text=True, timeout=120, env=dict(os.environ), check=True,
+            [sys.executable, "-c", _CFLIB_CHILD],
+            capture_output=True, text=True, timeout=120, env=env, check=True,
         )  # fmt: skip
     line = next(x for x in result.stdout.splitlines() if x.startswith("RESULT "))
     exchanges, wall, cpu, transactions = json.loads(line.removeprefix("RESULT "))
