@@ -43,6 +43,7 @@ IO_SHELLS = (
     "swarmctl.mocap.transports",
     "swarmctl.sim.clock",  # the wall clock the simulated dongles run on (a lock, a thread)
     "swarmctl.sim.radios",  # the real driver over simulated dongles
+    "swarmctl.sim.remote",  # one simulated world served to other processes over a Unix socket
     "swarmctl.sim.shim",  # sim exec: other programs' pyusb pointed at simulated dongles
     "swarmctl.sim.usb.backend",  # the pyusb backend
     "swarmctl.sim.vrpn_server",  # the asyncio VRPN server
