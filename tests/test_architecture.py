@@ -23,6 +23,7 @@ PURE_PREFIXES = (
     "swarmctl.mocap.frames",
     "swarmctl.mocap.bodies",
     "swarmctl.mocap.session",  # one client connection's logic, sans-IO
+    "swarmctl.mocap.backoff",  # when the client redials: values, ``now`` and injected draws
     "swarmctl.sim.vrpn_reports",  # what the simulated VRPN server says each tick
     "swarmctl.radio.budget",  # the radio budget estimate is arithmetic over a config
     "swarmctl.config.profiles",

@@ -8,8 +8,10 @@ from __future__ import annotations
 import json
 import os
 import signal
+import socket
 import subprocess
 import sys
+import threading
 from pathlib import Path
 
 import pytest
@@ -108,6 +110,38 @@ def test_an_unreachable_server_is_one_clear_line(
     assert result.stderr.startswith(f"swarmctl: error: {message}")
     assert result.stderr.count("\n") == 1
     assert "Traceback" not in result.stderr
+
+
+def test_a_server_that_drops_every_connection_gets_a_few_not_thousands() -> None:
+    """The repro: a listener that closes every connection, watched for 6 s (vrpn.md §11)."""
+    accepted: list[socket.socket] = []
+    listener = socket.create_server(("127.0.0.1", 0))
+    listener.settimeout(0.2)
+    stop = threading.Event()
+
+    def accept_and_drop() -> None:
+        while not stop.is_set():
+            try:
+                connection, _ = listener.accept()
+            except TimeoutError:
+                continue
+            accepted.append(connection)
+            connection.close()
+
+    counter = threading.Thread(target=accept_and_drop)
+    counter.start()
+    try:
+        port = listener.getsockname()[1]
+        result = swarmctl("mocap", "--server", f"tcp://127.0.0.1:{port}", "--duration", "6")
+    finally:
+        stop.set()
+        counter.join()
+        listener.close()
+    assert result.returncode == 0, result.stderr
+    # Backoff 0.1 s doubling to 2 s, jitter up to half: 7 connections at full pauses, 10 at
+    # the shortest; a slow machine only makes fewer. Before backoff it was thousands.
+    assert 3 <= len(accepted) <= 10, len(accepted)
+    assert f"connections {len(accepted)};" in result.stdout
 
 
 @pytest.mark.parametrize(

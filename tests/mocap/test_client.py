@@ -310,13 +310,14 @@ def test_a_silent_connection_is_dropped_and_redialled() -> None:
         listener = await asyncio.start_server(mute, "127.0.0.1", 0)
         port = listener.sockets[0].getsockname()[1]
         config = MocapConfig(f"tcp://127.0.0.1:{port}", "127.0.0.1", port, tcp_only=True)
-        async with open_vrpn(config, silence_timeout_s=1.0) as mocap:
+        async with open_vrpn(config, silence_timeout_s=1.0, draw=lambda: 0.0) as mocap:
             await run_for(2.5)
             stats = mocap.statistics()
         listener.close()
         await listener.wait_closed()
         assert stats.connections == 3
         assert stats.last_error == "no data for 1 s"
-        assert accepted[1] - accepted[0] == pytest.approx(1.0, abs=0.01)
+        # Dropped after 1 s of silence, redialled after the first backoff pause (0.1 s).
+        assert accepted[1] - accepted[0] == pytest.approx(1.1, abs=0.01)
 
     run_lockstep(main())

@@ -11,12 +11,14 @@ style VRPN offers (vrpn.md §2):
   back (§2.1), our UDP description right after the cookie, and reports over UDP — believed
   only from the server's address — as well as over TCP (§8).
 
-Once connected it never gives up: when the server goes away it reconnects by itself, first at
-once and then every ~2 s like the real client (§11), and the bodies simply age (go stale) in
-between. A connection that carries no data at all for ``silence_timeout_s`` is dropped and
-redialled, because VRPN has no idle timeout of its own (§11). Only the *first* connection has
-a deadline: ``open_vrpn`` fails with one clear line if the server cannot be reached within
-``connect_timeout_s``.
+Once connected it never gives up: when the server goes away it reconnects by itself, and the
+bodies simply age (go stale) in between. Redials back off (:mod:`swarmctl.mocap.backoff`):
+0.1 s after a failure or a short-lived connection, doubling to a 2 s cap, with jitter; a
+connection that lived ≥ 5 s resets the sequence. So a server that accepts and drops every
+connection at once gets a few connections in six seconds, not thousands. A connection that
+carries no data at all for ``silence_timeout_s`` is dropped and redialled, because VRPN has no
+idle timeout of its own (§11). Only the *first* connection has a deadline: ``open_vrpn`` fails
+with one clear line if the server cannot be reached within ``connect_timeout_s``.
 
 Poses are kept newest-wins (:mod:`swarmctl.mocap.bodies`): :meth:`VrpnClient.frames` yields
 one frame per read, but a consumer that falls behind gets the reads it missed merged into one
@@ -30,12 +32,14 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import ipaddress
+import random
 import socket
 import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from swarmctl.errors import MocapError, MocapUnreachable
+from swarmctl.mocap.backoff import BackoffPolicy, Redial
 from swarmctl.mocap.bodies import BodyStore
 from swarmctl.mocap.feed import FrameFeed, MocapFrame
 from swarmctl.mocap.frames import AxisMap
@@ -43,7 +47,7 @@ from swarmctl.mocap.session import BodyNaming, ClientSession, SessionCounters
 from swarmctl.mocap.transports import LobDialer, ReadHooks, StreamProtocol
 
 if TYPE_CHECKING:
-    from collections.abc import AsyncIterator, Collection
+    from collections.abc import AsyncIterator, Callable, Collection
 
     from swarmctl.config.schema import MocapConfig
     from swarmctl.mocap.bodies import BodyPose, BodyStatistics
@@ -67,6 +71,9 @@ class MocapStatistics:
     malformed: int
     lobs_sent: int
     last_error: str | None
+    refused_connect_backs: int = 0
+    """Classic mode: TCP connections to our listen socket from an address other than the
+    server's, closed unanswered (never sent our cookie)."""
 
 
 class VrpnClient:
@@ -82,9 +89,11 @@ class VrpnClient:
         *,
         bodies: Collection[str] | None = None,
         stale_after_s: float | None = None,
-        retry_interval_s: float = 2.0,
+        attempt_timeout_s: float = 2.0,
         ping_interval_s: float = 1.0,
         silence_timeout_s: float = 5.0,
+        backoff: BackoffPolicy | None = None,
+        draw: Callable[[], float] | None = None,
     ) -> None:
         self.config = config
         self._store = BodyStore(
@@ -92,7 +101,8 @@ class VrpnClient:
         )
         self._naming = BodyNaming.build(config.body_mode, config.tracker, bodies)
         self._axes = AxisMap.from_config(config)
-        self._retry_interval_s = retry_interval_s
+        self._attempt_timeout_s = attempt_timeout_s
+        self._redial = Redial(backoff or BackoffPolicy(), draw or random.Random().random)
         self._ping_interval_s = ping_interval_s
         self._silence_timeout_s = silence_timeout_s
         self._loop = asyncio.get_running_loop()
@@ -154,6 +164,7 @@ class VrpnClient:
             malformed=totals.malformed + live.malformed,
             lobs_sent=0 if self._lob is None else self._lob.lobs_sent,
             last_error=self._last_error,
+            refused_connect_backs=0 if self._lob is None else self._lob.refused_connect_backs,
         )
 
     async def wait_connected(self) -> None:
@@ -215,7 +226,7 @@ class VrpnClient:
         try:
             while True:
                 started = self._now()
-                limit = self._retry_interval_s
+                limit = self._attempt_timeout_s
                 if self._connections == 0:  # only the first connection has a deadline
                     if started >= deadline:
                         reason = self._last_error or "no answer"
@@ -227,10 +238,12 @@ class VrpnClient:
                 else:
                     stream = await lob.dial(limit)
                     self._last_error = lob.last_error if stream is None else self._last_error
-                if stream is not None:
+                if stream is None:
+                    wake = self._redial.attempt_failed(started)
+                else:
+                    connected_at = self._now()
                     await self._serve(stream)
-                    continue  # after a drop, redial at once (vrpn.md §11)
-                wake = started + self._retry_interval_s
+                    wake = self._redial.connection_ended(connected_at, self._now())
                 if self._connections == 0:
                     wake = min(wake, deadline)
                 await asyncio.sleep(max(0.0, wake - self._now()))
@@ -297,9 +310,11 @@ async def open_vrpn(
     bodies: Collection[str] | None = None,
     stale_after_s: float | None = None,
     connect_timeout_s: float = 3.0,
-    retry_interval_s: float = 2.0,
+    attempt_timeout_s: float = 2.0,
     ping_interval_s: float = 1.0,
     silence_timeout_s: float = 5.0,
+    backoff: BackoffPolicy | None = None,
+    draw: Callable[[], float] | None = None,
 ) -> AsyncIterator[VrpnClient]:
     """Connect to the VRPN server ``config`` names and keep a connection up until exit.
 
@@ -308,9 +323,12 @@ async def open_vrpn(
         bodies: the body names to keep; None keeps every body the server announces.
         stale_after_s: staleness threshold (default ``config.stale_after_s``).
         connect_timeout_s: how long the first connection may take before we give up.
-        retry_interval_s: pause between connection attempts (VRPN's own client: ~2 s).
+        attempt_timeout_s: how long one attempt waits for its TCP connect or, in classic
+            mode, for the connect-back after the lob (VRPN's own client lobs every ~2 s).
         ping_interval_s: how often to ping for the round-trip time.
         silence_timeout_s: drop and redial a connection that carries nothing this long.
+        backoff: the redial pauses (default :class:`BackoffPolicy`: 0.1 s doubling to 2 s).
+        draw: uniform draws in [0, 1) for the jitter (default: a fresh ``random.Random``).
 
     Raises:
         MocapUnreachable: no connection within ``connect_timeout_s`` (refused, no answer, no
@@ -320,9 +338,11 @@ async def open_vrpn(
         config,
         bodies=bodies,
         stale_after_s=stale_after_s,
-        retry_interval_s=retry_interval_s,
+        attempt_timeout_s=attempt_timeout_s,
         ping_interval_s=ping_interval_s,
         silence_timeout_s=silence_timeout_s,
+        backoff=backoff,
+        draw=draw,
     )
     failure: Exception | None = None
     async with asyncio.TaskGroup() as tasks:

@@ -112,6 +112,27 @@ class _Refuse(asyncio.Protocol):
         transport.close()
 
 
+class _ConnectBack(asyncio.Protocol):
+    """A connection to our listen socket while we wait for the server's connect-back.
+
+    Only the peer address tells who connected, and it is known only here, once the
+    connection is made. A peer other than the server is closed before a byte is written: a
+    stranger on the network never gets our cookie nor takes the server's place (vrpn.md
+    §2.1). The server's connection is handed to the dialler, which gives it its stream.
+    """
+
+    def __init__(self, dialer: LobDialer) -> None:
+        self.dialer = dialer
+
+    def connection_made(self, transport: asyncio.BaseTransport) -> None:
+        assert isinstance(transport, asyncio.Transport)
+        peer = transport.get_extra_info("peername")
+        host = None if peer is None else str(peer[0])
+        if host != self.dialer.server[0] or not self.dialer.take_connect_back(transport):
+            self.dialer.refused_connect_backs += int(host != self.dialer.server[0])
+            transport.close()
+
+
 class LobDialer:
     """Classic-mode connection attempts: lob socket, listen socket, per-connection UDP port.
 
@@ -135,6 +156,7 @@ class LobDialer:
         self.server = server
         self.new_session = new_session
         self.lobs_sent = 0
+        self.refused_connect_backs = 0
         self.last_error: str | None = None
         self._lob: asyncio.DatagramTransport | None = None
         self._lob_protocol = DatagramReceiver(hooks, server[0])
@@ -160,15 +182,26 @@ class LobDialer:
             )
 
     def _accept(self) -> asyncio.Protocol:
-        """Protocol for a connect-back; only one, and only while we wait for it."""
+        """Protocol for a connection to the listen socket: refused unless we wait for one."""
         if self._accepting is None or self._accepting.done() or self._receiver is None:
             return _Refuse()
-        transport, receiver = self._receiver
-        udp_port = int(transport.get_extra_info("sockname")[1])
+        return _ConnectBack(self)
+
+    def take_connect_back(self, transport: asyncio.Transport) -> bool:
+        """Make ``transport`` (from the server's address) the awaited connection, if it is.
+
+        False when no connect-back is awaited any more (one already came, or the wait ended).
+        """
+        if self._accepting is None or self._accepting.done() or self._receiver is None:
+            return False
+        udp, receiver = self._receiver
+        udp_port = int(udp.get_extra_info("sockname")[1])
         stream = StreamProtocol(self.hooks, self.new_session((self._local_ip, udp_port)))
         receiver.stream = stream
+        transport.set_protocol(stream)
+        stream.connection_made(transport)  # writes our cookie
         self._accepting.set_result(stream)
-        return stream
+        return True
 
     async def dial(self, limit: float) -> StreamProtocol | None:
         """Lob once and wait up to ``limit`` s for the connect-back; None and ``last_error``."""
