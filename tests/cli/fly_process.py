@@ -2,7 +2,10 @@
 
 Waiting is event-driven: ``Fly.wait_for(text)`` blocks in ``select`` on the child's unbuffered
 stdout (headless log lines carry the station time) until a line contains ``text``, bounded by
-a timeout. Scripts (``--script``, docs/scripts.md) make a headless run take off by itself.
+``tests.children.CHILD_BOUND_S``. Scripts (``--script``, docs/scripts.md) make a headless run
+take off by itself. Every child :meth:`Fly.start` started is killed and waited for after its
+test, passed or failed (``tests/cli/conftest.py`` calls :func:`reap_children`), so a failing
+test never leaves a process whose ``ResourceWarning`` fails some later, unrelated test.
 """
 
 from __future__ import annotations
@@ -15,8 +18,12 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from tests.children import CHILD_BOUND_S, reap_process
+
 REPO = Path(__file__).resolve().parents[2]
 SWARMCTL = (sys.executable, "-m", "swarmctl")
+
+_started: list[Fly] = []
 
 
 def hover_script(
@@ -65,9 +72,11 @@ class Fly:
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
         )
-        return cls(process)
+        fly = cls(process)
+        _started.append(fly)
+        return fly
 
-    def wait_for(self, text: str, timeout_s: float = 30.0) -> str:
+    def wait_for(self, text: str, timeout_s: float = CHILD_BOUND_S) -> str:
         """Block until an output line contains ``text``; return that line."""
         assert self.process.stdout is not None
         deadline = time.monotonic() + timeout_s
@@ -91,10 +100,20 @@ class Fly:
         self.lines.extend(fresh)
         return fresh
 
-    def finish(self, timeout_s: float = 30.0) -> tuple[int, str, str]:
+    def finish(self, timeout_s: float = CHILD_BOUND_S) -> tuple[int, str, str]:
         """Wait for the exit; the exit code, the rest of stdout and all of stderr."""
         out, err = self.process.communicate(timeout=timeout_s)
         return self.process.returncode, out.decode(errors="replace"), err.decode(errors="replace")
+
+    def reap(self) -> None:
+        """Kill the child if it still runs, wait for it and close its pipes."""
+        reap_process(self.process)
+
+
+def reap_children() -> None:
+    """Reap every child :meth:`Fly.start` started since the last call."""
+    while _started:
+        _started.pop().reap()
 
 
 def station_time(line: str) -> float:

@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from swarmctl import __version__
+from tests.children import CHILD_BOUND_S
 
 ROOT = Path(__file__).resolve().parents[2]
 FOUR = ROOT / "configs" / "four.yaml"
@@ -23,7 +24,7 @@ def swarmctl(*args: str | Path) -> subprocess.CompletedProcess[str]:
         text=True,
         cwd=ROOT,
         env=env,
-        timeout=30,
+        timeout=CHILD_BOUND_S,
         check=False,
     )
 

@@ -49,7 +49,7 @@ def test_four_vehicles_headless_for_5_s_exit_0(tmp_path: Path, cache: Path) -> N
         REPO,
         cache,
     )
-    code, _out, err = fly.finish(60)
+    code, _out, err = fly.finish()
     assert code == 0, err
     assert "flight ended after" in err
     ticks, _events = logs(tmp_path)

@@ -18,6 +18,7 @@ import termios
 import time
 from typing import TYPE_CHECKING
 
+from tests.children import CHILD_BOUND_S
 from tests.cli.fly_process import REPO, child_env
 from tests.station.flying import read_csv
 
@@ -53,7 +54,7 @@ def test_t_then_q_in_a_real_terminal(tmp_path: Path) -> None:
     os.close(slave)
     screen = bytearray()
 
-    def pump_until(done: Callable[[], bool], what: str, timeout_s: float = 30.0) -> None:
+    def pump_until(done: Callable[[], bool], what: str, timeout_s: float = CHILD_BOUND_S) -> None:
         deadline = time.monotonic() + timeout_s
         with selectors.DefaultSelector() as selector:
             selector.register(master, selectors.EVENT_READ)

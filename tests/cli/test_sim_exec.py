@@ -16,6 +16,7 @@ import pytest
 
 from swarmctl.cli.sim_exec import child_environment
 from swarmctl.sim.shim import CONFIG_VARIABLE, SHIM_DIRECTORY, VRPN_VARIABLE
+from tests.children import CHILD_BOUND_S
 
 pytest.importorskip("cflib")
 
@@ -46,7 +47,7 @@ vehicles:
     return path
 
 
-def _run(*words: str | Path, timeout: float = 50.0) -> subprocess.CompletedProcess[str]:
+def _run(*words: str | Path, timeout: float = CHILD_BOUND_S) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [*SWARMCTL, *map(str, words)], capture_output=True, text=True, timeout=timeout
     )
@@ -113,7 +114,7 @@ def test_a_broken_simulation_never_falls_through_to_real_usb(tmp_path: Path) -> 
     env = child_environment(os.environ, str(tmp_path / "missing.yaml"), vrpn=False)
     result = subprocess.run(
         [sys.executable, "-c", "print('reached the program')"],
-        env=env, capture_output=True, text=True, timeout=30,
+        env=env, capture_output=True, text=True, timeout=CHILD_BOUND_S,
     )  # fmt: skip
     assert result.returncode == 70
     assert "reached the program" not in result.stdout
@@ -129,7 +130,7 @@ def test_the_shim_still_runs_a_sitecustomize_it_shadows(tmp_path: Path) -> None:
     env["PYTHONPATH"] = os.pathsep.join([str(SHIM_DIRECTORY), str(other)])
     result = subprocess.run(
         [sys.executable, "-c", "print('program')"],
-        env=env, capture_output=True, text=True, timeout=30,
+        env=env, capture_output=True, text=True, timeout=CHILD_BOUND_S,
     )  # fmt: skip
     assert result.stdout.split() == ["chained", "program"]
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import asyncio
 import math
-import time
 
 import pytest
 
@@ -13,17 +12,19 @@ from swarmctl.runtime import VirtualTimeLoop, run_lockstep
 
 
 def test_sleeps_advance_virtual_time_not_wall_time() -> None:
-    async def main() -> tuple[float, float]:
+    async def main() -> tuple[float, float, int]:
         loop = asyncio.get_running_loop()
-        t0 = loop.time()
+        assert isinstance(loop, VirtualTimeLoop)
+        t0, jumps = loop.time(), loop.idle_jumps
         await asyncio.sleep(3600.0)
-        return t0, loop.time()
+        return t0, loop.time(), loop.idle_jumps - jumps
 
-    wall = time.perf_counter()
-    t0, t1 = run_lockstep(main())
+    t0, t1, jumps = run_lockstep(main())
     assert t1 - t0 >= 3600.0
     assert t1 - t0 < 3600.01
-    assert time.perf_counter() - wall < 2.0
+    # The hour went by in one or two clock jumps (an hour of real waiting would hit the
+    # per-test timeout long before). Counted, not timed, so load cannot fail it.
+    assert 1 <= jumps <= 3
 
 
 def test_timers_interleave_in_virtual_time_order() -> None:
@@ -118,8 +119,9 @@ def test_waiting_for_an_accumulated_deadline_with_wait_for_terminates() -> None:
     """The pattern of a periodic flusher: deadlines accumulate float error, ``wait_for``
     timeouts fire up to asyncio's clock resolution early, and the clock must still move."""
 
-    async def main() -> float:
+    async def main() -> tuple[float, int]:
         loop = asyncio.get_running_loop()
+        assert isinstance(loop, VirtualTimeLoop)
         queue: asyncio.Queue[int] = asyncio.Queue()
         deadline = 0.0
         for _ in range(400):
@@ -129,11 +131,13 @@ def test_waiting_for_an_accumulated_deadline_with_wait_for_terminates() -> None:
                     await asyncio.wait_for(queue.get(), deadline - loop.time())
                 except TimeoutError:
                     continue
-        return loop.time()
+        return loop.time(), loop.idle_jumps
 
-    wall = time.perf_counter()
-    assert run_lockstep(main()) >= 3.99
-    assert time.perf_counter() - wall < 5.0
+    end, jumps = run_lockstep(main())
+    assert end >= 3.99
+    # A handful of clock jumps per deadline (6 today), not a spin: a clock that stopped moving
+    # would loop here millions of times. Counted, not timed.
+    assert jumps <= 400 * 10
 
 
 def test_advance_to_jumps_at_once_when_nothing_else_could_run_first() -> None:

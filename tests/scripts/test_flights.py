@@ -36,11 +36,13 @@ def test_flight_passes_its_expectations(
     captured = capsys.readouterr()
     out = captured.out
     assert code == 0, out
-    factor = re.search(
-        r"lockstep: [\d.]+ s simulated in [\d.]+ s wall, ([\d.]+)x real time", captured.err
+    # The summary line is there; how fast lockstep runs is for tools/bench/bench_station.py
+    # (``lockstep``), since it depends on the machine's load.
+    summary = re.search(
+        r"lockstep: ([\d.]+) s simulated in [\d.]+ s wall, [\d.]+x real time", captured.err
     )
-    assert factor is not None, captured.err
-    assert float(factor.group(1)) > 1.0  # lockstep never waits for the wall clock
+    assert summary is not None, captured.err
+    assert float(summary.group(1)) > 0.0
     verdict = re.search(r"expectations: (\d+)/(\d+) passed", out)
     assert verdict is not None, out
     assert verdict.group(1) == verdict.group(2) != "0"
