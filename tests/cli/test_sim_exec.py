@@ -98,9 +98,11 @@ def test_the_vrpn_server_runs_on_the_mocap_port_and_exit_codes_pass_through(
     tmp_path: Path,
 ) -> None:
     port = _free_port()
+    # The server answers at once, but on a loaded machine its process may be busy starting
+    # the simulation for a while: a bound for a hang, not a speed.
     probe = (
         "import socket, sys\n"
-        f"s = socket.create_connection(('127.0.0.1', {port}), timeout=5)\n"
+        f"s = socket.create_connection(('127.0.0.1', {port}), timeout={CHILD_BOUND_S / 2:g})\n"
         "print(s.recv(64)[:13].decode())\n"
         "sys.exit(3)\n"
     )
