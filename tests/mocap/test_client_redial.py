@@ -78,12 +78,23 @@ def test_a_connection_that_lived_five_seconds_resets_the_backoff() -> None:
     run_lockstep(main())
 
 
+async def stranger_hears(host: str, port: int) -> bytes:
+    """Connect to ``host:port`` from 127.0.0.2; everything it sends until it closes."""
+    reader, writer = await asyncio.open_connection(host, port, local_addr=("127.0.0.2", 0))
+    heard = b""
+    with contextlib.suppress(ConnectionError):
+        heard = await reader.read()
+    writer.close()
+    return heard
+
+
 class _ClassicServer(asyncio.DatagramProtocol):
     """Answers a lob with a stranger's connection first (from 127.0.0.2), then its own."""
 
     def __init__(self) -> None:
         self.stranger_heard: bytes | None = None
         self.server_heard: bytes | None = None
+        self.listen_port: int | None = None
         self.done = asyncio.Event()
         self._tasks: set[asyncio.Task[None]] = set()
         self._writers: list[asyncio.StreamWriter] = []
@@ -95,14 +106,8 @@ class _ClassicServer(asyncio.DatagramProtocol):
         self._tasks.add(task)
 
     async def _connect_back(self, lob: LobRequest) -> None:
-        reader, writer = await asyncio.open_connection(
-            lob.host, lob.port, local_addr=("127.0.0.2", 0)
-        )
-        heard = b""
-        with contextlib.suppress(ConnectionError):
-            heard = await reader.read()  # everything until the client closes it
-        self.stranger_heard = heard
-        writer.close()
+        self.listen_port = lob.port
+        self.stranger_heard = await stranger_hears(lob.host, lob.port)
         reader, writer = await asyncio.open_connection(
             lob.host, lob.port, local_addr=("127.0.0.1", 0)
         )
@@ -130,13 +135,17 @@ def test_classic_mode_accepts_the_connect_back_only_from_the_server_address() ->
                 async with asyncio.timeout(2.0):
                     await server.done.wait()
                 await run_for(0.1)
+                assert server.listen_port is not None
+                # Once connected, a stranger is still turned away, unanswered.
+                late_stranger_heard = await stranger_hears("127.0.0.1", server.listen_port)
                 stats = mocap.statistics()
         finally:
             server.close()
             udp.close()
         assert server.stranger_heard == b""  # closed unanswered: no cookie for a stranger
         assert server.server_heard == COOKIE  # the server's own connection got it
-        assert stats.refused_connect_backs == 1
+        assert late_stranger_heard == b""
+        assert stats.refused_connect_backs == 2
         assert stats.connections == 1
         assert stats.connected
 

@@ -105,20 +105,14 @@ class DatagramReceiver(asyncio.DatagramProtocol):
         self.refused = self.refused or isinstance(exc, ConnectionRefusedError)
 
 
-class _Refuse(asyncio.Protocol):
-    """Closes a TCP connection nobody asked for (a second connect-back, a stranger)."""
-
-    def connection_made(self, transport: asyncio.BaseTransport) -> None:
-        transport.close()
-
-
 class _ConnectBack(asyncio.Protocol):
-    """A connection to our listen socket while we wait for the server's connect-back.
+    """A connection to our listen socket: the server's connect-back, or one to close.
 
     Only the peer address tells who connected, and it is known only here, once the
     connection is made. A peer other than the server is closed before a byte is written: a
     stranger on the network never gets our cookie nor takes the server's place (vrpn.md
-    §2.1). The server's connection is handed to the dialler, which gives it its stream.
+    §2.1). The server's connection, if we wait for one, is handed to the dialler, which gives
+    it its stream; one we do not wait for (a second connect-back) is closed as well.
     """
 
     def __init__(self, dialer: LobDialer) -> None:
@@ -182,9 +176,7 @@ class LobDialer:
             )
 
     def _accept(self) -> asyncio.Protocol:
-        """Protocol for a connection to the listen socket: refused unless we wait for one."""
-        if self._accepting is None or self._accepting.done() or self._receiver is None:
-            return _Refuse()
+        """Protocol for a connection to the listen socket (it decides once it sees the peer)."""
         return _ConnectBack(self)
 
     def take_connect_back(self, transport: asyncio.Transport) -> bool:
