@@ -1,4 +1,10 @@
-"""Suite-wide set-up: no test fails because the machine is busy, or because of how it started.
+"""Suite-wide set-up: the kernels' cache, and no test failing because the machine is busy or
+because of how the suite was started.
+
+numba's compiled kernels go to the user's cache, as ``swarmctl`` does. Without this, tests that
+import a kernel directly (not through the command line) would make numba write its cache into
+``src/`` next to the kernels' source. Subprocesses the tests start (``swarmctl fly``, ``sim
+exec`` children) inherit the variable.
 
 Hypothesis gives every example a 200 ms deadline and fails a test whose data is slow to
 generate: both are speed assertions, and on a loaded 2-core CI machine both fire on correct
@@ -12,9 +18,14 @@ So the suite restores the default dispositions, which its children inherit as th
 
 from __future__ import annotations
 
+import os
 import signal
 
 from hypothesis import HealthCheck, settings
+
+from swarmctl.cli.numba_cache import use_numba_cache
+
+use_numba_cache(os.environ)
 
 settings.register_profile("suite", deadline=None, suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile("suite")

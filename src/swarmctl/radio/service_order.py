@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from swarmctl.radio.link_config import Priority
+from swarmctl.radio.link.config import Priority
 
 if TYPE_CHECKING:
     import asyncio
@@ -22,7 +22,9 @@ if TYPE_CHECKING:
 
 __all__ = ["Broadcast", "ServiceOrder"]
 
-# Plain ints: compared several times per transaction (an IntEnum attribute costs a lookup).
+# Plain ints: compared several times per link before every transaction. ``choose`` over 10
+# saturated links takes 15 µs with them and 32 µs with ``Priority`` members (best of 60 runs of
+# tools/bench/bench_link_pick.py each way), at up to ~1400 transactions/s per dongle.
 _EMERGENCY, _SETPOINT, _NORMAL = (
     int(Priority.EMERGENCY),
     int(Priority.SETPOINT),
