@@ -50,10 +50,7 @@ def test_four_vehicles_headless_for_5_s_exit_0(tmp_path: Path, cache: Path) -> N
         REPO,
         cache,
     )
-    try:
-        code, _out, err = fly.finish(120)
-    finally:
-        fly.reap()
+    code, _out, err = fly.finish()
     assert code == 0, err
     assert "flight ended after" in err
     # Nothing flew: stop setpoints only, no e-stop that would latch the vehicles.

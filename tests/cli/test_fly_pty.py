@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 
 import pytest
 
+from tests.children import CHILD_BOUND_S, reap_process
 from tests.cli.fly_process import REPO, child_env
 from tests.station.flying import read_csv
 
@@ -30,12 +31,9 @@ if TYPE_CHECKING:
     from collections.abc import Callable, Iterator
     from pathlib import Path
 
-#: Per test: start-up, a flight and the exit, each bounded below (pytest's default is 60 s).
-pytestmark = pytest.mark.timeout(420)
-
-#: Start-up on a loaded machine, a cold TOC cache and perhaps a kernel compile included.
-START_S = 180.0
-STEP_S = 60.0
+#: Per test: start-up, a take-off and the exit, each bounded by ``CHILD_BOUND_S``.
+pytestmark = pytest.mark.timeout(4 * CHILD_BOUND_S)
+START_S = STEP_S = CHILD_BOUND_S
 
 
 class Terminal:
@@ -99,9 +97,7 @@ class Terminal:
         return self.process.wait(STEP_S)
 
     def close(self) -> None:
-        if self.process.poll() is None:
-            self.process.kill()
-        self.process.wait()
+        reap_process(self.process)
         os.close(self.master)
 
 

@@ -19,19 +19,19 @@ from typing import TYPE_CHECKING
 import pytest
 
 from swarmctl.recording.records import EventRecord
+from tests.children import CHILD_BOUND_S
 from tests.cli.fly_process import REPO, Fly, hover_script
 from tests.station.flying import read_csv
 
 if TYPE_CHECKING:
     from pathlib import Path
 
-#: Per test: start-up, a flight and the exit, each bounded below (pytest's default is 60 s).
-pytestmark = pytest.mark.timeout(420)
-
-#: Start-up (imports, a kernel compile on a cold cache, TOC download) on a loaded machine.
-START_S = 180.0
+#: Per test: start-up, hovering and the exit, each bounded by ``CHILD_BOUND_S``.
+pytestmark = pytest.mark.timeout(4 * CHILD_BOUND_S)
+#: Start-up (imports, maybe a kernel compile, TOC download, take-off) on a loaded machine.
+START_S = CHILD_BOUND_S
 #: From the signal to the exit: a 1.7 s landing, the stop, closing the simulator; loaded.
-EXIT_S = 60.0
+EXIT_S = CHILD_BOUND_S
 
 
 @pytest.fixture(scope="module")
