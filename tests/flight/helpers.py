@@ -5,27 +5,27 @@ from __future__ import annotations
 from swarmctl.config.schema import FlightConfig
 from swarmctl.flight import (
     Arrived,
-    EmergencyStop,
+    EmergencyStopRequested,
     FlightEvent,
     FlightMachine,
     FlightState,
     FollowOff,
     FollowOn,
     GeofenceBreach,
-    GoTo,
-    Land,
+    GoToRequested,
     Landed,
-    LinkLost,
+    LandRequested,
+    LinkDropped,
     LowBattery,
     MocapFresh,
     MocapLost,
     MocapResumed,
     MocapStale,
-    Nudge,
+    NudgeRequested,
     PoseSample,
     Reset,
-    Takeoff,
     TakeoffDone,
+    TakeoffRequested,
     TrackingErrorTooLarge,
 )
 
@@ -35,13 +35,13 @@ HOVER_THRUST = 38800
 
 #: One instance of every event type the machine knows.
 SAMPLE_EVENTS: dict[type[FlightEvent], FlightEvent] = {
-    Takeoff: Takeoff(),
-    Land: Land(),
-    GoTo: GoTo((1.0, 0.5, 1.0)),
-    Nudge: Nudge(dz=0.1),
+    TakeoffRequested: TakeoffRequested(),
+    LandRequested: LandRequested(),
+    GoToRequested: GoToRequested((1.0, 0.5, 1.0)),
+    NudgeRequested: NudgeRequested(dz=0.1),
     FollowOn: FollowOn((0.0, 0.0, 1.2)),
     FollowOff: FollowOff(),
-    EmergencyStop: EmergencyStop(),
+    EmergencyStopRequested: EmergencyStopRequested(),
     Reset: Reset(),
     TakeoffDone: TakeoffDone(),
     Landed: Landed(),
@@ -50,7 +50,7 @@ SAMPLE_EVENTS: dict[type[FlightEvent], FlightEvent] = {
     MocapFresh: MocapFresh(),
     MocapResumed: MocapResumed((0.0, 0.0, 0.8)),
     MocapLost: MocapLost(1.5),
-    LinkLost: LinkLost(20),
+    LinkDropped: LinkDropped(20),
     GeofenceBreach: GeofenceBreach((4.0, 0.0, 1.0)),
     LowBattery: LowBattery(3.0),
     TrackingErrorTooLarge: TrackingErrorTooLarge(0.8),
@@ -58,13 +58,13 @@ SAMPLE_EVENTS: dict[type[FlightEvent], FlightEvent] = {
 
 PATHS: dict[FlightState, tuple[FlightEvent, ...]] = {
     FlightState.GROUNDED: (),
-    FlightState.TAKEOFF: (Takeoff(),),
-    FlightState.HOVER: (Takeoff(), TakeoffDone()),
-    FlightState.GOTO: (Takeoff(), TakeoffDone(), GoTo((0.8, 0.0, 0.6))),
-    FlightState.FOLLOW: (Takeoff(), TakeoffDone(), FollowOn((0.0, 0.0, 1.0))),
-    FlightState.LANDING: (Takeoff(), TakeoffDone(), Land()),
-    FlightState.FAILSAFE: (Takeoff(), TakeoffDone(), MocapStale(0.2)),
-    FlightState.EMERGENCY: (EmergencyStop(),),
+    FlightState.TAKEOFF: (TakeoffRequested(),),
+    FlightState.HOVER: (TakeoffRequested(), TakeoffDone()),
+    FlightState.GOTO: (TakeoffRequested(), TakeoffDone(), GoToRequested((0.8, 0.0, 0.6))),
+    FlightState.FOLLOW: (TakeoffRequested(), TakeoffDone(), FollowOn((0.0, 0.0, 1.0))),
+    FlightState.LANDING: (TakeoffRequested(), TakeoffDone(), LandRequested()),
+    FlightState.FAILSAFE: (TakeoffRequested(), TakeoffDone(), MocapStale(0.2)),
+    FlightState.EMERGENCY: (EmergencyStopRequested(),),
 }
 
 

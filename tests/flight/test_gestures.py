@@ -8,13 +8,13 @@ import pytest
 
 from swarmctl.config.schema import GestureConfig
 from swarmctl.flight import (
-    EmergencyStop,
+    EmergencyStopRequested,
     FollowOn,
     Gesture,
     GestureDetector,
     HandPose,
-    Land,
-    Takeoff,
+    LandRequested,
+    TakeoffRequested,
     classify_gesture,
     gesture_event,
     hand_tilt_deg,
@@ -137,10 +137,10 @@ def test_the_seed_demo_sequence() -> None:
 
 def test_gesture_events() -> None:
     leader = (0.1, 0.2, 1.3)
-    assert gesture_event(Gesture.TAKEOFF, leader) == Takeoff()
-    assert gesture_event(Gesture.LAND, leader) == Land()
+    assert gesture_event(Gesture.TAKEOFF, leader) == TakeoffRequested()
+    assert gesture_event(Gesture.LAND, leader) == LandRequested()
     assert gesture_event(Gesture.FOLLOW, leader) == FollowOn(leader)
-    assert gesture_event(Gesture.EMERGENCY_STOP, leader) == EmergencyStop()
+    assert gesture_event(Gesture.EMERGENCY_STOP, leader) == EmergencyStopRequested()
 
 
 def test_hold_ticks_must_be_positive() -> None:

@@ -12,7 +12,7 @@ from swarmctl.flight import (
     Debounce,
     GeofenceBreach,
     GuardSet,
-    LinkLost,
+    LinkDropped,
     LowBattery,
     MocapFresh,
     MocapLost,
@@ -68,8 +68,8 @@ def test_mocap_freshness_thresholds() -> None:
 
 def test_link_is_reported_first() -> None:
     events = GuardSet(FLIGHT).evaluate(0.0, pose(0.0), None, consecutive_misses=25)
-    assert kinds(events) == [LinkLost, MocapFresh]
-    assert events[0] == LinkLost(25)
+    assert kinds(events) == [LinkDropped, MocapFresh]
+    assert events[0] == LinkDropped(25)
 
 
 def test_geofence_and_tracking_need_a_fresh_pose() -> None:

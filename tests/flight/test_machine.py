@@ -14,21 +14,21 @@ from swarmctl.flight import (
     FAILSAFE_THRUST_FACTOR,
     FLOOR_TIMEOUT_S,
     Alert,
-    EmergencyStop,
+    EmergencyStopRequested,
     FlightMachine,
     FlightState,
     FollowOff,
     FollowOn,
-    GoTo,
-    Land,
+    GoToRequested,
+    LandRequested,
     LevelDescendSetpoint,
-    Nudge,
+    NudgeRequested,
     OffSetpoint,
-    PositionSetpoint,
+    PositionLoopSetpoint,
     Reset,
     SendStop,
     StateChanged,
-    Takeoff,
+    TakeoffRequested,
 )
 
 from .helpers import FLIGHT, GROUND, HOVER_THRUST, machine_in, pose
@@ -44,7 +44,7 @@ def fly_perfectly(machine: FlightMachine, start: float, seconds: float, **inputs
         now = start + k * 0.01
         tick = machine.update(now, pose(now, position), **inputs)
         ticks.append((now, tick))
-        if isinstance(tick.setpoint, PositionSetpoint):
+        if isinstance(tick.setpoint, PositionLoopSetpoint):
             position = tick.setpoint.target
     return ticks
 
@@ -63,7 +63,7 @@ def test_grounded_sends_off() -> None:
 
 def test_full_flight_takeoff_hover_goto_land() -> None:
     machine = machine_in(S.GROUNDED, now=0.0)
-    machine.handle(Takeoff(), 0.0)
+    machine.handle(TakeoffRequested(), 0.0)
     ticks = fly_perfectly(machine, 0.0, 2.5)
     hover_at = next(
         now
@@ -72,11 +72,11 @@ def test_full_flight_takeoff_hover_goto_land() -> None:
     )
     assert hover_at == pytest.approx(FLIGHT.takeoff_duration_s)
     assert machine.target_at(3.0) == pytest.approx((GROUND[0], GROUND[1], FLIGHT.takeoff_height_m))
-    machine.handle(GoTo((GROUND[0] + 0.5, GROUND[1], 0.5), yaw_deg=30.0), 2.5)
+    machine.handle(GoToRequested((GROUND[0] + 0.5, GROUND[1], 0.5), yaw_deg=30.0), 2.5)
     ticks = fly_perfectly(machine, 2.5, 1.2)
     assert states_of(ticks) == [S.HOVER]  # Arrived after 0.5 m at 0.5 m/s
-    assert machine.setpoint(4.0) == PositionSetpoint((GROUND[0] + 0.5, GROUND[1], 0.5), 30.0)
-    machine.handle(Land(), 4.0)
+    assert machine.setpoint(4.0) == PositionLoopSetpoint((GROUND[0] + 0.5, GROUND[1], 0.5), 30.0)
+    machine.handle(LandRequested(), 4.0)
     ticks = fly_perfectly(machine, 4.0, 2.0)
     assert states_of(ticks) == [S.GROUNDED]
     landed_at, landed = next((now, t) for now, t in ticks if t.actions)
@@ -89,9 +89,9 @@ def test_full_flight_takeoff_hover_goto_land() -> None:
 def test_takeoff_ramp_starts_at_the_current_height_and_holds_the_yaw() -> None:
     machine = FlightMachine("cf1", FLIGHT, HOVER_THRUST)
     machine.update(0.0, pose(0.0, (1.0, 2.0, 0.04), yaw=math.radians(40.0)))
-    machine.handle(Takeoff(height_m=1.0), 0.0)
+    machine.handle(TakeoffRequested(height_m=1.0), 0.0)
     setpoint = machine.setpoint(0.0)
-    assert setpoint == PositionSetpoint((1.0, 2.0, 0.04), pytest.approx(40.0))
+    assert setpoint == PositionLoopSetpoint((1.0, 2.0, 0.04), pytest.approx(40.0))
     assert machine.target_at(1.0)[2] == pytest.approx(0.52)
     assert machine.target_at(2.0)[2] == pytest.approx(1.0)
 
@@ -121,15 +121,15 @@ def test_takeoff_preconditions(setup: str, message: str) -> None:
             machine.update(k * 0.01, pose(k * 0.01), vbat_v=3.0)
         now = 5.99
         assert machine.battery_low
-    assert not machine.can_handle(Takeoff(), now)
+    assert not machine.can_handle(TakeoffRequested(), now)
     with pytest.raises(IllegalTransition, match=message):
-        machine.handle(Takeoff(), now)
+        machine.handle(TakeoffRequested(), now)
     assert machine.state is S.GROUNDED
 
 
 def test_goto_outside_the_geofence_is_clamped_with_an_alert() -> None:
     machine = machine_in(S.HOVER, now=0.0)
-    actions = machine.handle(GoTo((10.0, 0.0, 1.0)), 0.0)
+    actions = machine.handle(GoToRequested((10.0, 0.0, 1.0)), 0.0)
     alerts = [a for a in actions if isinstance(a, Alert)]
     assert len(alerts) == 1
     assert "clamped" in alerts[0].text
@@ -138,14 +138,14 @@ def test_goto_outside_the_geofence_is_clamped_with_an_alert() -> None:
 
 def test_nudges_move_hover_goto_and_follow() -> None:
     machine = machine_in(S.HOVER, now=0.0)
-    machine.handle(Nudge(dx=0.1), 0.0)
+    machine.handle(NudgeRequested(dx=0.1), 0.0)
     assert machine.target_at(0.0) == pytest.approx((GROUND[0] + 0.1, GROUND[1], 0.5))
-    machine.handle(GoTo((1.0, 0.0, 0.5)), 0.0)
-    machine.handle(Nudge(dz=0.2), 0.0)
+    machine.handle(GoToRequested((1.0, 0.0, 0.5)), 0.0)
+    machine.handle(NudgeRequested(dz=0.2), 0.0)
     assert machine.target_at(100.0) == pytest.approx((1.0, 0.0, 0.7))
     follow = machine_in(S.FOLLOW, now=0.0)
     offset_before = follow.target_at(0.0)
-    follow.handle(Nudge(dy=0.3), 0.0)
+    follow.handle(NudgeRequested(dy=0.3), 0.0)
     follow.update(10.0, pose(10.0), leader=(0.0, 0.0, 1.0))
     assert follow.target_at(10.0) == pytest.approx(
         (offset_before[0], offset_before[1] + 0.3, offset_before[2])
@@ -200,7 +200,7 @@ def test_stale_mocap_goes_failsafe_then_flies_back_when_it_returns() -> None:
     assert StateChanged(S.FAILSAFE, S.GOTO, "MocapResumed") in tick.actions
     assert any(isinstance(a, Alert) and "flying back" in a.text for a in tick.actions)
     # The setpoint starts where the vehicle is (no jump) and climbs back to the old hold point.
-    assert tick.setpoint == PositionSetpoint(sagged, 0.0)
+    assert tick.setpoint == PositionLoopSetpoint(sagged, 0.0)
     ticks = fly_perfectly(machine, 0.51, 3.0)
     assert states_of(ticks) == [S.HOVER]
     assert machine.target_at(3.5) == pytest.approx(hold)
@@ -224,7 +224,7 @@ def test_mocap_back_while_landing_finishes_the_landing() -> None:
     assert machine.state is S.FAILSAFE
     tick = machine.update(0.5, pose(0.5, (0.3, -0.2, 0.4)))
     assert machine.state is S.LANDING
-    assert tick.setpoint == PositionSetpoint((0.3, -0.2, 0.4), 0.0)
+    assert tick.setpoint == PositionLoopSetpoint((0.3, -0.2, 0.4), 0.0)
     assert any(isinstance(a, Alert) and a.text == "mocap back: landing" for a in tick.actions)
 
 
@@ -294,7 +294,7 @@ def test_low_battery_lands_after_five_seconds_and_latches() -> None:
     fly_perfectly(machine, 5.1, 3.0, vbat_v=3.6)  # the voltage recovers once the load is off
     assert machine.state is S.GROUNDED
     with pytest.raises(IllegalTransition, match="battery is low"):
-        machine.handle(Takeoff(), 8.1)
+        machine.handle(TakeoffRequested(), 8.1)
 
 
 def test_a_battery_dip_shorter_than_the_debounce_is_ignored() -> None:
@@ -321,18 +321,18 @@ def test_landing_on_a_box_times_out_at_the_floor() -> None:
 
 def test_emergency_locks_until_reset() -> None:
     machine = machine_in(S.HOVER, now=0.0)
-    actions = machine.handle(EmergencyStop(), 0.0)
+    actions = machine.handle(EmergencyStopRequested(), 0.0)
     assert SendStop("emergency stop") in actions
     assert any(isinstance(a, Alert) and a.level == "error" for a in actions)
     for k in range(1, 100):
         assert machine.update(k * 0.01, pose(k * 0.01)).setpoint == OffSetpoint()
     with pytest.raises(IllegalTransition):
-        machine.handle(Takeoff(), 1.0)
-    again = machine.handle(EmergencyStop(), 1.0)  # a second press is harmless
+        machine.handle(TakeoffRequested(), 1.0)
+    again = machine.handle(EmergencyStopRequested(), 1.0)  # a second press is harmless
     assert again == [SendStop("emergency stop")]
     machine.handle(Reset(), 1.0)
     assert machine.state is S.GROUNDED
-    machine.handle(Takeoff(), 1.0)
+    machine.handle(TakeoffRequested(), 1.0)
     assert machine.state is S.TAKEOFF
 
 
@@ -340,7 +340,7 @@ def test_takeoff_during_landing_climbs_back_from_where_it_is() -> None:
     machine = machine_in(S.LANDING, now=0.0)
     height = machine.target_at(1.0)[2]
     machine.update(1.0, pose(1.0, machine.target_at(1.0)))
-    machine.handle(Takeoff(), 1.0)
+    machine.handle(TakeoffRequested(), 1.0)
     assert machine.target_at(1.0)[2] == pytest.approx(height)
     assert machine.target_at(3.0)[2] == pytest.approx(FLIGHT.takeoff_height_m)
 
@@ -348,17 +348,17 @@ def test_takeoff_during_landing_climbs_back_from_where_it_is() -> None:
 def test_next_deadline() -> None:
     machine = machine_in(S.GROUNDED, now=0.0)
     assert machine.next_deadline() is None
-    machine.handle(Takeoff(), 0.0)
+    machine.handle(TakeoffRequested(), 0.0)
     assert machine.next_deadline() == pytest.approx(FLIGHT.mocap_hold_after_s)
     slow = replace(FLIGHT, mocap_hold_after_s=5.0)
     machine = machine_in(S.GROUNDED, now=0.0, flight=slow)
-    machine.handle(Takeoff(), 0.0)
+    machine.handle(TakeoffRequested(), 0.0)
     assert machine.next_deadline() == pytest.approx(slow.takeoff_duration_s)
 
 
 def test_alerts_name_the_vehicle() -> None:
     machine = machine_in(S.HOVER, now=0.0)
-    actions = machine.handle(EmergencyStop(), 0.0)
+    actions = machine.handle(EmergencyStopRequested(), 0.0)
     alert = next(a for a in actions if isinstance(a, Alert))
     assert alert.vehicle == "cf1"
     assert alert.t_s == 0.0
@@ -371,5 +371,5 @@ def test_a_tiny_geofence_still_gives_a_setpoint_inside() -> None:
     flight = FlightConfig(geofence=Box(min=(0.0, 0.0, 0.0), max=(0.2, 0.2, 1.0)))
     machine = FlightMachine("cf1", flight, HOVER_THRUST)
     machine.update(0.0, pose(0.0, (0.1, 0.1, 0.02)))
-    machine.handle(Takeoff(), 0.0)
+    machine.handle(TakeoffRequested(), 0.0)
     assert machine.target_at(5.0) == pytest.approx((0.1, 0.1, 0.5))

@@ -8,7 +8,7 @@ from swarmctl.errors import IllegalTransition
 from swarmctl.flight import (
     AIRBORNE,
     TRANSITIONS,
-    EmergencyStop,
+    EmergencyStopRequested,
     FlightEvent,
     FlightState,
     MocapStale,
@@ -59,7 +59,7 @@ def test_every_pair(state: FlightState, kind: type[FlightEvent]) -> None:
 
 
 def test_emergency_stop_is_legal_everywhere() -> None:
-    assert all((state, EmergencyStop) in TRANSITIONS for state in FlightState)
+    assert all((state, EmergencyStopRequested) in TRANSITIONS for state in FlightState)
 
 
 def test_every_state_can_be_left_and_reached() -> None:

@@ -12,11 +12,11 @@ from swarmctl.flight import (
     NOMINAL_DT_S,
     FlightState,
     FollowOn,
-    Land,
+    LandRequested,
     PoseSample,
     SendStop,
     SwarmPilot,
-    Takeoff,
+    TakeoffRequested,
 )
 
 from ..control.plant import Plant
@@ -47,7 +47,7 @@ def test_four_vehicles_take_off_hover_and_land_in_closed_loop() -> None:
     start = plant.position.copy()
     now = 0.0
     pilot.tick(now, poses_of(plant, now))
-    assert set(pilot.broadcast(Takeoff(), now)) == {0, 1, 2, 3}
+    assert set(pilot.broadcast(TakeoffRequested(), now)) == {0, 1, 2, 3}
     states_seen = []
     for k in range(1, 1001):
         now = k * 0.01
@@ -57,7 +57,7 @@ def test_four_vehicles_take_off_hover_and_land_in_closed_loop() -> None:
     assert all(state is S.HOVER for state in states_seen[-1])
     hover = start + np.array([0, 0, FLIGHT.takeoff_height_m])
     assert np.allclose(plant.position, hover, atol=0.02)
-    assert pilot.broadcast(Land(), now).keys() == {0, 1, 2, 3}
+    assert pilot.broadcast(LandRequested(), now).keys() == {0, 1, 2, 3}
     stops = 0
     for k in range(1001, 1501):
         now = k * 0.01
@@ -74,7 +74,7 @@ def test_dt_is_the_time_between_the_samples_actually_used() -> None:
     pilot = SwarmPilot(["a", "b"], [PROFILE] * 2, FLIGHT)
     ground = PoseSample((0.0, 0.0, 0.02), 0.0, 0.0)
     pilot.tick(0.0, [ground, ground])
-    pilot.broadcast(Takeoff(), 0.0)
+    pilot.broadcast(TakeoffRequested(), 0.0)
     tick = pilot.tick(0.01, [PoseSample((0, 0, 0.02), 0.0, 0.008)] * 2)
     assert tick.dt.tolist() == [NOMINAL_DT_S, NOMINAL_DT_S]
     tick = pilot.tick(0.02, [PoseSample((0, 0, 0.02), 0.0, 0.021), None])
@@ -88,7 +88,7 @@ def test_failsafe_vehicles_get_level_descent_thrust() -> None:
     pilot = SwarmPilot(["a", "b"], [PROFILE] * 2, FLIGHT)
     ground = PoseSample((0.0, 0.0, 0.02), 0.0, 0.0)
     pilot.tick(0.0, [ground, ground])
-    pilot.broadcast(Takeoff(), 0.0)
+    pilot.broadcast(TakeoffRequested(), 0.0)
     pilot.tick(0.05, [PoseSample((0, 0, 0.02), 0.3, 0.05), PoseSample((0, 0, 0.02), 0.0, 0.05)])
     tick = pilot.tick(0.2, [None, PoseSample((0, 0, 0.02), 0.0, 0.2)])
     assert tick.states == (S.FAILSAFE, S.TAKEOFF)
@@ -102,8 +102,8 @@ def test_handle_and_broadcast() -> None:
     pilot = SwarmPilot(["a", "b"], [PROFILE] * 2, FLIGHT)
     pilot.tick(0.0, [PoseSample((0, 0, 0.02), 0.0, 0.0), None])
     with pytest.raises(IllegalTransition, match="fresh mocap pose"):
-        pilot.handle(1, Takeoff(), 0.0)
-    assert list(pilot.broadcast(Takeoff(), 0.0)) == [0]  # b has no pose: skipped
+        pilot.handle(1, TakeoffRequested(), 0.0)
+    assert list(pilot.broadcast(TakeoffRequested(), 0.0)) == [0]  # b has no pose: skipped
     assert pilot.broadcast(FollowOn((0, 0, 1)), 0.0) == {}
     assert pilot.machines[0].state is S.TAKEOFF
 

@@ -13,7 +13,14 @@ import numpy as np
 import pytest
 
 from swarmctl.config.schema import FlightConfig, GainProfile, PidGains
-from swarmctl.flight import FlightState, GoTo, Land, PoseSample, SwarmPilot, Takeoff
+from swarmctl.flight import (
+    FlightState,
+    GoToRequested,
+    LandRequested,
+    PoseSample,
+    SwarmPilot,
+    TakeoffRequested,
+)
 from swarmctl.sim.onboard import cflib_rpyt_to_wire, wire_rpyt_to_internal
 from swarmctl.sim.params import VehicleParams
 from swarmctl.sim.swarm import SimSwarm
@@ -45,11 +52,11 @@ def test_takeoff_goto_land_against_the_simulator() -> None:
         now = k * 0.01
         sim.advance(now)
         if k == 10:
-            assert set(pilot.broadcast(Takeoff(), now)) == {0, 1}
+            assert set(pilot.broadcast(TakeoffRequested(), now)) == {0, 1}
         if k == 350:
-            pilot.handle(0, GoTo(goal), now)
+            pilot.handle(0, GoToRequested(goal), now)
         if k == 800:
-            assert set(pilot.broadcast(Land(), now)) == {0, 1}
+            assert set(pilot.broadcast(LandRequested(), now)) == {0, 1}
         position, quaternion = sim.position, sim.quaternion
         poses = [PoseSample(tuple(position[i]), heading_rad(quaternion[i]), now) for i in range(2)]
         tick = pilot.tick(now, poses)

@@ -2,7 +2,8 @@
 
 ``fly(config, tmp_path, script)`` builds the simulated lab (``open_sim_world``), reaches it
 through the real driver (simulated pyusb dongle) and the real VRPN client (loopback), runs a
-``Station`` with ``script(station, world)`` as an extra task on the virtual clock, and returns
+``Station`` with ``script(handle, world, marks)`` as an extra task (given the station's
+``StationHandle``) on the virtual clock, and returns
 the result (or the error it ended with) plus the parsed tick and event CSVs. The helpers below
 wait on the station's snapshots in virtual time, so tests never pace themselves on the wall
 clock.
@@ -27,7 +28,7 @@ from swarmctl.radio.setup import open_schedulers
 from swarmctl.recording.csv_sink import CsvSink
 from swarmctl.runtime import run_lockstep
 from swarmctl.sim.world import SimWorld, open_sim_world
-from swarmctl.station import Backends, Station, StationResult
+from swarmctl.station import Backends, Station, StationHandle, StationResult
 from swarmctl.vehicle.toc_cache import TocCache
 
 if TYPE_CHECKING:
@@ -51,9 +52,6 @@ sim:
   seed: 3
   faults: FAULTS
 """
-
-Script = "Callable[[Station, SimWorld], Coroutine[Any, Any, None]]"
-
 
 def four_config(faults: str = "[]") -> StationConfig:
     """``configs/four.yaml`` with ``sim.faults`` replaced by ``faults`` (YAML flow text)."""
@@ -137,10 +135,10 @@ def read_csv(path: Path) -> tuple[list[str], list[dict[str, str]]]:
 def fly(
     config: StationConfig,
     directory: Path,
-    script: Callable[[Station, SimWorld, dict[str, float]], Coroutine[Any, Any, None]],
+    script: Callable[[StationHandle, SimWorld, dict[str, float]], Coroutine[Any, Any, None]],
     *,
     ui: UiRunner | None = None,
-    extras: Sequence[Callable[[Station], Coroutine[Any, Any, None]]] = (),
+    extras: Sequence[Callable[[StationHandle], Coroutine[Any, Any, None]]] = (),
 ) -> Flight:
     """Fly ``config`` in lockstep with ``script`` as an extra station task (see module doc)."""
     marks: dict[str, float] = {}
@@ -163,7 +161,7 @@ def fly(
             stack.callback(sink.close)
             paths.extend(p for p in (sink.tick_path, sink.event_path) if p is not None)
 
-            async def scripted(station: Station) -> None:
+            async def scripted(station: StationHandle) -> None:
                 await script(station, world, marks)
 
             station = Station(
@@ -191,7 +189,7 @@ def fly(
 
 
 async def until(
-    station: Station,
+    station: StationHandle,
     predicate: Callable[[SwarmSnapshot], bool],
     what: str,
     timeout_s: float = 15.0,
@@ -211,7 +209,7 @@ def _fresh(vehicle: VehicleSnapshot) -> bool:
     return vehicle.mocap_age_ms is not None and vehicle.mocap_age_ms < 50.0
 
 
-async def until_ready(station: Station) -> None:
+async def until_ready(station: StationHandle) -> None:
     """Wait until every vehicle is ready to fly (connected, telemetry, yaw sync, mocap)."""
     await until(
         station,
@@ -262,14 +260,14 @@ def standard_script(
     *,
     watch: Callable[[SimWorld, dict[str, float]], None] | None = None,
     land_timeout_s: float = 8.0,
-) -> Callable[[Station, SimWorld, dict[str, float]], Coroutine[Any, Any, None]]:
+) -> Callable[[StationHandle, SimWorld, dict[str, float]], Coroutine[Any, Any, None]]:
     """Take off all when ready, hover ``hover_s``, land all, quit once all have settled.
 
     ``watch(world, marks)`` runs every 20 ms of virtual time from take-off to quit.
     Marks: ``takeoff``, ``hover`` (all in HOVER), ``land``, ``settled``.
     """
 
-    async def script(station: Station, world: SimWorld, marks: dict[str, float]) -> None:
+    async def script(station: StationHandle, world: SimWorld, marks: dict[str, float]) -> None:
         await until_ready(station)
         marks["takeoff"] = now()
         watcher = None

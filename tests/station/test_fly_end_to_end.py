@@ -19,7 +19,7 @@ from tests.station.flying import Flight, fly, four_config, in_state, now, until,
 
 if TYPE_CHECKING:
     from swarmctl.sim.world import SimWorld
-    from swarmctl.station import Station
+    from swarmctl.station import StationHandle
 
 NAMES = ("cf1", "cf2", "cf3", "cf4")
 #: The take-off ramp winds up the z integrator: the vehicles overshoot by ~11 cm for the first
@@ -28,7 +28,7 @@ SETTLE_S = 3.0
 HOVER_S = 5.0
 
 
-async def take_off_hover_land(station: Station, _world: SimWorld, marks: dict[str, float]) -> None:
+async def take_off_hover_land(station: StationHandle, _world: SimWorld, marks: dict[str, float]) -> None:
     """Take off all, hover ``HOVER_S``, land all, quit once grounded."""
     await until_ready(station)
     marks["takeoff"] = now()

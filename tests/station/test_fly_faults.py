@@ -19,7 +19,7 @@ if TYPE_CHECKING:
 
     from swarmctl.radio.link_stats import LinkStatistics
     from swarmctl.sim.world import SimWorld
-    from swarmctl.station import Station
+    from swarmctl.station import StationHandle
 
 FAULT_AT_S = 7.0
 HOVER_S = 8.0
@@ -101,11 +101,9 @@ def test_30_percent_radio_loss_still_hovers_within_10_cm(tmp_path: Path) -> None
     )
     stats: dict[str, LinkStatistics] = {}
 
-    async def keep_link_statistics(station: Station) -> None:
+    async def keep_link_statistics(station: StationHandle) -> None:
         while True:
-            if station.control is not None:
-                for vehicle in station.control.vehicles:
-                    stats[vehicle.name] = vehicle.link.statistics()
+            stats.update(station.link_statistics())
             await asyncio.sleep(0.5)
 
     flight = fly(

@@ -21,7 +21,7 @@ if TYPE_CHECKING:
     from prompt_toolkit.input import PipeInput
 
     from swarmctl.sim.world import SimWorld
-    from swarmctl.station import Station, UiRunner
+    from swarmctl.station import StationHandle, UiRunner
 
 
 def terminal(pipe: PipeInput) -> UiRunner:
@@ -33,7 +33,7 @@ def terminal(pipe: PipeInput) -> UiRunner:
 def test_select_then_t_l_and_q_exits_once_grounded(tmp_path: Path) -> None:
     with create_pipe_input() as pipe:
 
-        async def keys(station: Station, _world: SimWorld, marks: dict[str, float]) -> None:
+        async def keys(station: StationHandle, _world: SimWorld, marks: dict[str, float]) -> None:
             await until_ready(station)
             pipe.send_text("1t")  # select cf1, take it off
             await until(station, in_state("HOVER", vehicles=["cf1"]), "cf1 hovering")
@@ -69,7 +69,7 @@ def test_select_then_t_l_and_q_exits_once_grounded(tmp_path: Path) -> None:
 def test_second_q_while_flying_stops_at_once(tmp_path: Path) -> None:
     with create_pipe_input() as pipe:
 
-        async def keys(station: Station, _world: SimWorld, marks: dict[str, float]) -> None:
+        async def keys(station: StationHandle, _world: SimWorld, marks: dict[str, float]) -> None:
             await until_ready(station)
             pipe.send_text("t")
             await until(station, in_state("HOVER"), "all hovering")

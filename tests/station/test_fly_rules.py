@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import asyncio
+import functools
 from typing import TYPE_CHECKING
 
 from swarmctl import commands as cmd
-from swarmctl.cli import main
+from swarmctl.cli import build_parser, run_command
+from swarmctl.cli.fly_cmd import run_fly
 from swarmctl.errors import SwarmctlError
-from swarmctl.station import Station
 from tests.station.flying import (
     ONE,
     fly,
@@ -25,10 +26,11 @@ if TYPE_CHECKING:
     import pytest
 
     from swarmctl.sim.world import SimWorld
+    from swarmctl.station import StationHandle
 
 
 def test_takeoff_before_ready_is_refused_naming_what_it_waits_for(tmp_path: Path) -> None:
-    async def script(station: Station, _world: SimWorld, marks: dict[str, float]) -> None:
+    async def script(station: StationHandle, _world: SimWorld, marks: dict[str, float]) -> None:
         await until(station, lambda s: True, "a first snapshot")
         marks["early"] = now()
         await station.commands.put(cmd.Takeoff())
@@ -71,7 +73,7 @@ class InjectedError(SwarmctlError):
 
 def test_a_failing_station_task_still_stops_every_vehicle(tmp_path: Path) -> None:
     async def fail_while_hovering(
-        station: Station, _world: SimWorld, marks: dict[str, float]
+        station: StationHandle, _world: SimWorld, marks: dict[str, float]
     ) -> None:
         await until_ready(station)
         await station.commands.put(cmd.Takeoff())
@@ -92,19 +94,16 @@ def test_a_failing_station_task_still_stops_every_vehicle(tmp_path: Path) -> Non
 def test_a_failing_station_task_is_one_line_from_the_cli(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    original = Station.__init__
-
-    async def fail_soon(station: Station) -> None:
+    async def fail_soon(_station: StationHandle) -> None:
         await asyncio.sleep(1.0)
         raise InjectedError("injected fault\nwith a second line")
 
-    def with_failure(self: Station, *args: object, **kwargs: object) -> None:
-        kwargs["extras"] = [*kwargs.get("extras", ()), fail_soon]  # type: ignore[misc]
-        original(self, *args, **kwargs)  # type: ignore[arg-type]
-
-    monkeypatch.setattr(Station, "__init__", with_failure)
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
-    code = main(["fly", str(ONE), "--sim", "--lockstep", "--log-dir", str(tmp_path)])
+    args = build_parser().parse_args(
+        ["fly", str(ONE), "--sim", "--lockstep", "--log-dir", str(tmp_path)]
+    )
+    args.run = functools.partial(run_fly, extras=[fail_soon])
+    code = run_command(args)
     assert code == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1] == "swarmctl: error: injected fault"

@@ -25,7 +25,7 @@ import numpy as np
 
 from swarmctl.config.schema import FlightConfig, GainProfile, PidGains
 from swarmctl.control import CascadeController
-from swarmctl.flight import PoseSample, SwarmPilot, Takeoff, TakeoffDone
+from swarmctl.flight import PoseSample, SwarmPilot, TakeoffDone, TakeoffRequested
 
 PROFILE = GainProfile(
     name="default",
@@ -97,7 +97,7 @@ def bench(n: int, ticks: int, rng: np.random.Generator) -> dict[str, float]:
         for p, y in zip(grid, yaws, strict=True)
     ]
     pilot.tick(0.0, ground)
-    pilot.broadcast(Takeoff(), 0.0)
+    pilot.broadcast(TakeoffRequested(), 0.0)
     pilot.broadcast(TakeoffDone(), 0.0)
     frames = [
         [PoseSample(tuple(grid[i] + noise[k, i]), float(yaws[i]), (k + 1) * 0.01) for i in range(n)]

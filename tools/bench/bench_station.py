@@ -39,15 +39,15 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from swarmctl.station.control_loop import ControlLoop
 
 from swarmctl import commands as cmd
 from swarmctl.config import load
-from swarmctl.flight import Takeoff, TakeoffDone
+from swarmctl.flight import TakeoffDone, TakeoffRequested
 from swarmctl.mocap.bodies import BodyPose
 from swarmctl.radio.link import LinkState
 from swarmctl.recording.csv_sink import CsvSink
 from swarmctl.recording.records import TickRecord
-from swarmctl.station.control_loop import ControlLoop
 from swarmctl.station.vehicles import VehicleRuntime
 from swarmctl.vehicle.telemetry import TelemetrySample
 
@@ -150,7 +150,7 @@ def bench_tick(n: int, ticks: int, rng: np.random.Generator) -> float:
     for v in config.vehicles:
         mocap.poses[v.body] = _pose(v.body, (v.start[0], v.start[1], 0.02), 0.0, 1)
     loop.tick(0.0, 0.0)  # grounded: yaw sync happens
-    loop.pilot.broadcast(Takeoff(), 0.0)
+    loop.pilot.broadcast(TakeoffRequested(), 0.0)
     loop.pilot.broadcast(TakeoffDone(), 0.0)
     total = 0.0
     bodies = [v.body for v in config.vehicles]

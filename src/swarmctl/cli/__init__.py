@@ -19,7 +19,7 @@ from swarmctl.errors import SwarmctlError
 if TYPE_CHECKING:
     from collections.abc import Sequence
 
-__all__ = ["add_common_options", "build_parser", "main"]
+__all__ = ["add_common_options", "build_parser", "main", "run_command"]
 
 #: Subcommand modules, in the order ``--help`` lists them.
 SUBCOMMAND_MODULES: tuple[str, ...] = (
@@ -79,6 +79,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     if getattr(args, "run", None) is None:
         parser.print_help()
         return EXIT_USAGE
+    return run_command(args)
+
+
+def run_command(args: argparse.Namespace) -> int:
+    """Run a parsed command (``args.run``); errors become one line on stderr and an exit code."""
     debug: bool = args.debug
     try:
         code: int = args.run(args)

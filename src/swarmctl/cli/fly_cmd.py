@@ -28,12 +28,12 @@ from swarmctl.cli import EXIT_ERROR, EXIT_OK, add_common_options
 
 if TYPE_CHECKING:
     import argparse
-    from collections.abc import Callable, Coroutine
+    from collections.abc import Callable, Coroutine, Sequence
 
     from swarmctl.config.schema import StationConfig
     from swarmctl.scripts import Script
     from swarmctl.sim.vrpn_reports import PoseSource
-    from swarmctl.station import Station, StationResult, UiRunner
+    from swarmctl.station import StationHandle, StationResult, UiRunner
 
 __all__ = ["register", "run_fly", "toc_cache_directory"]
 
@@ -66,7 +66,10 @@ def _hand_poses(script: Script | None, config: StationConfig, origin: float) -> 
 
 
 async def _fly(
-    args: argparse.Namespace, config: StationConfig, script: Script | None = None
+    args: argparse.Namespace,
+    config: StationConfig,
+    script: Script | None,
+    tasks: Sequence[Callable[[StationHandle], Coroutine[Any, Any, None]]],
 ) -> tuple[StationResult, Path | None, float]:
     """Fly; return how it ended, the tick log's path and the script's time origin."""
     from swarmctl.mocap.client import open_vrpn
@@ -80,7 +83,7 @@ async def _fly(
     if task is not None:
         loop.add_signal_handler(signal.SIGTERM, task.cancel)
     origin = loop.time()
-    extras: list[Callable[[Station], Coroutine[Any, Any, None]]] = []
+    extras = list(tasks)
     if script is not None:
         from swarmctl.scripts import bind_script
 
@@ -161,8 +164,15 @@ def _summary(result: StationResult) -> None:
         print(f"safety stop: reached {', '.join(report.reached)}{unreached}", file=sys.stderr)
 
 
-def run_fly(args: argparse.Namespace) -> int:
+def run_fly(
+    args: argparse.Namespace,
+    *,
+    extras: Sequence[Callable[[StationHandle], Coroutine[Any, Any, None]]] = (),
+) -> int:
     """Load the configuration and fly; the exit code tells how it ended.
+
+    ``extras`` are more tasks for the station's TaskGroup, given its ``StationHandle`` (a test
+    puts a failing one there).
 
     Raises:
         SwarmctlError: for an invalid configuration, a missing dongle, an unreachable mocap
@@ -189,9 +199,9 @@ def run_fly(args: argparse.Namespace) -> int:
     started = time.perf_counter()
     try:
         if args.lockstep:
-            result, tick_path, origin = run_lockstep(_fly(args, config, script))
+            result, tick_path, origin = run_lockstep(_fly(args, config, script, extras))
         else:
-            result, tick_path, origin = run_realtime(_fly(args, config, script))
+            result, tick_path, origin = run_realtime(_fly(args, config, script, extras))
     except asyncio.CancelledError:
         print("swarmctl: terminated; every vehicle was sent stop setpoints", file=sys.stderr)
         return EXIT_TERMINATED

@@ -19,7 +19,7 @@ from swarmctl.flight.states import (
     FlightEvent,
     FlightState,
     GeofenceBreach,
-    LinkLost,
+    LinkDropped,
     LowBattery,
     MocapFresh,
     MocapLost,
@@ -32,7 +32,7 @@ __all__ = ["GUARD_EVENTS", "render"]
 
 #: Guard events in the order the guards report them (most urgent first).
 GUARD_EVENTS: tuple[type[FlightEvent], ...] = (
-    LinkLost,
+    LinkDropped,
     GeofenceBreach,
     TrackingErrorTooLarge,
     MocapFresh,
@@ -56,7 +56,7 @@ _STATE_SETPOINTS = {
 }
 
 _GUARD_WHY = {
-    LinkLost: (
+    LinkDropped: (
         "`link_lost_after` unacknowledged packets in a row. Whatever we send no longer arrives: "
         "the firmware levels out after 500 ms and locks itself after 2 s (sim.md §3). In the air "
         "the vehicle goes to EMERGENCY (stop sent, in case a packet still gets through) so the "

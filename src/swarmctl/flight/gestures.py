@@ -27,7 +27,13 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from swarmctl.flight.states import EmergencyStop, FlightEvent, FollowOn, Land, Takeoff
+from swarmctl.flight.states import (
+    EmergencyStopRequested,
+    FlightEvent,
+    FollowOn,
+    LandRequested,
+    TakeoffRequested,
+)
 
 if TYPE_CHECKING:
     from swarmctl.config.schema import GestureConfig
@@ -113,12 +119,12 @@ def classify_gesture(config: GestureConfig, pose: HandPose) -> Gesture | None:
 def gesture_event(gesture: Gesture, leader: Vec3) -> FlightEvent:
     """The flight event a gesture sends to every vehicle (``leader`` = the hand's position)."""
     if gesture is Gesture.TAKEOFF:
-        return Takeoff()
+        return TakeoffRequested()
     if gesture is Gesture.LAND:
-        return Land()
+        return LandRequested()
     if gesture is Gesture.FOLLOW:
         return FollowOn(leader)
-    return EmergencyStop()
+    return EmergencyStopRequested()
 
 
 class GestureDetector:

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 from swarmctl.flight.states import (
     FlightEvent,
     GeofenceBreach,
-    LinkLost,
+    LinkDropped,
     LowBattery,
     MocapFresh,
     MocapLost,
@@ -144,7 +144,7 @@ class GuardSet:
         flight = self.flight
         events: list[FlightEvent] = []
         if consecutive_misses >= flight.link_lost_after:
-            events.append(LinkLost(consecutive_misses))
+            events.append(LinkDropped(consecutive_misses))
         age = math.inf if pose is None else now - pose.t_s
         if age <= flight.mocap_hold_after_s and pose is not None:
             position = pose.position

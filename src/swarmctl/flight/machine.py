@@ -36,32 +36,32 @@ from swarmctl.flight.states import (
     Action,
     Alert,
     Arrived,
-    EmergencyStop,
+    EmergencyStopRequested,
     FlightEvent,
     FlightState,
     FollowOff,
     FollowOn,
     GeofenceBreach,
-    GoTo,
-    Land,
+    GoToRequested,
     Landed,
+    LandRequested,
     LevelDescendSetpoint,
-    LinkLost,
+    LinkDropped,
     LowBattery,
     MocapFresh,
     MocapLost,
     MocapResumed,
     MocapStale,
-    Nudge,
+    NudgeRequested,
     OffSetpoint,
     PoseSample,
-    PositionSetpoint,
+    PositionLoopSetpoint,
     Reset,
     SendStop,
     Setpoint,
     StateChanged,
-    Takeoff,
     TakeoffDone,
+    TakeoffRequested,
     TrackingErrorTooLarge,
 )
 
@@ -87,15 +87,15 @@ AIRBORNE: tuple[FlightState, ...] = (S.TAKEOFF, S.HOVER, S.GOTO, S.FOLLOW, S.LAN
 #: The one transitions table (design.md lesson 5). Missing pairs are illegal.
 TRANSITIONS: dict[tuple[FlightState, type[FlightEvent]], FlightState] = {
     # operator (keys, scripts, gestures)
-    (S.GROUNDED, Takeoff): S.TAKEOFF,
-    (S.LANDING, Takeoff): S.TAKEOFF,
-    **{(state, Land): S.LANDING for state in (S.TAKEOFF, S.HOVER, S.GOTO, S.FOLLOW)},
-    **{(state, GoTo): S.GOTO for state in (S.HOVER, S.GOTO, S.FOLLOW)},
-    **{(state, Nudge): state for state in (S.HOVER, S.GOTO, S.FOLLOW)},
+    (S.GROUNDED, TakeoffRequested): S.TAKEOFF,
+    (S.LANDING, TakeoffRequested): S.TAKEOFF,
+    **{(state, LandRequested): S.LANDING for state in (S.TAKEOFF, S.HOVER, S.GOTO, S.FOLLOW)},
+    **{(state, GoToRequested): S.GOTO for state in (S.HOVER, S.GOTO, S.FOLLOW)},
+    **{(state, NudgeRequested): state for state in (S.HOVER, S.GOTO, S.FOLLOW)},
     (S.HOVER, FollowOn): S.FOLLOW,
     (S.GOTO, FollowOn): S.FOLLOW,
     (S.FOLLOW, FollowOff): S.HOVER,
-    **{(state, EmergencyStop): S.EMERGENCY for state in FlightState},
+    **{(state, EmergencyStopRequested): S.EMERGENCY for state in FlightState},
     (S.EMERGENCY, Reset): S.GROUNDED,
     # progress
     (S.TAKEOFF, TakeoffDone): S.HOVER,
@@ -106,7 +106,7 @@ TRANSITIONS: dict[tuple[FlightState, type[FlightEvent]], FlightState] = {
     (S.FAILSAFE, MocapFresh): S.LANDING,
     (S.FAILSAFE, MocapResumed): S.GOTO,
     (S.FAILSAFE, MocapLost): S.EMERGENCY,
-    **{(state, LinkLost): S.EMERGENCY for state in (*AIRBORNE, S.FAILSAFE)},
+    **{(state, LinkDropped): S.EMERGENCY for state in (*AIRBORNE, S.FAILSAFE)},
     **{(state, GeofenceBreach): S.EMERGENCY for state in AIRBORNE},
     **{(state, TrackingErrorTooLarge): S.EMERGENCY for state in AIRBORNE},
     **{(state, LowBattery): S.LANDING for state in (S.TAKEOFF, S.HOVER, S.GOTO, S.FOLLOW)},
@@ -139,9 +139,9 @@ _HOVER, _TAKEOFF, _LANDING, _GOTO, _FAILSAFE = S.HOVER, S.TAKEOFF, S.LANDING, S.
 _NOWHERE = (math.nan, math.nan, math.nan)
 
 _EMERGENCY_REASONS: dict[type[FlightEvent], str] = {
-    EmergencyStop: "emergency stop",
+    EmergencyStopRequested: "emergency stop",
     MocapLost: "mocap lost for too long",
-    LinkLost: "radio link lost",
+    LinkDropped: "radio link lost",
     GeofenceBreach: "left the geofence",
     TrackingErrorTooLarge: "not following its setpoint",
 }
@@ -185,7 +185,7 @@ class FlightMachine:
         self._resume_target: Vec3 | None = None
         # The last position setpoint, handed out again while target and yaw stay the same (a
         # hover): setpoints are frozen values, and one less object per vehicle per tick counts.
-        self._last_setpoint = PositionSetpoint(_NOWHERE, math.nan)
+        self._last_setpoint = PositionLoopSetpoint(_NOWHERE, math.nan)
 
     @property
     def state(self) -> FlightState:
@@ -229,7 +229,7 @@ class FlightMachine:
         kind = type(event).__name__
         if (self._state, type(event)) not in TRANSITIONS:
             return f"{self.name}: {kind} is not allowed in {self._state.name}"
-        if isinstance(event, Takeoff):
+        if isinstance(event, TakeoffRequested):
             pose = self._pose
             if pose is None or mocap_age_s(now, pose) > self.flight.mocap_hold_after_s:
                 return f"{self.name}: cannot take off without a fresh mocap pose"
@@ -286,7 +286,7 @@ class FlightMachine:
             text = f"mocap back: flying back to {_fmt(target)}"
             return MovePlan(move), yaw, [self._alert(now, "info", text)]
         if new is S.TAKEOFF:
-            assert isinstance(event, Takeoff)
+            assert isinstance(event, TakeoffRequested)
             assert pose is not None
             start = here if here is not None else pose.position
             if here is None:
@@ -308,7 +308,7 @@ class FlightMachine:
             descent = LandingDescent(here[2], now, flight.landing_speed_mps)
             return DescentPlan(here[0], here[1], descent), yaw, actions
         assert here is not None, f"{new.name} entered from a state without a setpoint"
-        if isinstance(event, GoTo):
+        if isinstance(event, GoToRequested):
             target = clamp_into(flight.geofence, event.target)
             actions = []
             if target != event.target:
@@ -320,7 +320,7 @@ class FlightMachine:
                 yaw,
                 actions,
             )
-        if isinstance(event, Nudge):
+        if isinstance(event, NudgeRequested):
             shift = (event.dx, event.dy, event.dz)
             speed = flight.goto_max_speed_mps
             return nudged(self._plan, here, shift, now, flight.geofence, speed), yaw, []
@@ -447,7 +447,7 @@ class FlightMachine:
         last = self._last_setpoint
         if last.target == target and last.yaw_deg == self._yaw_deg:
             return last
-        self._last_setpoint = last = PositionSetpoint(target, self._yaw_deg)
+        self._last_setpoint = last = PositionLoopSetpoint(target, self._yaw_deg)
         return last
 
     def next_deadline(self) -> float | None:

@@ -35,7 +35,7 @@ from swarmctl.flight.states import (
     FlightState,
     LevelDescendSetpoint,
     PoseSample,
-    PositionSetpoint,
+    PositionLoopSetpoint,
     Setpoint,
 )
 
@@ -191,7 +191,7 @@ class SwarmPilot:
             actions.append(tick_actions)
             states.append(machine.state)
             pose = machine.pose
-            if pose is None or type(setpoint) is not PositionSetpoint:
+            if pose is None or type(setpoint) is not PositionLoopSetpoint:
                 last_sample_t[i] = math.nan
                 inputs += _IDLE_ROW
                 if type(setpoint) is LevelDescendSetpoint:

@@ -21,32 +21,32 @@ __all__ = [
     "Action",
     "Alert",
     "Arrived",
-    "EmergencyStop",
+    "EmergencyStopRequested",
     "FlightEvent",
     "FlightState",
     "FollowOff",
     "FollowOn",
     "GeofenceBreach",
-    "GoTo",
-    "Land",
+    "GoToRequested",
+    "LandRequested",
     "Landed",
     "LevelDescendSetpoint",
-    "LinkLost",
+    "LinkDropped",
     "LowBattery",
     "MocapFresh",
     "MocapLost",
     "MocapResumed",
     "MocapStale",
-    "Nudge",
+    "NudgeRequested",
     "OffSetpoint",
     "PoseSample",
-    "PositionSetpoint",
+    "PositionLoopSetpoint",
     "Reset",
     "SendStop",
     "Setpoint",
     "StateChanged",
-    "Takeoff",
     "TakeoffDone",
+    "TakeoffRequested",
     "TrackingErrorTooLarge",
 ]
 
@@ -91,19 +91,19 @@ class FlightEvent:
 
 
 @dataclass(frozen=True, slots=True)
-class Takeoff(FlightEvent):
+class TakeoffRequested(FlightEvent):
     """Climb over the current spot to ``height_m`` (None: the configured take-off height)."""
 
     height_m: float | None = None
 
 
 @dataclass(frozen=True, slots=True)
-class Land(FlightEvent):
+class LandRequested(FlightEvent):
     """Descend where the vehicle is, at the landing speed, then cut the motors."""
 
 
 @dataclass(frozen=True, slots=True)
-class GoTo(FlightEvent):
+class GoToRequested(FlightEvent):
     """Fly to ``target`` (world frame, metres) no faster than the goto speed."""
 
     target: Vec3
@@ -112,7 +112,7 @@ class GoTo(FlightEvent):
 
 
 @dataclass(frozen=True, slots=True)
-class Nudge(FlightEvent):
+class NudgeRequested(FlightEvent):
     """Shift the current setpoint (hover target, goto target or follow offset) by an offset."""
 
     dx: float = 0.0
@@ -133,7 +133,7 @@ class FollowOff(FlightEvent):
 
 
 @dataclass(frozen=True, slots=True)
-class EmergencyStop(FlightEvent):
+class EmergencyStopRequested(FlightEvent):
     """Motors off at once; locked until Reset."""
 
 
@@ -194,7 +194,7 @@ class MocapLost(FlightEvent):
 
 
 @dataclass(frozen=True, slots=True)
-class LinkLost(FlightEvent):
+class LinkDropped(FlightEvent):
     """The radio link stopped acknowledging (``link_lost_after`` packets in a row)."""
 
     misses: int = 0
@@ -251,7 +251,7 @@ class OffSetpoint:
 
 
 @dataclass(frozen=True, slots=True)
-class PositionSetpoint:
+class PositionLoopSetpoint:
     """Fly the ground position loop toward ``target`` holding ``yaw_deg`` (CCW positive)."""
 
     target: Vec3
@@ -265,4 +265,4 @@ class LevelDescendSetpoint:
     thrust: int
 
 
-Setpoint: TypeAlias = OffSetpoint | PositionSetpoint | LevelDescendSetpoint
+Setpoint: TypeAlias = OffSetpoint | PositionLoopSetpoint | LevelDescendSetpoint

@@ -2,16 +2,16 @@
 
 ``records`` defines what a row is (the header *is* the dataclass fields); ``csv_sink`` writes
 rows to ``flight-YYYYmmdd-HHMMSS.csv`` plus ``.events.csv`` (docs/csv-format.md). This package
-and ``report/`` are the only importers of ``csv`` (design.md lesson 2).
+and ``report/`` are the only importers of ``csv`` (design.md lesson 2). The sink's names are
+exported lazily: the pure swarm core imports ``records`` through this package without pulling
+in the sink's asyncio.
 """
 
-from swarmctl.recording.csv_sink import (
-    DEFAULT_FLUSH_PERIOD_S,
-    CsvSink,
-    SinkStatistics,
-    flight_file_stem,
-    run_sink,
-)
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from swarmctl.lazy import lazy_exports
 from swarmctl.recording.records import (
     EVENT_COLUMNS,
     TICK_COLUMNS,
@@ -23,6 +23,15 @@ from swarmctl.recording.records import (
     TickRows,
     format_float,
 )
+
+if TYPE_CHECKING:
+    from swarmctl.recording.csv_sink import (
+        DEFAULT_FLUSH_PERIOD_S,
+        CsvSink,
+        SinkStatistics,
+        flight_file_stem,
+        run_sink,
+    )
 
 __all__ = [
     "DEFAULT_FLUSH_PERIOD_S",
@@ -40,3 +49,11 @@ __all__ = [
     "format_float",
     "run_sink",
 ]
+
+__getattr__ = lazy_exports(
+    __name__,
+    dict.fromkeys(
+        ("DEFAULT_FLUSH_PERIOD_S", "CsvSink", "SinkStatistics", "flight_file_stem", "run_sink"),
+        "swarmctl.recording.csv_sink",
+    ),
+)

@@ -1,22 +1,21 @@
-"""Per-vehicle runtime: connect, telemetry, yaw sync — and the rule for "ready to fly".
+"""Per-vehicle runtime: connect and telemetry, and what the swarm core hears of them.
 
 One ``VehicleRuntime`` task per vehicle lives under the station's TaskGroup. It runs the connect
 sequence over the vehicle's link (safelink, protocol version, TOCs from the cache), starts the
-telemetry log block, then keeps the newest sample. A vehicle is ready to fly only when it is
-connected, its telemetry flows, its mocap body is fresh and the seed's yaw sync is done (the
-offset between its own yaw and the mocap yaw, which also catches a rigid body assigned to the
-wrong vehicle). A connect failure is reported and retried; it never stops the other vehicles.
+telemetry log block, then keeps the newest sample. The station reports the link's state, its
+counters and each new sample to the swarm core, which holds the rule for "ready to fly"
+(core/vehicles.py). A connect failure is reported and retried; it never stops the other
+vehicles.
 """
 
 from __future__ import annotations
 
 import asyncio
 import logging
-import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from swarmctl.control.yaw_sync import YawDisagreement, yaw_offset_deg
+from swarmctl.core.events import LinkReading, LinkStatus, TelemetryReading
 from swarmctl.errors import SwarmctlError
 from swarmctl.radio.link import LinkState
 from swarmctl.vehicle.connect import VehicleConnection
@@ -58,7 +57,7 @@ def link_health(counters: LinkCounters) -> LinkHealth:
 
 
 class VehicleRuntime:
-    """One vehicle's connection state as the station sees it."""
+    """One vehicle's connection and telemetry tasks, and what the swarm core is told of them."""
 
     def __init__(self, index: int, config: VehicleConfig, link: VehicleLink) -> None:
         self.index = index
@@ -67,78 +66,51 @@ class VehicleRuntime:
         self.link = link
         self.connection: VehicleConnection | None = None
         self.telemetry: Telemetry | None = None
-        self.yaw_offset_deg: float | None = None
-        self.yaw_check: YawDisagreement | None = None
         self.problems: asyncio.Queue[str] = asyncio.Queue()
         """Why connect attempts failed, one line each, for the operator's alerts."""
-
-    # -- what the control loop reads ----------------------------------------------------------
+        self._reported: TelemetrySample | None = None
 
     @property
     def sample(self) -> TelemetrySample | None:
         """The newest telemetry sample, if telemetry runs."""
         return None if self.telemetry is None else self.telemetry.latest
 
-    @property
-    def vbat_v(self) -> float | None:
-        """The newest battery voltage."""
-        sample = self.sample
-        return None if sample is None else sample.vbat_v
+    def new_telemetry(self) -> TelemetryReading | None:
+        """The newest telemetry sample if the core has not been told of it yet, else None.
 
-    @property
-    def link_state(self) -> str:
-        """``connecting``, ``ready`` or ``lost`` for the operator."""
-        if self.link.state is LinkState.LOST:
-            return "lost"
-        if self.telemetry is not None and self.link.state is LinkState.READY:
-            return "ready"
-        return "connecting"
-
-    @property
-    def progress(self) -> str:
-        """What the vehicle is waiting for, while it is not ready to fly."""
-        if self.link.state is LinkState.LOST:
-            return f"link lost: {self.link.lost_reason or 'no acks'}"
-        if self.connection is None or not self.connection.ready:
-            return "radio" if self.connection is None else self.connection.progress
-        if self.sample is None:
-            return "telemetry"
-        if self.yaw_offset_deg is None:
-            return "yaw sync"
-        return ""
-
-    def not_ready_reason(self, mocap_fresh: bool) -> str | None:
-        """None when the vehicle may take off; else what it is still waiting for."""
-        reason = self.progress
-        if reason:
-            return reason
-        if not mocap_fresh:
-            return f"mocap body {self.config.body!r} is not fresh"
-        return None
-
-    def sync_yaw(
-        self, now: float, mocap_yaw_rad: float | None, airborne: bool, reported: float | None
-    ) -> bool:
-        """Do the seed's yaw sync while grounded; in flight, check it still holds.
-
-        ``reported`` is the yaw of the newest telemetry sample (degrees; None if not known),
-        which the control tick has already read. Returns True when, in flight, the vehicle's
-        yaw and the mocap yaw disagree for longer than the check tolerates (a mis-assigned
-        body or a broken gyro).
+        Asked every control tick; a sample comes at 10 Hz, and each reading is a look-up and a
+        conversion (``TelemetrySample`` properties), done once per sample.
         """
-        if reported is None or mocap_yaw_rad is None or not math.isfinite(reported):
-            return False
-        if not airborne:
-            # Re-synced every grounded tick: update the one check rather than rebuild it.
-            self.yaw_offset_deg = yaw_offset_deg(reported, mocap_yaw_rad)
-            if self.yaw_check is None:
-                self.yaw_check = YawDisagreement(offset_deg=self.yaw_offset_deg)
-            else:
-                self.yaw_check.resync(self.yaw_offset_deg)
-            return False
-        if self.yaw_check is None:
-            return False
-        return self.yaw_check.update(now, reported, mocap_yaw_rad)
+        sample = self.sample
+        if sample is self._reported:
+            return None
+        self._reported = sample
+        if sample is None:
+            return TelemetryReading(self.index, None)
+        values = (sample.vbat_v, sample.roll_deg, sample.pitch_deg, sample.yaw_deg)
+        return TelemetryReading(self.index, values)
+
+    def status(self) -> LinkStatus:
+        """The link as the operator sees it: ``connecting``, ``ready`` or ``lost``, and what
+        the connection still waits for (empty once it is up)."""
+        state = self.link.state
+        if state is LinkState.LOST:
+            return LinkStatus(
+                self.index, "lost", f"link lost: {self.link.lost_reason or 'no acks'}"
+            )
+        link = "ready" if self.telemetry is not None and state is LinkState.READY else "connecting"
+        connection = self.connection
+        if connection is None:
+            return LinkStatus(self.index, link, "radio")
+        return LinkStatus(self.index, link, "" if connection.ready else connection.progress)
+
+    def reading(self, lost_after: int) -> LinkReading:
+        """The link's ack rate, p95 latency and missed acks in a row (``lost_after`` if lost)."""
+        counters = self.link.engine.counters
+        health = link_health(counters)
+        lost = self.link.state is LinkState.LOST
+        misses = lost_after if lost else counters.consecutive_failures
+        return LinkReading(self.index, health.ack_rate, health.latency_p95_ms, misses)
 
     # -- the task ---------------------------------------------------------------------------------
 

@@ -1,9 +1,11 @@
 """The operator's commands → flight events, with the selection and the two-step quit.
 
-Pure: ``Operator.apply(command, now)`` returns what to do — events for some vehicles, alerts, a
-quit decision — and the station carries it out. Keys act on the selected vehicle, or on all of
-them when none is selected (``a``). ``q`` lands everything that flies and exits once all are on
-the floor; a second ``q`` stops the motors at once (the seed's zero-setpoint quit).
+Pure: ``Operator.apply(command, leader)`` (``leader`` is the leader body's position, for the
+follow toggle) returns a ``Decision`` — events for some vehicles or for all, notes for the
+operator — and keeps the quit mode; the swarm core carries the decision out. Keys act on the
+selected vehicle, or on all of them when none is selected (``a``). ``q`` lands everything that
+flies and exits once all are on the floor; a second ``q`` stops the motors at once (the seed's
+zero-setpoint quit).
 """
 
 from __future__ import annotations
@@ -12,8 +14,27 @@ import enum
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from swarmctl import commands as cmd
-from swarmctl.flight import states as ev
+from swarmctl.commands import (
+    Command,
+    EmergencyStop,
+    GoTo,
+    Land,
+    Nudge,
+    Quit,
+    Select,
+    Takeoff,
+    ToggleFollow,
+)
+from swarmctl.flight.states import (
+    EmergencyStopRequested,
+    FlightEvent,
+    FollowOff,
+    FollowOn,
+    GoToRequested,
+    LandRequested,
+    NudgeRequested,
+    TakeoffRequested,
+)
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -37,9 +58,9 @@ class QuitMode(enum.Enum):
 class Decision:
     """What one command asks for."""
 
-    events: tuple[tuple[int, ev.FlightEvent], ...] = ()
+    events: tuple[tuple[int, FlightEvent], ...] = ()
     """(vehicle index, event) pairs; applied one by one, rejections become alerts."""
-    broadcast: ev.FlightEvent | None = None
+    broadcast: FlightEvent | None = None
     """An event for every vehicle that can take it (swarm-wide keys and gestures)."""
     notes: tuple[str, ...] = field(default_factory=tuple)
     """Messages for the operator (info level)."""
@@ -67,7 +88,7 @@ class Operator:
             return (self.selected,)
         return None
 
-    def _decide(self, vehicle: str | None, event: ev.FlightEvent) -> Decision:
+    def _decide(self, vehicle: str | None, event: FlightEvent) -> Decision:
         targets = self._targets(vehicle)
         if targets is None:
             return Decision(broadcast=event)
@@ -75,22 +96,22 @@ class Operator:
             return Decision(notes=(f"no vehicle called {vehicle!r}",))
         return Decision(events=tuple((i, event) for i in targets))
 
-    def apply(self, command: cmd.Command, leader: Vec3 | None) -> Decision:
+    def apply(self, command: Command, leader: Vec3 | None) -> Decision:
         """Decide what ``command`` does now; ``leader`` is the leader body's position."""
-        if isinstance(command, cmd.Takeoff):
-            return self._decide(command.vehicle, ev.Takeoff())
-        if isinstance(command, cmd.Land):
-            return self._decide(command.vehicle, ev.Land())
-        if isinstance(command, cmd.GoTo):
+        if isinstance(command, Takeoff):
+            return self._decide(command.vehicle, TakeoffRequested())
+        if isinstance(command, Land):
+            return self._decide(command.vehicle, LandRequested())
+        if isinstance(command, GoTo):
             target = (command.x, command.y, command.z)
-            return self._decide(command.vehicle, ev.GoTo(target, command.yaw_deg))
-        if isinstance(command, cmd.Nudge):
-            return self._decide(command.vehicle, ev.Nudge(command.dx, command.dy, command.dz))
-        if isinstance(command, cmd.EmergencyStop):
-            return self._decide(command.vehicle, ev.EmergencyStop())
-        if isinstance(command, cmd.Select):
+            return self._decide(command.vehicle, GoToRequested(target, command.yaw_deg))
+        if isinstance(command, Nudge):
+            return self._decide(command.vehicle, NudgeRequested(command.dx, command.dy, command.dz))
+        if isinstance(command, EmergencyStop):
+            return self._decide(command.vehicle, EmergencyStopRequested())
+        if isinstance(command, Select):
             return self._select(command.index)
-        if isinstance(command, cmd.ToggleFollow):
+        if isinstance(command, ToggleFollow):
             return self._toggle_follow(leader)
         return self._quit(command)
 
@@ -106,17 +127,18 @@ class Operator:
     def _toggle_follow(self, leader: Vec3 | None) -> Decision:
         if self.follow:
             self.follow = False
-            return Decision(broadcast=ev.FollowOff(), notes=("follow off",))
+            return Decision(broadcast=FollowOff(), notes=("follow off",))
         if leader is None:
             return Decision(notes=("follow needs the leader body in view",))
         self.follow = True
-        return Decision(broadcast=ev.FollowOn(leader), notes=("follow on",))
+        return Decision(broadcast=FollowOn(leader), notes=("follow on",))
 
-    def _quit(self, command: cmd.Quit) -> Decision:
+    def _quit(self, command: Quit) -> Decision:
         if command.immediate or self.quit is not QuitMode.RUNNING:
             self.quit = QuitMode.NOW
             return Decision(notes=("quit: stopping the motors now",))
         self.quit = QuitMode.LANDING
         return Decision(
-            broadcast=ev.Land(), notes=("quit: landing everything, press q again to stop now",)
+            broadcast=LandRequested(),
+            notes=("quit: landing everything, press q again to stop now",),
         )

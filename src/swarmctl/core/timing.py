@@ -1,6 +1,11 @@
-"""Control-loop timing statistics (the seed's Fig 4.13, measured live and logged).
+"""When the control loop ticks, and how well it keeps time (the seed's Fig 4.13, live and logged).
 
-Pure: the runtime passes the tick start time, the deadline it was aiming for and the time the
+The tick follows the mocap: a frame ticks the loop once the previous tick is at least
+``MIN_TICK_SPACING`` control periods old (``tick_due``), and without frames the fallback ticks
+it ``FALLBACK_PERIODS`` after the previous tick (``fallback_at``), so a silent mocap cannot
+stall the loop or the failsafes that watch it. Both are functions of times only.
+
+``LoopTimer`` is given the tick start time, the deadline it was aiming for and the time the
 tick's work finished. A fixed-size ring of recent samples keeps the statistics cheap and
 current; totals (ticks, late ticks) cover the whole run.
 """
@@ -14,7 +19,37 @@ import numpy.typing as npt
 
 from swarmctl.model import LoopTiming
 
-__all__ = ["LoopTimer", "percentile_rows"]
+__all__ = [
+    "FALLBACK_PERIODS",
+    "MIN_TICK_SPACING",
+    "LoopTimer",
+    "fallback_at",
+    "percentile_rows",
+    "tick_due",
+]
+
+#: A mocap frame triggers a tick only this many control periods after the previous one. Half a
+#: period still keeps a 240 Hz mocap from ticking at 240 Hz, and lets the frame that follows a
+#: late one (network or mocap-PC jitter: 3 ms late, the next one on time) tick at once; at 0.8
+#: that frame was skipped and its pose used 8 ms old by the fallback tick.
+MIN_TICK_SPACING = 0.5
+#: Without frames, the fallback ticks this many control periods after the previous tick.
+FALLBACK_PERIODS = 1.5
+
+
+def tick_due(now: float, last: float, period: float) -> bool:
+    """True when a frame arriving at ``now`` should tick (the previous tick was at ``last``).
+
+    A frame much sooner than the control period (a 240 Hz mocap, or the first frame after
+    start-up) is skipped rather than waited out: waiting would lock the tick into a phase
+    several milliseconds behind every later frame.
+    """
+    return now - last >= MIN_TICK_SPACING * period
+
+
+def fallback_at(last: float, period: float) -> float:
+    """When the fallback ticks if no frame does first (the previous tick was at ``last``)."""
+    return last + FALLBACK_PERIODS * period
 
 
 class LoopTimer:

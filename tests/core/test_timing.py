@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from swarmctl.station.timing import LoopTimer, percentile_rows
+from swarmctl.core.timing import LoopTimer, percentile_rows
 
 
 def test_regular_ticks_give_the_period_and_no_late_ticks() -> None:

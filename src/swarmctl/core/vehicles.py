@@ -1,0 +1,101 @@
+"""What the core knows of one vehicle: its link, its telemetry, its yaw sync, and "ready to fly".
+
+A vehicle is ready to fly only when it is connected, its telemetry flows, its mocap body is
+fresh and the seed's yaw sync is done (the offset between its own yaw and the mocap yaw, which
+also catches a rigid body assigned to the wrong vehicle). The station shell reports the link
+and the telemetry as events; the yaw sync runs on every control tick.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+from swarmctl.control.yaw_sync import YawDisagreement, yaw_offset_deg
+
+if TYPE_CHECKING:
+    from swarmctl.config.schema import VehicleConfig
+    from swarmctl.core.events import Telemetry
+
+__all__ = ["VehicleView"]
+
+
+class VehicleView:
+    """One vehicle's link, telemetry and yaw sync as the core last heard of them."""
+
+    __slots__ = (
+        "ack_rate",
+        "body",
+        "config",
+        "latency_p95_ms",
+        "link",
+        "misses",
+        "name",
+        "telemetry",
+        "waiting",
+        "yaw_check",
+        "yaw_offset_deg",
+    )
+
+    def __init__(self, config: VehicleConfig) -> None:
+        self.config = config
+        self.name = config.name
+        self.body = config.body
+        self.link = "connecting"
+        """``connecting``, ``ready`` or ``lost``, for the operator."""
+        self.waiting = "radio"
+        """What the connection still waits for; empty once it is up."""
+        self.telemetry: Telemetry | None = None
+        self.ack_rate: float | None = None
+        self.latency_p95_ms: float | None = None
+        self.misses = 0
+        self.yaw_offset_deg: float | None = None
+        self.yaw_check: YawDisagreement | None = None
+
+    @property
+    def vbat_v(self) -> float | None:
+        """The newest battery voltage."""
+        return None if self.telemetry is None else self.telemetry[0]
+
+    @property
+    def progress(self) -> str:
+        """What the vehicle is waiting for, while it is not ready to fly (empty: nothing)."""
+        if self.waiting:
+            return self.waiting
+        if self.telemetry is None:
+            return "telemetry"
+        if self.yaw_offset_deg is None:
+            return "yaw sync"
+        return ""
+
+    def not_ready_reason(self, mocap_fresh: bool) -> str | None:
+        """None when the vehicle may take off; else what it is still waiting for."""
+        reason = self.progress
+        if reason:
+            return reason
+        if not mocap_fresh:
+            return f"mocap body {self.body!r} is not fresh"
+        return None
+
+    def sync_yaw(
+        self, now: float, mocap_yaw_rad: float | None, airborne: bool, reported: float | None
+    ) -> bool:
+        """Do the seed's yaw sync while grounded; in flight, check it still holds.
+
+        ``reported`` is the yaw of the newest telemetry sample (degrees; None if not known).
+        Returns True when, in flight, the vehicle's yaw and the mocap yaw disagree for longer
+        than the check tolerates (a mis-assigned body or a broken gyro).
+        """
+        if reported is None or mocap_yaw_rad is None or not math.isfinite(reported):
+            return False
+        if not airborne:
+            # Re-synced every grounded tick: update the one check rather than rebuild it.
+            self.yaw_offset_deg = yaw_offset_deg(reported, mocap_yaw_rad)
+            if self.yaw_check is None:
+                self.yaw_check = YawDisagreement(offset_deg=self.yaw_offset_deg)
+            else:
+                self.yaw_check.resync(self.yaw_offset_deg)
+            return False
+        if self.yaw_check is None:
+            return False
+        return self.yaw_check.update(now, reported, mocap_yaw_rad)
