@@ -8,6 +8,8 @@ are simply not checked.
 from __future__ import annotations
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -18,6 +20,7 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 PURE_PREFIXES = (
     "swarmctl.protocol",
     "swarmctl.control",
+    "swarmctl.core",  # the swarm's decisions: events and ``now`` in, outputs out
     "swarmctl.flight",
     "swarmctl.mocap.codec",  # the package and its private modules
     "swarmctl.mocap.frames",
@@ -120,6 +123,15 @@ def _matches(module: str, prefix: str) -> bool:
 
 
 MODULES = _modules()
+
+
+def test_the_swarm_core_imports_no_asyncio() -> None:
+    # A fresh interpreter: what importing the core pulls in, directly or through its imports.
+    code = "import swarmctl.core, sys; assert 'asyncio' not in sys.modules, 'asyncio imported'"
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False
+    )
+    assert done.returncode == 0, done.stderr
 
 
 def test_there_are_modules_to_check() -> None:

@@ -53,6 +53,7 @@ sim:
   faults: FAULTS
 """
 
+
 def four_config(faults: str = "[]") -> StationConfig:
     """``configs/four.yaml`` with ``sim.faults`` replaced by ``faults`` (YAML flow text)."""
     text = FOUR.read_text()

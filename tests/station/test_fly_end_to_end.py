@@ -28,7 +28,9 @@ SETTLE_S = 3.0
 HOVER_S = 5.0
 
 
-async def take_off_hover_land(station: StationHandle, _world: SimWorld, marks: dict[str, float]) -> None:
+async def take_off_hover_land(
+    station: StationHandle, _world: SimWorld, marks: dict[str, float]
+) -> None:
     """Take off all, hover ``HOVER_S``, land all, quit once grounded."""
     await until_ready(station)
     marks["takeoff"] = now()

@@ -1,4 +1,7 @@
-"""The readiness rule and the safety stop after a failing station task, in lockstep."""
+"""The safety stop after a failing station task, in lockstep and through the CLI.
+
+The readiness rule itself is tested on the pure core (tests/core/test_rules.py).
+"""
 
 from __future__ import annotations
 
@@ -27,44 +30,6 @@ if TYPE_CHECKING:
 
     from swarmctl.sim.world import SimWorld
     from swarmctl.station import StationHandle
-
-
-def test_takeoff_before_ready_is_refused_naming_what_it_waits_for(tmp_path: Path) -> None:
-    async def script(station: StationHandle, _world: SimWorld, marks: dict[str, float]) -> None:
-        await until(station, lambda s: True, "a first snapshot")
-        marks["early"] = now()
-        await station.commands.put(cmd.Takeoff())
-        await asyncio.sleep(1.0)
-        await until_ready(station)
-        await asyncio.sleep(4.0 - now())  # cf1's body drops out from 3.5 s
-        marks["blind"] = now()
-        await station.commands.put(cmd.Takeoff())
-        await until(station, in_state("HOVER", vehicles=["cf2"]), "cf2 hovering")
-        await station.commands.put(cmd.Quit())
-        await station.commands.put(cmd.Quit())
-
-    flight = fly(
-        two_config("[{kind: mocap_dropout, body: cf1, at_s: 3.5, duration_s: 5}]"),
-        tmp_path,
-        script,
-    )
-    assert flight.error is None
-    refusals = [
-        (float(e["t_s"]), e["vehicle"], e["text"])
-        for e in flight.events
-        if "not ready to fly" in e["text"]
-    ]
-    early = [r for r in refusals if r[0] < flight.marks["early"] + 0.5]
-    assert {vehicle for _t, vehicle, _text in early} == {"cf1", "cf2"}
-    for _t, _vehicle, text in early:
-        assert text.startswith("warning: not ready to fly: ")
-        assert text.removeprefix("warning: not ready to fly: ")  # names what it waits for
-    blind = [r for r in refusals if r[0] >= flight.marks["blind"]]
-    assert blind == [
-        (blind[0][0], "cf1", "warning: not ready to fly: mocap body 'cf1' is not fresh")
-    ]
-    assert flight.states("cf1") == ["GROUNDED"]
-    assert flight.states("cf2")[:3] == ["GROUNDED", "TAKEOFF", "HOVER"]
 
 
 class InjectedError(SwarmctlError):

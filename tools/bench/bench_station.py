@@ -2,9 +2,10 @@
 
 Three measurements (run ``.venv/bin/python tools/bench/bench_station.py [--quick]``):
 
-(a) ``tick``: ``ControlLoop.tick`` for 4, 16 and 49 hovering vehicles, driven with fake links
-    and a fake mocap client (fresh noisy poses every tick), *plus* the recording work the tick
-    causes (every queued record formatted into a CSV row by a ``CsvSink`` over ``StringIO``).
+(a) ``tick``: one control tick for 4, 16 and 49 hovering vehicles as the station runs it — the
+    shell's per-tick telemetry check, ``SwarmCore.handle(PoseFrame)`` on a fresh noisy frame,
+    and the outputs carried out as ``Station._feed`` does (setpoints to fake links, records
+    formatted into CSV rows by a ``CsvSink`` over ``StringIO``).
     That is the station's own CPU per 100 Hz tick, with no simulator. It is reported in µs per
     vehicle-tick and as a ratio against the naive baseline of ``bench_control.py`` (the four
     scalar PIDs of every vehicle in a plain Python loop — the seed's per-vehicle callback,
@@ -39,10 +40,10 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from swarmctl.station.control_loop import ControlLoop
 
 from swarmctl import commands as cmd
 from swarmctl.config import load
+from swarmctl.core import PoseFrame, SendSetpoints, SwarmCore, WriteRecord
 from swarmctl.flight import TakeoffDone, TakeoffRequested
 from swarmctl.mocap.bodies import BodyPose
 from swarmctl.radio.link import LinkState
@@ -97,19 +98,6 @@ class FakeTelemetry:
         self.latest = TelemetrySample(vehicle_time_ms=0, received_at=0.0, values=values)
 
 
-class FakeMocap:
-    """The two things ``ControlLoop`` reads from a ``VrpnClient``: newest pose and statistics."""
-
-    def __init__(self) -> None:
-        self.poses: dict[str, BodyPose] = {}
-
-    def latest(self, body: str) -> BodyPose | None:
-        return self.poses.get(body)
-
-    def snapshot(self, now: float) -> tuple[()]:
-        return ()
-
-
 def swarm_config(n: int) -> StationConfig:
     """``configs/four.yaml`` grown (or cut) to ``n`` vehicles on a 0.4 m grid, no gestures.
 
@@ -133,39 +121,57 @@ def _pose(name: str, position: tuple[float, float, float], now: float, seq: int)
 
 
 def bench_tick(n: int, ticks: int, rng: np.random.Generator) -> float:
-    """µs per vehicle-tick of ``ControlLoop.tick`` plus formatting its records."""
+    """µs per vehicle-tick of one station tick (telemetry check, core, outputs) plus records."""
     config = swarm_config(n)
-    mocap = FakeMocap()
-    records: asyncio.Queue[Any] = asyncio.Queue()
     links = [FakeLink() for _ in config.vehicles]
     vehicles = [VehicleRuntime(i, v, links[i]) for i, v in enumerate(config.vehicles)]  # type: ignore[arg-type]
     for vehicle in vehicles:
         vehicle.telemetry = FakeTelemetry(0.0)  # type: ignore[assignment]
-    loop = ControlLoop(config, vehicles, mocap, records)  # type: ignore[arg-type]
+    core = SwarmCore(config, -1.0, time.perf_counter)
     sink = CsvSink(io.StringIO(), io.StringIO(), flush_period_s=1e9)
+    lost = LinkState.LOST
+
+    def feed(event: Any, now: float) -> None:
+        """What ``Station._feed`` does with the outputs the benchmark's tick gives."""
+        for output in core.handle(event, now):
+            if isinstance(output, SendSetpoints):
+                for vehicle, packet in zip(vehicles, output.packets, strict=True):
+                    link = vehicle.link
+                    if link.state is not lost:
+                        link.set_setpoint(packet)
+            elif isinstance(output, WriteRecord):
+                sink.write(output.record)
+
+    def tick(frame: dict[str, BodyPose], now: float) -> None:
+        """What the station's frame task does: new telemetry first, then the frame."""
+        for vehicle in vehicles:
+            reading = vehicle.new_telemetry()
+            if reading is not None:
+                feed(reading, now)
+        feed(PoseFrame(frame), now)
+
     hover = [(v.start[0], v.start[1], 0.5) for v in config.vehicles]
     noise = rng.normal(0.0, 0.0005, size=(ticks + 1, n, 3))
     hover_array = np.array(hover)
     frames = [[tuple(row) for row in (hover_array + noise[k]).tolist()] for k in range(ticks + 1)]
-    for v in config.vehicles:
-        mocap.poses[v.body] = _pose(v.body, (v.start[0], v.start[1], 0.02), 0.0, 1)
-    loop.tick(0.0, 0.0)  # grounded: yaw sync happens
-    loop.pilot.broadcast(TakeoffRequested(), 0.0)
-    loop.pilot.broadcast(TakeoffDone(), 0.0)
+    ground = {
+        v.body: _pose(v.body, (v.start[0], v.start[1], 0.02), 0.0, 1) for v in config.vehicles
+    }
+    tick(ground, 0.0)  # grounded: yaw sync happens
+    core.pilot.broadcast(TakeoffRequested(), 0.0)
+    core.pilot.broadcast(TakeoffDone(), 0.0)
     total = 0.0
     bodies = [v.body for v in config.vehicles]
     for k in range(1, ticks + 1):
         now = k * PERIOD_S
         frame = frames[k]
-        mocap.poses = {b: _pose(b, frame[i], now, k + 1) for i, b in enumerate(bodies)}
+        poses = {b: _pose(b, frame[i], now, k + 1) for i, b in enumerate(bodies)}
         start = time.process_time()
-        loop.tick(now, now)
-        while not records.empty():
-            sink.write(records.get_nowait())
+        tick(poses, now)
         total += time.process_time() - start
         sink.flush()  # not timed: the OS write is the file's business
-    assert loop.last_tick is not None
-    states = {state.name for state in loop.last_tick.states}
+    assert core.last_tick is not None
+    states = {state.name for state in core.last_tick.states}
     if states != {"HOVER"}:
         raise RuntimeError(f"the benchmark swarm should hover, but its states are {states}")
     return total / ticks / n * 1e6
@@ -232,12 +238,12 @@ async def _fly(config: StationConfig, *, lockstep: bool, hover_s: float, log: Se
     from swarmctl.mocap.client import open_vrpn
     from swarmctl.radio.setup import open_schedulers
     from swarmctl.sim.world import open_sim_world
-    from swarmctl.station import Backends, Station
+    from swarmctl.station import Backends, Station, StationHandle
     from swarmctl.vehicle.toc_cache import TocCache
 
     loop = asyncio.get_running_loop()
 
-    async def script(station: Station) -> None:
+    async def script(station: StationHandle) -> None:
         while True:
             snap = station.snapshot()
             if snap and all(v.progress == "" for v in snap.vehicles):
