@@ -43,7 +43,7 @@ import numpy as np
 
 from swarmctl import commands as cmd
 from swarmctl.config import load
-from swarmctl.core import PoseFrame, SendSetpoints, SwarmCore, WriteRecord
+from swarmctl.core import LinkStatus, PoseFrame, SendSetpoints, SwarmCore, WriteRecord
 from swarmctl.flight import TakeoffDone, TakeoffRequested
 from swarmctl.mocap.bodies import BodyPose
 from swarmctl.radio.link import LinkState
@@ -157,6 +157,8 @@ def bench_tick(n: int, ticks: int, rng: np.random.Generator) -> float:
     ground = {
         v.body: _pose(v.body, (v.start[0], v.start[1], 0.02), 0.0, 1) for v in config.vehicles
     }
+    for i in range(n):  # connected, as the station reports it once the connect sequence is done
+        feed(LinkStatus(i, "ready", ""), 0.0)
     tick(ground, 0.0)  # grounded: yaw sync happens
     core.pilot.broadcast(TakeoffRequested(), 0.0)
     core.pilot.broadcast(TakeoffDone(), 0.0)
@@ -172,7 +174,7 @@ def bench_tick(n: int, ticks: int, rng: np.random.Generator) -> float:
         sink.flush()  # not timed: the OS write is the file's business
     assert core.last_tick is not None
     states = {state.name for state in core.last_tick.states}
-    if states != {"HOVER"}:
+    if states != {"HOVER"} or not core.ready:
         raise RuntimeError(f"the benchmark swarm should hover, but its states are {states}")
     return total / ticks / n * 1e6
 

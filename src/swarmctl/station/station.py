@@ -16,11 +16,11 @@ from __future__ import annotations
 import asyncio
 import logging
 import time
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, TypeAlias
+from typing import TYPE_CHECKING, Any
 
 from swarmctl.commands import Quit
 from swarmctl.core import (
+    Finish,
     Note,
     OperatorCommand,
     PoseFrame,
@@ -33,61 +33,34 @@ from swarmctl.core import (
     VehicleProblem,
     WriteRecord,
 )
-from swarmctl.core.timing import MIN_TICK_SPACING
 from swarmctl.errors import SwarmctlError
 from swarmctl.model import LoopTiming, SwarmSnapshot
 from swarmctl.radio.link import LinkState
 from swarmctl.recording.csv_sink import run_sink
 from swarmctl.recording.records import EventRecord
+from swarmctl.station.backends import Backends, StationResult, UiRunner
 from swarmctl.station.handle import StationHandle
 from swarmctl.station.vehicles import VehicleRuntime
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Coroutine, Mapping, Sequence
-    from contextlib import AbstractAsyncContextManager
 
     from swarmctl.commands import Command
     from swarmctl.config.schema import StationConfig
-    from swarmctl.core import Event, LinkStatus, ScriptStep
+    from swarmctl.core import Event, ScriptStep
     from swarmctl.mocap.client import VrpnClient
-    from swarmctl.model import Alert
     from swarmctl.radio.scheduler import RadioScheduler, StopReport
     from swarmctl.recording.csv_sink import CsvSink
     from swarmctl.recording.records import Record
     from swarmctl.vehicle.toc_cache import TocCache
 
-__all__ = ["MIN_TICK_SPACING", "Backends", "Station", "StationResult", "UiRunner"]
+__all__ = ["Backends", "Station", "StationResult", "UiRunner"]
 
 _log = logging.getLogger("swarmctl.station")
 
 SNAPSHOT_PERIOD_S = 0.1
 #: After a graceful quit (``q``, end of ``--duration``), stop the motors anyway after this long.
 QUIT_LANDING_TIMEOUT_S = 20.0
-
-#: ``ui(snapshots, commands, done)``: the terminal UI, the headless logger, or a test's driver.
-UiRunner: TypeAlias = (
-    "Callable[[Callable[[], SwarmSnapshot | None], asyncio.Queue[Command], asyncio.Event], "
-    "Coroutine[Any, Any, None]]"
-)
-
-
-@dataclass(frozen=True, slots=True)
-class Backends:
-    """How the station reaches the outside world (real or simulated)."""
-
-    open_mocap: Callable[[], AbstractAsyncContextManager[VrpnClient]]
-    open_radios: Callable[[], AbstractAsyncContextManager[Mapping[int, RadioScheduler]]]
-
-
-@dataclass(frozen=True, slots=True)
-class StationResult:
-    """How a flight ended."""
-
-    duration_s: float
-    final_states: Mapping[str, str]
-    stop_reports: tuple[StopReport, ...]
-    alerts: tuple[Alert, ...]
-    timing: LoopTiming
 
 
 class _Finished(Exception):  # noqa: N818 - a control-flow signal, not an error
@@ -118,7 +91,6 @@ class Station:
         self._wake = asyncio.Event()
         self._fallback: asyncio.TimerHandle | None = None
         self._vehicles: list[VehicleRuntime] = []
-        self._status: dict[int, LinkStatus] = {}
         self._records: asyncio.Queue[Record | None] = asyncio.Queue()
         self._snapshot: SwarmSnapshot | None = None
         self.handle = StationHandle(
@@ -208,19 +180,18 @@ class Station:
         assert core is not None
         loop = asyncio.get_running_loop()
         for output in core.handle(event, loop.time()):
-            kind = type(output)
-            if kind is SendSetpoints:
-                for vehicle, packet in zip(self._vehicles, output.packets, strict=True):  # type: ignore[union-attr]
+            if isinstance(output, SendSetpoints):
+                for vehicle, packet in zip(self._vehicles, output.packets, strict=True):
                     link = vehicle.link
                     if link.state is not LinkState.LOST:
                         link.set_setpoint(packet)
-            elif kind is WriteRecord:
-                self._records.put_nowait(output.record)  # type: ignore[union-attr]
-            elif kind is RaiseAlert:
-                self._records.put_nowait(EventRecord.from_alert(output.alert))  # type: ignore[union-attr]
-            elif kind is PublishSnapshot:
-                self._snapshot = output.snapshot  # type: ignore[union-attr]
-            else:
+            elif isinstance(output, WriteRecord):
+                self._records.put_nowait(output.record)
+            elif isinstance(output, RaiseAlert):
+                self._records.put_nowait(EventRecord.from_alert(output.alert))
+            elif isinstance(output, PublishSnapshot):
+                self._snapshot = output.snapshot
+            elif isinstance(output, Finish):
                 self.done.set()
         deadline = core.next_deadline()
         if deadline is not None and (self._fallback is None or self._fallback.when() != deadline):
@@ -237,20 +208,11 @@ class Station:
     def _link_stats(self) -> dict[str, Any]:
         return {v.name: v.link.statistics() for v in self._vehicles}
 
-    def _report(self, vehicle: VehicleRuntime) -> None:
-        """Tell the core of a vehicle's link state, when it changed."""
-        status = vehicle.status()
-        if self._status.get(vehicle.index) != status:
-            self._status[vehicle.index] = status
-            self._feed(status)
-
     def _telemetry(self) -> None:
         """Tell the core of each new telemetry sample (they come at 10 Hz, read every tick)."""
         for vehicle in self._vehicles:
-            reading = vehicle.new_telemetry()
-            if reading is not None:
-                self._feed(reading)
-                self._report(vehicle)
+            for event in vehicle.news(telemetry=True):
+                self._feed(event)
 
     async def _frames(self, mocap: VrpnClient) -> None:
         async for frame in mocap.frames():
@@ -274,7 +236,8 @@ class Station:
         while True:
             for vehicle in self._vehicles:
                 self._feed(vehicle.reading(lost_after))
-                self._report(vehicle)
+                for event in vehicle.news(telemetry=False):
+                    self._feed(event)
             self._feed(SnapshotDue(mocap.snapshot(asyncio.get_running_loop().time())))
             await asyncio.sleep(SNAPSHOT_PERIOD_S)
 

@@ -69,6 +69,7 @@ class VehicleRuntime:
         self.problems: asyncio.Queue[str] = asyncio.Queue()
         """Why connect attempts failed, one line each, for the operator's alerts."""
         self._reported: TelemetrySample | None = None
+        self._told: LinkStatus | None = None
 
     @property
     def sample(self) -> TelemetrySample | None:
@@ -89,6 +90,21 @@ class VehicleRuntime:
             return TelemetryReading(self.index, None)
         values = (sample.vbat_v, sample.roll_deg, sample.pitch_deg, sample.yaw_deg)
         return TelemetryReading(self.index, values)
+
+    def news(self, *, telemetry: bool) -> list[LinkStatus | TelemetryReading]:
+        """What the core has not been told yet: the link status if it changed, and (with
+        ``telemetry``) a new telemetry sample, which may come with a change of the link."""
+        news: list[LinkStatus | TelemetryReading] = []
+        if telemetry:
+            reading = self.new_telemetry()
+            if reading is None:
+                return news
+            news.append(reading)
+        status = self.status()
+        if status != self._told:
+            self._told = status
+            news.append(status)
+        return news
 
     def status(self) -> LinkStatus:
         """The link as the operator sees it: ``connecting``, ``ready`` or ``lost``, and what

@@ -1,0 +1,43 @@
+"""What a ``Station`` is given (``Backends``, a ``UiRunner``) and gives back (``StationResult``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, TypeAlias
+
+if TYPE_CHECKING:
+    import asyncio
+    from collections.abc import Callable, Coroutine, Mapping
+    from contextlib import AbstractAsyncContextManager
+
+    from swarmctl.commands import Command
+    from swarmctl.mocap.client import VrpnClient
+    from swarmctl.model import Alert, LoopTiming, SwarmSnapshot
+    from swarmctl.radio.scheduler import RadioScheduler, StopReport
+
+__all__ = ["Backends", "StationResult", "UiRunner"]
+
+#: ``ui(snapshots, commands, done)``: the terminal UI, the headless logger, or a test's driver.
+UiRunner: TypeAlias = (
+    "Callable[[Callable[[], SwarmSnapshot | None], asyncio.Queue[Command], asyncio.Event], "
+    "Coroutine[Any, Any, None]]"
+)
+
+
+@dataclass(frozen=True, slots=True)
+class Backends:
+    """How the station reaches the outside world (real or simulated)."""
+
+    open_mocap: Callable[[], AbstractAsyncContextManager[VrpnClient]]
+    open_radios: Callable[[], AbstractAsyncContextManager[Mapping[int, RadioScheduler]]]
+
+
+@dataclass(frozen=True, slots=True)
+class StationResult:
+    """How a flight ended."""
+
+    duration_s: float
+    final_states: Mapping[str, str]
+    stop_reports: tuple[StopReport, ...]
+    alerts: tuple[Alert, ...]
+    timing: LoopTiming
