@@ -181,9 +181,10 @@ class Station:
         loop = asyncio.get_running_loop()
         for output in core.handle(event, loop.time()):
             if isinstance(output, SendSetpoints):
+                lost = LinkState.LOST
                 for vehicle, packet in zip(self._vehicles, output.packets, strict=True):
                     link = vehicle.link
-                    if link.state is not LinkState.LOST:
+                    if link.state is not lost:
                         link.set_setpoint(packet)
             elif isinstance(output, WriteRecord):
                 self._records.put_nowait(output.record)
@@ -211,8 +212,15 @@ class Station:
     def _telemetry(self) -> None:
         """Tell the core of each new telemetry sample (they come at 10 Hz, read every tick)."""
         for vehicle in self._vehicles:
-            for event in vehicle.news(telemetry=True):
-                self._feed(event)
+            reading = vehicle.new_telemetry()
+            if reading is not None:  # the first sample also changes the link to "ready"
+                self._feed(reading)
+                self._status(vehicle)
+
+    def _status(self, vehicle: VehicleRuntime) -> None:
+        status = vehicle.status_change()
+        if status is not None:
+            self._feed(status)
 
     async def _frames(self, mocap: VrpnClient) -> None:
         async for frame in mocap.frames():
@@ -236,8 +244,7 @@ class Station:
         while True:
             for vehicle in self._vehicles:
                 self._feed(vehicle.reading(lost_after))
-                for event in vehicle.news(telemetry=False):
-                    self._feed(event)
+                self._status(vehicle)
             self._feed(SnapshotDue(mocap.snapshot(asyncio.get_running_loop().time())))
             await asyncio.sleep(SNAPSHOT_PERIOD_S)
 

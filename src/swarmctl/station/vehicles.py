@@ -91,20 +91,13 @@ class VehicleRuntime:
         values = (sample.vbat_v, sample.roll_deg, sample.pitch_deg, sample.yaw_deg)
         return TelemetryReading(self.index, values)
 
-    def news(self, *, telemetry: bool) -> list[LinkStatus | TelemetryReading]:
-        """What the core has not been told yet: the link status if it changed, and (with
-        ``telemetry``) a new telemetry sample, which may come with a change of the link."""
-        news: list[LinkStatus | TelemetryReading] = []
-        if telemetry:
-            reading = self.new_telemetry()
-            if reading is None:
-                return news
-            news.append(reading)
+    def status_change(self) -> LinkStatus | None:
+        """The link status if the core has not been told of it yet, else None."""
         status = self.status()
-        if status != self._told:
-            self._told = status
-            news.append(status)
-        return news
+        if status == self._told:
+            return None
+        self._told = status
+        return status
 
     def status(self) -> LinkStatus:
         """The link as the operator sees it: ``connecting``, ``ready`` or ``lost``, and what
