@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from swarmctl.commands import ToggleFollow
 from swarmctl.core import rows
@@ -120,18 +120,19 @@ class SwarmCore:
         self._last_seq = [-1] * len(self.vehicles)
         self._ready = False
         self._out: list[Output] = []
-        self._handlers: dict[type, Callable[[Event, float], None]] = {
-            PoseFrame: self._on_frame,  # type: ignore[dict-item]
-            Tick: self._on_timer,  # type: ignore[dict-item]
-            TelemetryReading: self._on_telemetry,  # type: ignore[dict-item]
-            OperatorCommand: self._on_command,  # type: ignore[dict-item]
-            ScriptStep: self._on_script_step,  # type: ignore[dict-item]
-            LinkStatus: self._on_link_status,  # type: ignore[dict-item]
-            LinkReading: self._on_link_reading,  # type: ignore[dict-item]
-            GestureReading: self._on_gesture,  # type: ignore[dict-item]
-            VehicleProblem: self._on_problem,  # type: ignore[dict-item]
-            Note: self._on_note,  # type: ignore[dict-item]
-            SnapshotDue: self._on_snapshot,  # type: ignore[dict-item]
+        # One look-up per event rather than an isinstance chain: frames come 100+ times a second.
+        self._handlers: dict[type, Callable[[Any, float], None]] = {
+            PoseFrame: self._on_frame,
+            Tick: self._on_timer,
+            TelemetryReading: self._on_telemetry,
+            OperatorCommand: self._on_command,
+            ScriptStep: self._on_script_step,
+            LinkStatus: self._on_link_status,
+            LinkReading: self._on_link_reading,
+            GestureReading: self._on_gesture,
+            VehicleProblem: self._on_problem,
+            Note: self._on_note,
+            SnapshotDue: self._on_snapshot,
         }
 
     # -- the interface ----------------------------------------------------------------------
@@ -299,14 +300,22 @@ class SwarmCore:
     # -- gestures ---------------------------------------------------------------------------
 
     def _on_gesture(self, event: GestureReading, now: float) -> None:
+        wanted = self._read_hand(now, event.hand)
+        if wanted is not None:
+            self._swarm_event(wanted, now)
+
+    def _read_hand(self, now: float, hand: HandPose | None) -> FlightEvent | None:
+        """The swarm-wide event the leader's hand asks for now, if any (and its record).
+
+        It is applied like a swarm-wide key: the readiness rule and the follow toggle see it.
+        """
         if self.gestures is None:
-            return
-        gesture = self.gestures.update(event.hand)
-        if gesture is None or event.hand is None:
-            return
+            return None
+        gesture = self.gestures.update(hand)
+        if gesture is None or hand is None:
+            return None
         self._event(now, EventKind.COMMAND, f"gesture {gesture.name}")
-        # Applied like a swarm-wide key: the readiness rule and the follow toggle see it too.
-        self._swarm_event(gesture_event(gesture, event.hand.position), now)
+        return gesture_event(gesture, hand.position)
 
     # -- the tick ---------------------------------------------------------------------------
 
@@ -333,9 +342,14 @@ class SwarmCore:
         self._last_tick_t = now
         latest = self._poses.get
         leader_pose = None if self.leader_body is None else latest(self.leader_body)
-        gesture_events: list[FlightEvent] = []
+        wanted = None  # what the leader's gesture asks for, applied once the setpoints are out
         if self.gestures is not None:
-            self._gesture_tick(now, leader_pose, gesture_events)
+            hand = (
+                None
+                if leader_pose is None
+                else HandPose(leader_pose.position, leader_pose.quaternion)
+            )
+            wanted = self._read_hand(now, hand)
         poses = [latest(body) for body in self._bodies]
         vehicles = self.vehicles
         telemetry = [v.telemetry for v in vehicles]
@@ -370,27 +384,13 @@ class SwarmCore:
         )
         self._out.append(WriteRecord(record))
         self.last_tick, self._logged_tick_t = result, now
-        for flight_event in gesture_events:
-            self._swarm_event(flight_event, now)
+        if wanted is not None:
+            self._swarm_event(wanted, now)
         quit_mode = self.operator.quit
         if quit_mode is QuitMode.NOW or (quit_mode is QuitMode.LANDING and self._settled()):
             self._finish()
         if not self._ready:
             self._refresh_ready()
-
-    def _gesture_tick(
-        self, now: float, leader_pose: BodyPose | None, events: list[FlightEvent]
-    ) -> None:
-        """The tick's gesture reading; its event waits until the tick's setpoints are out."""
-        assert self.gestures is not None
-        hand = (
-            None if leader_pose is None else HandPose(leader_pose.position, leader_pose.quaternion)
-        )
-        gesture = self.gestures.update(hand)
-        if gesture is None or leader_pose is None:
-            return
-        self._event(now, EventKind.COMMAND, f"gesture {gesture.name}")
-        events.append(gesture_event(gesture, leader_pose.position))
 
     def _fresh_samples(self, poses: Sequence[BodyPose | None]) -> list[PoseSample | None]:
         """Poses not seen by an earlier tick, as the pilot's samples (None: nothing new)."""
