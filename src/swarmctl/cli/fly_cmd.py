@@ -25,12 +25,14 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from swarmctl.cli import EXIT_ERROR, EXIT_OK, add_common_options
+from swarmctl.cli.numbers import positive_seconds
 
 if TYPE_CHECKING:
     import argparse
     from collections.abc import Callable, Coroutine, Sequence
 
     from swarmctl.config.schema import StationConfig
+    from swarmctl.recording.csv_sink import CsvSink
     from swarmctl.scripts import Script
     from swarmctl.sim.vrpn_reports import PoseSource
     from swarmctl.station import StationHandle, StationResult, UiRunner
@@ -117,7 +119,7 @@ async def _fly(
             )
         log_dir = args.log_dir or config.logging.directory
         sink = CsvSink.create(log_dir, datetime.now())
-        stack.callback(sink.close)
+        stack.callback(_close_log, sink)
         print(f"flight log: {sink.tick_path} (events: {sink.event_path})", file=sys.stderr)
         station = Station(
             config,
@@ -136,17 +138,50 @@ async def _fly(
         return await station.run(), sink.tick_path, origin
 
 
+def _close_log(sink: CsvSink) -> None:
+    """Close the flight log; print what it could not keep (a write error, removed files)."""
+    sink.close()
+    report = sink.exit_report()
+    if report:
+        sys.stderr.write(report)
+
+
 def _ui(args: argparse.Namespace, config: StationConfig) -> UiRunner:
-    """The terminal UI, or plain log lines with ``--headless`` (or when not on a terminal)."""
+    """The terminal UI, or plain log lines with ``--headless`` (or when not on a terminal).
+
+    Log lines still take keys when stdin is a terminal in the foreground (``… | tee log``).
+    """
     from swarmctl.ui import ViewThresholds, run_headless, run_ui
 
     thresholds = ViewThresholds.from_config(config)
     if args.headless or args.lockstep or not sys.stdout.isatty():
-        return lambda snapshots, _commands, done: run_headless(
-            snapshots, sys.stdout, done=done, thresholds=thresholds
-        )
+        from swarmctl.ui.keys import keyboard_fd, read_keys
+
+        keys = None if args.lockstep else keyboard_fd(sys.stdin)
+        if not (args.headless or args.lockstep):
+            print(f"swarmctl: {_no_terminal_notice(keys is not None)}", file=sys.stderr)
+
+        async def headless(
+            snapshots: Callable[[], Any], commands: asyncio.Queue[Any], done: asyncio.Event
+        ) -> None:
+            async with asyncio.TaskGroup() as group:
+                if keys is not None:
+                    group.create_task(read_keys(commands, keys, done))
+                await run_headless(snapshots, sys.stdout, done=done, thresholds=thresholds)
+
+        return headless
     return lambda snapshots, commands, done: run_ui(
         snapshots, commands, done=done, thresholds=thresholds
+    )
+
+
+def _no_terminal_notice(keys: bool) -> str:
+    """The one line that says why there is no live view, and whether the keys work."""
+    if keys:
+        return "stdout is not a terminal: log lines instead of the live view; keys still work"
+    return (
+        "stdout is not a terminal: log lines instead of the live view; stdin is not a "
+        "terminal either, so no keys (end with --duration, Ctrl-C or kill)"
     )
 
 
@@ -162,6 +197,29 @@ def _summary(result: StationResult) -> None:
     for report in result.stop_reports:
         unreached = f"; NOT reached: {', '.join(report.unreached)}" if report.unreached else ""
         print(f"safety stop: reached {', '.join(report.reached)}{unreached}", file=sys.stderr)
+
+
+def _log_to_stderr() -> None:
+    """Warnings on stderr, a repeated line once and then counted (``ui.log_limit``)."""
+    from swarmctl.ui.log_limit import RepeatFilter
+
+    root = logging.getLogger()
+    before = list(root.handlers)
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    for handler in root.handlers:
+        if handler not in before:
+            handler.addFilter(RepeatFilter())
+
+
+def _prepare_kernels(args: argparse.Namespace) -> None:
+    """Compile or load the flight kernels now, with a line on stderr when that takes long."""
+    from swarmctl.cli.kernels import prepare_flight_kernels
+    from swarmctl.cli.numba_cache import numba_cache_directory
+
+    def say(line: str) -> None:
+        print(f"swarmctl: {line}", file=sys.stderr, flush=True)
+
+    prepare_flight_kernels(sim=args.sim, cache=numba_cache_directory(os.environ), say=say)
 
 
 def run_fly(
@@ -195,7 +253,9 @@ def run_fly(
     if config_path is None:
         raise ConfigError("give a CONFIG, or a --script whose 'config:' names one")
     config = load(config_path)
-    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    _check_log_room(args, config, script)
+    _log_to_stderr()
+    _prepare_kernels(args)
     started = time.perf_counter()
     try:
         if args.lockstep:
@@ -218,6 +278,24 @@ def run_fly(
     if script is not None:
         return _judge(script, tick_path, origin)
     return EXIT_OK
+
+
+def _check_log_room(args: argparse.Namespace, config: StationConfig, script: Script | None) -> None:
+    """Refuse to start when the log directory is not writable or too full for the flight.
+
+    Raises:
+        ConfigError: naming the directory and what is wrong (recording/preflight.py).
+    """
+    from swarmctl.recording.preflight import LogBudget, check_log_directory
+
+    if script is not None:
+        duration, source = script.duration_s, f"{script.path} duration_s"
+    elif args.duration is not None:
+        duration, source = args.duration, "--duration"
+    else:
+        duration, source = config.logging.longest_flight_s, "logging.longest_flight_s"
+    budget = LogBudget(len(config.vehicles), config.mocap.rate_hz, duration, source)
+    check_log_directory(args.log_dir or config.logging.directory, budget)
 
 
 def _judge(script: Script, tick_path: Path | None, origin: float) -> int:
@@ -263,7 +341,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--headless", action="store_true", help="no terminal UI: progress as log lines"
     )
-    parser.add_argument("--duration", type=float, metavar="S", help="land and quit after S seconds")
+    parser.add_argument(
+        "--duration", type=positive_seconds, metavar="S", help="land and quit after S seconds"
+    )
     parser.add_argument("--log-dir", metavar="DIR", help="where the CSV log goes")
     parser.add_argument(
         "--lockstep",

@@ -6,6 +6,7 @@ shell that feeds it and carries out what it answers; tests drive it with plain n
 """
 
 from swarmctl.core.events import (
+    DongleSaturated,
     Event,
     Finish,
     GestureReading,
@@ -17,6 +18,7 @@ from swarmctl.core.events import (
     PoseFrame,
     PublishSnapshot,
     RaiseAlert,
+    RecordingStopped,
     ScriptStep,
     SendSetpoints,
     SnapshotDue,
@@ -41,6 +43,7 @@ __all__ = [
     "FALLBACK_PERIODS",
     "MIN_TICK_SPACING",
     "Decision",
+    "DongleSaturated",
     "Event",
     "Finish",
     "GestureReading",
@@ -55,6 +58,7 @@ __all__ = [
     "PublishSnapshot",
     "QuitMode",
     "RaiseAlert",
+    "RecordingStopped",
     "ScriptStep",
     "SendSetpoints",
     "SnapshotDue",

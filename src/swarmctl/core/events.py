@@ -23,6 +23,7 @@ if TYPE_CHECKING:
     from swarmctl.recording.records import Record
 
 __all__ = [
+    "DongleSaturated",
     "Event",
     "Finish",
     "GestureReading",
@@ -34,6 +35,7 @@ __all__ = [
     "PoseFrame",
     "PublishSnapshot",
     "RaiseAlert",
+    "RecordingStopped",
     "ScriptStep",
     "SendSetpoints",
     "SnapshotDue",
@@ -135,6 +137,24 @@ class VehicleProblem:
 
 
 @dataclass(frozen=True, slots=True)
+class DongleSaturated:
+    """Dongle ``dongle`` cannot carry its vehicles' traffic; ``text`` says how and why.
+
+    Shown once, then counted while it lasts (``swarmctl.alerts``); the log gets every one.
+    """
+
+    dongle: str
+    text: str
+
+
+@dataclass(frozen=True, slots=True)
+class RecordingStopped:
+    """The flight log could not be written any more (``error``); the flight goes on."""
+
+    error: str
+
+
+@dataclass(frozen=True, slots=True)
 class Note:
     """A line for the flight's timeline (script notes, the safety stop's reports)."""
 
@@ -146,8 +166,8 @@ class SnapshotDue:
     """Time for a snapshot; ``bodies`` are the mocap client's per-body statistics now."""
 
     bodies: tuple[BodyStatistics, ...]
-    closing: bool = False
-    """The flight is ending: the snapshot says ``quitting``."""
+    final: bool = False
+    """The flight has ended: repeats of alerts still held back are counted now."""
 
 
 Event: TypeAlias = (
@@ -160,6 +180,8 @@ Event: TypeAlias = (
     | LinkReading
     | GestureReading
     | VehicleProblem
+    | DongleSaturated
+    | RecordingStopped
     | Note
     | SnapshotDue
 )

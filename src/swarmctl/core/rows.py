@@ -6,6 +6,7 @@ import math
 from typing import TYPE_CHECKING
 
 from swarmctl.control.kernel import OUT_OUTPUT, OUT_TERMS
+from swarmctl.core.vehicles import readiness
 from swarmctl.flight.states import FlightState, PositionLoopSetpoint
 from swarmctl.model import VehicleSnapshot
 from swarmctl.recording.records import TickRows
@@ -14,6 +15,7 @@ if TYPE_CHECKING:
     from collections.abc import Sequence
 
     from swarmctl.core.vehicles import VehicleView
+    from swarmctl.flight.machine import FlightMachine
     from swarmctl.flight.pilot import PilotTick
     from swarmctl.mocap.bodies import BodyPose, BodyStatistics
 
@@ -88,9 +90,17 @@ def tick_rows(
 
 
 def vehicle_snapshots(
-    vehicles: Sequence[VehicleView], tick: PilotTick | None, bodies: Sequence[BodyStatistics]
+    vehicles: Sequence[VehicleView],
+    machines: Sequence[FlightMachine],
+    tick: PilotTick | None,
+    bodies: Sequence[BodyStatistics],
+    fresh: Sequence[bool],
+    now: float,
 ) -> tuple[VehicleSnapshot, ...]:
-    """What the operator sees of every vehicle (built ~10 Hz, not every tick)."""
+    """What the operator sees of every vehicle (built ~10 Hz, not every tick).
+
+    ``fresh[i]``: vehicle ``i``'s body has a pose young enough to take off on.
+    """
     stats = {s.name: s for s in bodies}
     snaps = []
     for i, vehicle in enumerate(vehicles):
@@ -101,6 +111,7 @@ def vehicle_snapshots(
         flown = setpoint if isinstance(setpoint, PositionLoopSetpoint) else None
         target = None if flown is None else flown.target
         command = (0.0, 0.0, 0.0, 0) if tick is None else tick.command(i)
+        ready, waits_for = readiness(vehicle, machines[i], state, fresh[i], now)
         error = None
         if target is not None and pose is not None:
             error = math.dist(target, pose.position)
@@ -109,7 +120,8 @@ def vehicle_snapshots(
                 name=vehicle.name,
                 state=state.name,
                 link=vehicle.link,
-                progress=vehicle.progress,
+                progress=waits_for,
+                ready=ready,
                 position=None if pose is None else pose.position,
                 yaw_deg=None if pose is None else math.degrees(pose.yaw_rad),
                 setpoint=target,

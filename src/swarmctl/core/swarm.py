@@ -20,9 +20,11 @@ import math
 from collections import deque
 from typing import TYPE_CHECKING, Any
 
+from swarmctl.alerts import AlertLimiter
 from swarmctl.commands import ToggleFollow
 from swarmctl.core import rows
 from swarmctl.core.events import (
+    DongleSaturated,
     Finish,
     GestureReading,
     LinkReading,
@@ -32,6 +34,7 @@ from swarmctl.core.events import (
     PoseFrame,
     PublishSnapshot,
     RaiseAlert,
+    RecordingStopped,
     ScriptStep,
     SendSetpoints,
     SnapshotDue,
@@ -107,6 +110,8 @@ class SwarmCore:
         self.operator = Operator([v.name for v in config.vehicles])
         self.timer = LoopTimer(self.period_s)
         self.alerts: deque[Alert] = deque(maxlen=ALERT_HISTORY)
+        """What the operator is shown: repeats coalesced (``swarmctl.alerts``); the log gets all."""
+        self.shown = AlertLimiter()
         gesture = config.flight.gesture
         self.leader_body = gesture.body if gesture is not None else None
         self.gestures = GestureDetector(gesture) if gesture is not None else None
@@ -131,6 +136,8 @@ class SwarmCore:
             LinkReading: self._on_link_reading,
             GestureReading: self._on_gesture,
             VehicleProblem: self._on_problem,
+            DongleSaturated: self._on_saturated,
+            RecordingStopped: self._on_recording_stopped,
             Note: self._on_note,
             SnapshotDue: self._on_snapshot,
         }
@@ -168,9 +175,12 @@ class SwarmCore:
     def _alert(self, now: float, level: str, text: str, vehicle: str | None = None) -> None:
         self._raise(Alert(t_s=now, level=level, text=text, vehicle=vehicle))
 
-    def _raise(self, alert: Alert) -> None:
-        self.alerts.append(alert)
+    def _raise(self, alert: Alert, key: str | None = None) -> None:
+        """Log ``alert``; show it unless it repeats one shown lately (``AlertLimiter``)."""
         self._out.append(RaiseAlert(alert))
+        shown = self.shown.offer(alert, key)
+        if shown is not None:
+            self.alerts.append(shown)
 
     def _event(self, now: float, kind: EventKind, text: str, vehicle: str | None = None) -> None:
         self._out.append(WriteRecord(EventRecord(t_s=now, vehicle=vehicle, kind=kind, text=text)))
@@ -190,6 +200,13 @@ class SwarmCore:
 
     def _on_problem(self, event: VehicleProblem, now: float) -> None:
         self._alert(now, "warning", event.text, self.vehicles[event.vehicle].name)
+
+    def _on_saturated(self, event: DongleSaturated, now: float) -> None:
+        self._raise(Alert(now, "warning", event.text), key=f"saturated {event.dongle}")
+
+    def _on_recording_stopped(self, event: RecordingStopped, now: float) -> None:
+        text = f"{event.error}: recording stopped, flying on; the events go to stderr at exit"
+        self._alert(now, "error", text)
 
     # -- what the shell reports -------------------------------------------------------------
 
@@ -420,14 +437,19 @@ class SwarmCore:
     # -- snapshots --------------------------------------------------------------------------
 
     def _on_snapshot(self, event: SnapshotDue, now: float) -> None:
+        self.alerts.extend(self.shown.due(now, final=event.final))
         operator = self.operator
+        fresh = [self._mocap_fresh(i, now) for i in range(len(self.vehicles))]
+        machines = self.pilot.machines
         snapshot = SwarmSnapshot(
             t_s=now,
-            vehicles=rows.vehicle_snapshots(self.vehicles, self.last_tick, event.bodies),
+            vehicles=rows.vehicle_snapshots(
+                self.vehicles, machines, self.last_tick, event.bodies, fresh, now
+            ),
             alerts=tuple(self.alerts)[-8:],
             timing=self.timer.snapshot(),
             selected=operator.selected_name,
             follow=operator.follow,
-            quitting=operator.quit is not QuitMode.RUNNING or self.finished or event.closing,
+            quitting=operator.quit is not QuitMode.RUNNING or self.finished,
         )
         self._out.append(PublishSnapshot(snapshot))

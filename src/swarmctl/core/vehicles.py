@@ -12,12 +12,16 @@ import math
 from typing import TYPE_CHECKING
 
 from swarmctl.control.yaw_sync import YawDisagreement, yaw_offset_deg
+from swarmctl.flight.states import FlightState, TakeoffRequested
 
 if TYPE_CHECKING:
     from swarmctl.config.schema import VehicleConfig
     from swarmctl.core.events import Telemetry
+    from swarmctl.flight.machine import FlightMachine
 
-__all__ = ["VehicleView"]
+__all__ = ["VehicleView", "readiness"]
+
+_TAKEOFF = TakeoffRequested()
 
 
 class VehicleView:
@@ -99,3 +103,29 @@ class VehicleView:
         if self.yaw_check is None:
             return False
         return self.yaw_check.update(now, reported, mocap_yaw_rad)
+
+
+def readiness(
+    vehicle: VehicleView,
+    machine: FlightMachine,
+    state: FlightState,
+    mocap_fresh: bool,
+    now: float,
+) -> tuple[bool, str]:
+    """``(ready, waits_for)``: whether a take-off would be accepted at ``now``, else why not.
+
+    The operator's question before pressing ``t`` is "will every vehicle go?". The answer takes
+    two rules: the core's (connected, telemetry flowing, yaw synced, mocap fresh) and the flight
+    machine's own take-off checks (battery, geofence, link). A vehicle is shown ``ready`` only
+    when both would accept a take-off, so the screen never says ``ready`` about a vehicle that
+    ``t`` would then refuse. ``waits_for`` is the connect step while connecting (``TOC
+    40/152``), then the first rule that fails (``yaw sync``, ``cannot take off, the battery is
+    low`` …); empty in the air. ``state`` is the one the operator sees (the last tick's).
+    """
+    reason = vehicle.not_ready_reason(mocap_fresh)
+    if reason is not None:
+        return False, reason
+    if state is not FlightState.GROUNDED:
+        return False, ""
+    refusal = machine.refusal(_TAKEOFF, now)
+    return refusal is None, refusal or ""

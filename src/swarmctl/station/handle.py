@@ -29,6 +29,7 @@ class StationHandle:
         commands: asyncio.Queue[Command],
         steps: asyncio.Queue[ScriptStep],
         ready: asyncio.Event,
+        done: asyncio.Event,
         note: Callable[[str], None],
         snapshot: Callable[[], SwarmSnapshot | None],
         link_statistics: Callable[[], dict[str, LinkStatistics]],
@@ -37,6 +38,7 @@ class StationHandle:
         """Operator commands, exactly as keys give them."""
         self._steps = steps
         self._ready = ready
+        self._done = done
         self._note = note
         self.snapshot = snapshot
         """The newest snapshot (None until the first one)."""
@@ -61,3 +63,7 @@ class StationHandle:
     def note(self, text: str) -> None:
         """Put a note on the flight's timeline."""
         self._note(text)
+
+    def finish(self) -> None:
+        """End the flight now, as a second ``q`` would (the safety stop follows)."""
+        self._done.set()

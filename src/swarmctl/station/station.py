@@ -20,12 +20,14 @@ from typing import TYPE_CHECKING, Any
 
 from swarmctl.commands import Quit
 from swarmctl.core import (
+    DongleSaturated,
     Finish,
     Note,
     OperatorCommand,
     PoseFrame,
     PublishSnapshot,
     RaiseAlert,
+    RecordingStopped,
     SendSetpoints,
     SnapshotDue,
     SwarmCore,
@@ -35,7 +37,9 @@ from swarmctl.core import (
 )
 from swarmctl.errors import SwarmctlError
 from swarmctl.model import LoopTiming, SwarmSnapshot
+from swarmctl.radio.budget import estimate_budget
 from swarmctl.radio.link import LinkState
+from swarmctl.radio.saturation import watch_dongles
 from swarmctl.recording.csv_sink import run_sink
 from swarmctl.recording.records import EventRecord
 from swarmctl.station.backends import Backends, StationResult, UiRunner
@@ -49,6 +53,7 @@ if TYPE_CHECKING:
     from swarmctl.config.schema import StationConfig
     from swarmctl.core import Event, ScriptStep
     from swarmctl.mocap.client import VrpnClient
+    from swarmctl.radio.saturation import SaturationWatch
     from swarmctl.radio.scheduler import RadioScheduler, StopReport
     from swarmctl.recording.csv_sink import CsvSink
     from swarmctl.recording.records import Record
@@ -94,7 +99,13 @@ class Station:
         self._records: asyncio.Queue[Record | None] = asyncio.Queue()
         self._snapshot: SwarmSnapshot | None = None
         self.handle = StationHandle(
-            self.commands, self.steps, self._ready, self._note, self.snapshot, self._link_stats
+            self.commands,
+            self.steps,
+            self._ready,
+            self.done,
+            self._note,
+            self.snapshot,
+            self._link_stats,
         )
 
     def snapshot(self) -> SwarmSnapshot | None:
@@ -163,13 +174,14 @@ class Station:
                     for extra in self.extras:
                         group.create_task(extra(self.handle))
                     group.create_task(self._finish_when_done())
+                    group.create_task(self._alert_when_recording_fails())
             except* _Finished:
                 pass
             finally:
                 if self._fallback is not None:
                     self._fallback.cancel()
                 reports.extend(await self._safety_stop(radios))
-                self._feed(SnapshotDue(mocap.snapshot(loop.time()), closing=self.done.is_set()))
+                self._feed(SnapshotDue(mocap.snapshot(loop.time()), final=True))
                 self.done.set()
 
     # -- events in, outputs out -------------------------------------------------------------
@@ -239,18 +251,41 @@ class Station:
             self._feed(event(await queue.get()))
 
     async def _poll(self, mocap: VrpnClient) -> None:
-        """Link counters, link states and a snapshot, ~10 times a second."""
+        """Link counters, link states, saturated dongles and a snapshot, ~10 times a second."""
         lost_after = self.config.flight.link_lost_after
+        counters = {v.name: v.link.engine.counters for v in self._vehicles}
+        saturation = watch_dongles(estimate_budget(self.config), counters)
         while True:
             for vehicle in self._vehicles:
                 self._feed(vehicle.reading(lost_after))
                 self._status(vehicle)
+            self._saturation(saturation)
             self._feed(SnapshotDue(mocap.snapshot(asyncio.get_running_loop().time())))
             await asyncio.sleep(SNAPSHOT_PERIOD_S)
+
+    def _saturation(self, watch: SaturationWatch) -> None:
+        """Dongles that cannot carry their traffic, with the cause (``radio.saturation``)."""
+        core = self.core
+        tick = None if core is None else core.last_tick
+        if core is None or tick is None or not watch.due(tick.t_s):
+            return
+        timing = core.timing()
+        for dongle, text in watch.check(tick.t_s, timing.ticks, timing.late_ticks):
+            self._feed(DongleSaturated(dongle, text))
 
     async def _problems(self, vehicle: VehicleRuntime) -> None:
         while True:
             self._feed(VehicleProblem(vehicle.index, await vehicle.problems.get()))
+
+    async def _alert_when_recording_fails(self) -> None:
+        """One alert when the flight log stops being written; the flight itself goes on."""
+        if self.sink is None:
+            return
+        failed = asyncio.Event()
+        self.sink.on_error = lambda _error: failed.set()
+        if self.sink.statistics().error is None:
+            await failed.wait()
+        self._feed(RecordingStopped(str(self.sink.statistics().error)))
 
     async def _finish_when_done(self) -> None:
         await self.done.wait()
