@@ -16,7 +16,7 @@ if TYPE_CHECKING:
     from swarmctl.commands import Command
     from swarmctl.core.events import ScriptStep
     from swarmctl.model import SwarmSnapshot
-    from swarmctl.radio.link_stats import LinkStatistics
+    from swarmctl.radio.link.stats import LinkStatistics
 
 __all__ = ["StationHandle"]
 
