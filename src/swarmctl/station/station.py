@@ -20,30 +20,26 @@ from typing import TYPE_CHECKING, Any
 
 from swarmctl.commands import Quit
 from swarmctl.core import (
-    DongleSaturated,
     Finish,
     Note,
     OperatorCommand,
     PoseFrame,
     PublishSnapshot,
     RaiseAlert,
-    RecordingStopped,
     SendSetpoints,
     SnapshotDue,
     SwarmCore,
     Tick,
-    VehicleProblem,
     WriteRecord,
 )
 from swarmctl.errors import SwarmctlError
 from swarmctl.model import LoopTiming, SwarmSnapshot
-from swarmctl.radio.budget import estimate_budget
 from swarmctl.radio.link import LinkState
-from swarmctl.radio.saturation import watch_dongles
 from swarmctl.recording.csv_sink import run_sink
 from swarmctl.recording.records import EventRecord
 from swarmctl.station.backends import Backends, StationResult, UiRunner
 from swarmctl.station.handle import StationHandle
+from swarmctl.station.inputs import new_telemetry, poll, problems, watch_recording
 from swarmctl.station.vehicles import VehicleRuntime
 
 if TYPE_CHECKING:
@@ -53,7 +49,6 @@ if TYPE_CHECKING:
     from swarmctl.config.schema import StationConfig
     from swarmctl.core import Event, ScriptStep
     from swarmctl.mocap.client import VrpnClient
-    from swarmctl.radio.saturation import SaturationWatch
     from swarmctl.radio.scheduler import RadioScheduler, StopReport
     from swarmctl.recording.csv_sink import CsvSink
     from swarmctl.recording.records import Record
@@ -63,7 +58,6 @@ __all__ = ["Backends", "Station", "StationResult", "UiRunner"]
 
 _log = logging.getLogger("swarmctl.station")
 
-SNAPSHOT_PERIOD_S = 0.1
 #: After a graceful quit (``q``, end of ``--duration``), stop the motors anyway after this long.
 QUIT_LANDING_TIMEOUT_S = 20.0
 
@@ -155,18 +149,18 @@ class Station:
                 VehicleRuntime(i, v, links[v.name]) for i, v in enumerate(self.config.vehicles)
             ]
             self._vehicles = vehicles
-            self.core = SwarmCore(self.config, loop.time(), time.perf_counter)
+            self.core = core = SwarmCore(self.config, loop.time(), time.perf_counter)
             self._feed(Note("station started"))
             try:
                 async with asyncio.TaskGroup() as group:
                     for vehicle in vehicles:
                         group.create_task(vehicle.run(self.toc_cache))
-                        group.create_task(self._problems(vehicle))
+                        group.create_task(problems(vehicle, self._feed))
                     group.create_task(self._frames(mocap))
                     group.create_task(self._timer())
                     group.create_task(self._pump(self.commands, OperatorCommand))
                     group.create_task(self._pump(self.steps, lambda step: step))
-                    group.create_task(self._poll(mocap))
+                    group.create_task(poll(self.config, vehicles, mocap, core, self._feed))
                     if self.duration_s is not None:
                         group.create_task(self._end_after(self.duration_s))
                     if self.ui is not None:
@@ -174,7 +168,7 @@ class Station:
                     for extra in self.extras:
                         group.create_task(extra(self.handle))
                     group.create_task(self._finish_when_done())
-                    group.create_task(self._alert_when_recording_fails())
+                    group.create_task(watch_recording(self.sink, self._feed))
             except* _Finished:
                 pass
             finally:
@@ -221,71 +215,21 @@ class Station:
     def _link_stats(self) -> dict[str, Any]:
         return {v.name: v.link.statistics() for v in self._vehicles}
 
-    def _telemetry(self) -> None:
-        """Tell the core of each new telemetry sample (they come at 10 Hz, read every tick)."""
-        for vehicle in self._vehicles:
-            reading = vehicle.new_telemetry()
-            if reading is not None:  # the first sample also changes the link to "ready"
-                self._feed(reading)
-                self._status(vehicle)
-
-    def _status(self, vehicle: VehicleRuntime) -> None:
-        status = vehicle.status_change()
-        if status is not None:
-            self._feed(status)
-
     async def _frames(self, mocap: VrpnClient) -> None:
         async for frame in mocap.frames():
-            self._telemetry()
+            new_telemetry(self._vehicles, self._feed)
             self._feed(PoseFrame(frame.poses))
 
     async def _timer(self) -> None:
         while True:
             await self._wake.wait()
             self._wake.clear()
-            self._telemetry()
+            new_telemetry(self._vehicles, self._feed)
             self._feed(Tick())
 
     async def _pump(self, queue: asyncio.Queue[Any], event: Callable[[Any], Event]) -> None:
         while True:
             self._feed(event(await queue.get()))
-
-    async def _poll(self, mocap: VrpnClient) -> None:
-        """Link counters, link states, saturated dongles and a snapshot, ~10 times a second."""
-        lost_after = self.config.flight.link_lost_after
-        counters = {v.name: v.link.engine.counters for v in self._vehicles}
-        saturation = watch_dongles(estimate_budget(self.config), counters)
-        while True:
-            for vehicle in self._vehicles:
-                self._feed(vehicle.reading(lost_after))
-                self._status(vehicle)
-            self._saturation(saturation)
-            self._feed(SnapshotDue(mocap.snapshot(asyncio.get_running_loop().time())))
-            await asyncio.sleep(SNAPSHOT_PERIOD_S)
-
-    def _saturation(self, watch: SaturationWatch) -> None:
-        """Dongles that cannot carry their traffic, with the cause (``radio.saturation``)."""
-        core = self.core
-        tick = None if core is None else core.last_tick
-        if core is None or tick is None or not watch.due(tick.t_s):
-            return
-        timing = core.timing()
-        for dongle, text in watch.check(tick.t_s, timing.ticks, timing.late_ticks):
-            self._feed(DongleSaturated(dongle, text))
-
-    async def _problems(self, vehicle: VehicleRuntime) -> None:
-        while True:
-            self._feed(VehicleProblem(vehicle.index, await vehicle.problems.get()))
-
-    async def _alert_when_recording_fails(self) -> None:
-        """One alert when the flight log stops being written; the flight itself goes on."""
-        if self.sink is None:
-            return
-        failed = asyncio.Event()
-        self.sink.on_error = lambda _error: failed.set()
-        if self.sink.statistics().error is None:
-            await failed.wait()
-        self._feed(RecordingStopped(str(self.sink.statistics().error)))
 
     async def _finish_when_done(self) -> None:
         await self.done.wait()
