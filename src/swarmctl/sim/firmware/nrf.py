@@ -7,6 +7,11 @@ move the vehicle to another pipe), the bootloader and power commands (``F3 FE ..
 What the STM32 must do — reboot, power its half off, answer a battery query — comes back as an
 :class:`NrfAction` for the firmware to carry out, because only it holds the physics.
 
+An ack with nothing to carry is not the bare ``F3`` header: the released nRF firmware is built
+with ``RSSI_ACK_PACKET`` and fills it as ``[F3|down, 01, rssi]``, the signal strength (−dBm)
+it sampled on the packet it acks. cflib's radio link statistics read the uplink RSSI from
+exactly these acks.
+
 "One up, one down" (crtp.md §2.4): the STM32 hands one downlink packet to the nRF for every
 radio packet the nRF forwards to it, null pings included; ``stm_exchange`` says whether this
 packet was such a forward. Pure: no time, no IO.
@@ -16,8 +21,8 @@ from __future__ import annotations
 
 import enum
 import struct
+from collections import deque
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
 
 from swarmctl.model import DataRate
 from swarmctl.protocol import (
@@ -26,14 +31,30 @@ from swarmctl.protocol import (
     VehicleSafelink,
     is_safelink_handshake,
 )
+from swarmctl.sim.air import RadioPipe
+from swarmctl.sim.firmware.bootloader import (
+    BOOTLOADER_CHANNEL,
+    BOOTLOADER_DATARATE,
+    bootloader_address,
+    bootloader_answer,
+)
 
-if TYPE_CHECKING:
-    from swarmctl.sim.air import RadioPipe
-
-__all__ = ["NRF_QUEUE_CAPACITY", "NrfAction", "NrfRadio", "NrfReception", "SideChannel"]
+__all__ = [
+    "NRF_QUEUE_CAPACITY",
+    "RSSI_SAMPLE",
+    "NrfAction",
+    "NrfRadio",
+    "NrfReception",
+    "SideChannel",
+]
 
 #: Downlink packets the nRF can hold (crtp.md §2.4: 8-deep RX and TX queues).
 NRF_QUEUE_CAPACITY = 8
+#: The nRF's RSSI sample (−dBm) on every packet: a strong signal across a room (the same
+#: figure the ``radio.rssi`` log variable reports).
+RSSI_SAMPLE = 40
+#: Second byte of the RSSI ack (``F3 01 rssi``).
+_RSSI_ACK = 0x01
 #: Highest channel the nRF accepts from radio control (crtp.md §1.5: 2400 + 0..125 MHz).
 _MAX_CHANNEL = 125
 
@@ -97,12 +118,18 @@ class NrfRadio:
 
     Args:
         pipe: the configured channel, data rate and address (restored on every reboot).
+        rssi: the RSSI sample (−dBm) the empty acks carry.
     """
 
-    def __init__(self, pipe: RadioPipe) -> None:
+    def __init__(self, pipe: RadioPipe, *, rssi: int = RSSI_SAMPLE) -> None:
         self._configured = pipe
         self._pipe = pipe
         self._safelink = VehicleSafelink(queue_capacity=NRF_QUEUE_CAPACITY)
+        self._rssi = rssi
+        self._in_bootloader = False
+        self._boot_replies: deque[bytes] = deque()
+        self.flash_refusals = 0
+        """Flash writes the bootloader refused (flashing is not simulated)."""
 
     @property
     def pipe(self) -> RadioPipe:
@@ -124,10 +151,23 @@ class NrfRadio:
         """A 6-byte chip address, as the reset-init reply carries (derived from the pipe)."""
         return self._configured.address.to_bytes(6, "little")
 
+    @property
+    def in_bootloader(self) -> bool:
+        """True between a reset into the bootloader and the reset back into the firmware."""
+        return self._in_bootloader
+
     def reset(self) -> None:
-        """Power-on state: safelink off, empty queue, the configured pipe."""
+        """Power-on state: safelink off, empty queue, the configured pipe, the firmware."""
         self._pipe = self._configured
         self._safelink = VehicleSafelink(queue_capacity=NRF_QUEUE_CAPACITY)
+        self._in_bootloader = False
+        self._boot_replies.clear()
+
+    def _enter_bootloader(self) -> None:
+        address = bootloader_address(self.device_address)
+        self._pipe = RadioPipe(BOOTLOADER_CHANNEL, BOOTLOADER_DATARATE, address)
+        self._boot_replies.clear()
+        self._in_bootloader = True
 
     def reconfigure(self, pipe: RadioPipe) -> None:
         """Listen on ``pipe`` from now on and after every reboot (a changed radio config)."""
@@ -148,14 +188,38 @@ class NrfRadio:
 
     def receive(self, packet: bytes) -> NrfReception:
         """Handle one unicast packet addressed to this radio."""
+        if self._in_bootloader:
+            return self._bootloader_mode(packet)
         reception = self._safelink.on_unicast(packet)
-        delivered = reception.delivered
+        ack, delivered = self._with_rssi(reception.ack), reception.delivered
         if delivered is None:
             duplicate = bool(packet) and not is_safelink_handshake(packet)
-            return NrfReception(ack=reception.ack, duplicate=duplicate)
+            return NrfReception(ack=ack, duplicate=duplicate)
         if delivered[0] & HEADER_MASK != NULL_HEADER:
-            return NrfReception(ack=reception.ack, crtp=delivered, stm_exchange=True)
-        return self._side_channel(delivered, reception.ack)
+            return NrfReception(ack=ack, crtp=delivered, stm_exchange=True)
+        return self._side_channel(delivered, ack)
+
+    def _bootloader_mode(self, packet: bytes) -> NrfReception:
+        """The bootloader: plain ESB (no safelink: a handshake gets no echo, so cflib leaves it
+        off), ``FF``-headed commands only, each ack carrying the next reply or nothing."""
+        # The ack leaves before the packet is handled: a reply rides on the next one.
+        ack = self._boot_replies.popleft() if self._boot_replies else b""
+        if packet and packet[0] & HEADER_MASK == NULL_HEADER and not is_safelink_handshake(packet):
+            answer = bootloader_answer(packet, self.device_address, self.device_address * 2)
+            if answer.reply is not None and len(self._boot_replies) < NRF_QUEUE_CAPACITY:
+                self._boot_replies.append(answer.reply)
+            self.flash_refusals += answer.flash_refused
+            action = NrfAction.REBOOT_FIRMWARE if answer.to_firmware else None
+            return NrfReception(ack=ack, side=SideChannel.BOOTLOADER, action=action)
+        if packet and packet[0] & HEADER_MASK != NULL_HEADER:
+            return NrfReception(ack=ack, crtp=packet)  # the STM32 is not running: dropped
+        return NrfReception(ack=ack)
+
+    def _with_rssi(self, ack: bytes) -> bytes:
+        """A bare ``F3``/``F7`` empty ack as the nRF sends it: with the RSSI sample."""
+        if len(ack) == 1 and ack[0] & HEADER_MASK == NULL_HEADER:
+            return bytes((ack[0], _RSSI_ACK, self._rssi))
+        return ack
 
     def _side_channel(self, packet: bytes, ack: bytes) -> NrfReception:
         if len(packet) == 1:
@@ -194,8 +258,10 @@ class NrfRadio:
         if command == _CMD_RESET:
             if len(packet) != 4:  # the reset command must be exactly 4 bytes (crtp.md §2.3)
                 return NrfReception(ack=ack, side=SideChannel.MALFORMED)
-            target = NrfAction.REBOOT_FIRMWARE if packet[3] else NrfAction.REBOOT_BOOTLOADER
-            return NrfReception(ack=ack, side=side, action=target)
+            if not packet[3]:
+                self._enter_bootloader()
+                return NrfReception(ack=ack, side=side, action=NrfAction.REBOOT_BOOTLOADER)
+            return NrfReception(ack=ack, side=side, action=NrfAction.REBOOT_FIRMWARE)
         actions = {
             _CMD_ALL_OFF: NrfAction.ALL_OFF,
             _CMD_STM_OFF: NrfAction.STM_OFF,
