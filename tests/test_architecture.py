@@ -43,6 +43,7 @@ PURE_PREFIXES = (
     "swarmctl.sim.kernel_params",
     "swarmctl.sim.kernels",
     "swarmctl.sim.params",
+    "swarmctl.sim.pid",
     "swarmctl.sim.state",
     "swarmctl.sim.supervisor",
     "swarmctl.sim.swarm",

@@ -18,13 +18,12 @@ from swarmctl import protocol as p
 from swarmctl.model import DataRate
 from swarmctl.sim.air import RadioPipe
 from swarmctl.sim.firmware.crazyflie import SimCrazyflie
+from swarmctl.sim.firmware.param_table import FirmwareBuild
 from swarmctl.sim.params import VehicleParams
 from swarmctl.sim.swarm import SimSwarm
 
 if TYPE_CHECKING:
     from collections.abc import Callable
-
-    from swarmctl.sim.firmware.param_table import FirmwareBuild
 
 ADDRESS = 0xE7E7E7E707
 PIPE = RadioPipe(80, DataRate.RATE_2M, ADDRESS)
@@ -33,7 +32,12 @@ HOVER = round(PARAMS.hover_command)
 
 
 def make_vehicle(n: int = 1, build: FirmwareBuild | None = None) -> tuple[SimSwarm, SimCrazyflie]:
-    """A swarm of ``n`` vehicles on the floor and the firmware of lane 0 on ``PIPE``."""
+    """A swarm of ``n`` vehicles on the floor and the firmware of lane 0 on ``PIPE``.
+
+    Without ``build`` the firmware carries the ``sim`` group of every wire type, which the
+    param tests exercise; pass ``FirmwareBuild()`` for the TOC of a stock vehicle.
+    """
+    build = FirmwareBuild(every_type_group=True) if build is None else build
     starts = np.zeros((n, 3))
     starts[:, 0] = np.arange(n) * 0.5
     swarm = SimSwarm(PARAMS, starts)

@@ -135,7 +135,8 @@ def test_state_rows_are_a_contiguous_enumeration() -> None:
         *(state.POS_X, state.POS_Y, state.POS_Z, state.VEL_X, state.VEL_Y, state.VEL_Z),
     )
     assert len(set(rows.values())) == len(rows), "two names share a row"
-    used = sorted([*rows.values(), *(row + 1 for row in pids)])
+    terms = [state.TERMS + k for k in range(1, 3 * len(pids))]  # TERMS names the first
+    used = sorted([*rows.values(), *(row + 1 for row in pids), *terms])
     assert used == list(range(state.FIELDS))
 
 

@@ -110,7 +110,7 @@ def test_set_by_name_and_its_errnos() -> None:
     assert link.vehicle.parameter("pid_rate.yaw_kp") == 100.0
     assert set_by_name("pid_rate.nope", p.ParamType.FLOAT, 1.0) == p.Errno.ENOENT
     assert set_by_name("pid_rate.yaw_kp", p.ParamType.U8, 1) == p.Errno.EINVAL
-    assert set_by_name("system.selftestPassed", p.ParamType.U8, 0) == p.Errno.EACCES
+    assert set_by_name("system.selftestPassed", p.ParamType.I8, 0) == p.Errno.EACCES
     assert link.vehicle.parameter("system.selftestPassed") == 1
 
 
@@ -227,7 +227,8 @@ def test_one_shot_flags_fall_back_to_zero(name: str) -> None:
 def test_malformed_param_packets_are_ignored_quietly() -> None:
     link, ids = _connected()
     before = link.vehicle.statistics().ignored_for(IgnoreReason.MALFORMED)
-    for channel, data in ((1, b"\x01"), (1, b"\x01\x00\x00"), (2, b"\x01\x00"), (3, b"\x00ab")):
+    gain = ids["pid_rate.roll_kp"].to_bytes(2, "little")  # a writable float
+    for channel, data in ((1, gain[:1]), (1, gain + b"\x00"), (2, gain), (3, b"\x00ab")):
         link.send(packet(p.Port.PARAM, channel, data))
     link.poll(10)
     assert not link.inbox

@@ -154,15 +154,23 @@ def test_every_log_variable_can_be_logged() -> None:
     link = HostLink(vehicle)
     link.settle()
     items = vehicle.log.toc_items
-    for start in range(0, len(items), 6):
-        chunk = items[start : start + 6]
-        entries = tuple(
-            p.LogBlockEntry(i.ident, p.LogType(i.type_byte), p.LogType.FLOAT) for i in chunk
-        )
-        block = start // 6
-        assert link.request(p.CreateBlock(block, entries), port=p.Port.LOG, channel=1).data[2] == 0
-        link.send(p.StartBlock(block, 0))
-    link.poll(40)
-    data = [p.LogData.decode(r.data) for r in link.inbox if r.port is p.Port.LOG and r.channel == 2]
-    assert sorted(d.block_id for d in data) == list(range((len(items) + 5) // 6))
+    chunks = [items[start : start + 6] for start in range(0, len(items), 6)]
+    sampled = 0
+    for first in range(0, len(chunks), p.LOG_MAX_BLOCKS):  # 16 blocks at a time
+        batch = chunks[first : first + p.LOG_MAX_BLOCKS]
+        for block, chunk in enumerate(batch):
+            entries = tuple(
+                p.LogBlockEntry(i.ident, p.LogType(i.type_byte), p.LogType.FLOAT) for i in chunk
+            )
+            reply = link.request(p.CreateBlock(block, entries), port=p.Port.LOG, channel=1)
+            assert reply.data[2] == 0
+            link.send(p.StartBlock(block, 0))
+        link.poll(40)
+        logged = [r for r in link.inbox if r.port is p.Port.LOG and r.channel == 2]
+        data = [p.LogData.decode(r.data) for r in logged]
+        assert sorted(d.block_id for d in data) == list(range(len(batch)))
+        sampled += sum(len(chunk) for chunk in batch)
+        link.inbox.clear()
+        assert link.request(p.ResetLog(), port=p.Port.LOG, channel=1).data[2] == 0
+    assert sampled == len(items)
     assert set(vehicle.statistics().ignored) == {IgnoreReason.NULL_PACKET}  # the pings

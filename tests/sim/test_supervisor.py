@@ -185,7 +185,9 @@ def test_log_values_cover_the_firmware_names() -> None:
     assert values["pm.vbatMV"] == round(values["pm.vbat"] * 1000)
     assert 0 < values["pm.batteryLevel"] <= 100
     assert values["acc.z"] == pytest.approx(1.0, abs=0.01)
-    assert values["motor.m1"] == HOVER
+    assert values["motor.m1req"] == HOVER  # the mixer's request …
+    # … and the PWM after battery compensation: ≈37,900 at 4.15 V, more as the voltage sags
+    assert 36_000 < values["motor.m1"] < 44_000
     assert values["stabilizer.thrust"] == HOVER
     assert values["pm.state"] == 0.0
     with pytest.raises(SwarmctlError, match="unknown log variable"):

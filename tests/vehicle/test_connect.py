@@ -101,7 +101,8 @@ def test_a_corrupt_cache_is_ignored_with_a_warning_and_refetched(
         result, taps, _ = run_lockstep(_connect_fleet(tmp_path, vehicles=1))
     assert sum("ignoring the TOC cache file" in r.message for r in caplog.records) == 2
     assert taps[0].count(Port.LOG, LogChannel.TOC) > 30  # fetched again...
-    assert TocCache(tmp_path).load("log", result["vehicles"][0].log_toc.crc, 42) is not None  # type: ignore[index]
+    log_toc = result["vehicles"][0].log_toc  # type: ignore[index]
+    assert TocCache(tmp_path).load("log", log_toc.crc, len(log_toc.items)) is not None
 
 
 def test_params_are_read_and_written_only_when_asked() -> None:
@@ -128,7 +129,7 @@ def test_params_are_read_and_written_only_when_asked() -> None:
 
 def test_every_param_wire_type_reads_back() -> None:
     async def main() -> dict[str, object]:
-        config = loads(station_yaml(1))
+        config = loads(station_yaml(1, extra="  test_params: true\n"))
         sim = simulated_radios(config, lockstep=True, compiled=False)
         async with open_schedulers(config, backend=sim.backend, executor=sim.executor) as radios:
             (vehicle,) = (await connect_all(radios[0].links)).values()

@@ -26,7 +26,7 @@ if TYPE_CHECKING:
 
     from swarmctl.config._sections import ReadRadio
 
-__all__ = ["FAULT_SPECS", "FaultSpec", "read_faults", "read_sim"]
+__all__ = ["FAULT_SPECS", "SIM_DECKS", "FaultSpec", "read_decks", "read_faults", "read_sim"]
 
 _SIM_KEYS = (
     "seed",
@@ -40,7 +40,12 @@ _SIM_KEYS = (
     "vehicle",
     "bodies",
     "faults",
+    "quiet",
+    "test_params",
+    "decks",
 )
+#: Deck names the config accepts → the firmware's ``deck`` parameter of that deck.
+SIM_DECKS: Mapping[str, str] = MappingProxyType({"flow2": "bcFlow2", "ledring": "bcLedRing"})
 _BODY_KEYS = ("name", "position", "yaw_deg")
 _MODELS: dict[str, Literal["PA", "CR2"]] = {"PA": "PA", "CR2": "CR2"}
 
@@ -132,8 +137,43 @@ def read_sim(top: Table, radios: Sequence[ReadRadio]) -> tuple[SimConfig, Table]
         mocap_jitter_s=table.non_negative("mocap_jitter_s", defaults.mocap_jitter_s),
         vehicle=_read_vehicle_overrides(table),
         bodies=_read_bodies(table),
+        quiet=_flag(table, "quiet"),
+        test_params=_flag(table, "test_params"),
     )
     return config, table
+
+
+def _flag(table: Table, key: str) -> bool:
+    value = table.optional(key)
+    if value is None:
+        return False
+    if not isinstance(value, bool):
+        raise table.at(key).error(f"expected true or false, got {describe(value)}")
+    return value
+
+
+def read_decks(
+    sim: Table, vehicles: Sequence[VehicleConfig]
+) -> MappingProxyType[str, tuple[str, ...]]:
+    """``sim.decks``: vehicle name → the decks fitted to it (names of ``SIM_DECKS``)."""
+    where = sim.at("decks")
+    raw = as_mapping(sim.optional("decks") or {}, where)
+    names = [vehicle.name for vehicle in vehicles]
+    decks: dict[str, tuple[str, ...]] = {}
+    for name, entry in raw.items():
+        at = where.key(str(name))
+        if name not in names:
+            raise at.error(f"unknown vehicle {name!r}{_suggest(str(name), names)}")
+        fitted = []
+        for k, deck in enumerate(entry if isinstance(entry, list) else [entry]):
+            deck_name = as_str(deck, at.item(k) if isinstance(entry, list) else at)
+            if deck_name not in SIM_DECKS:
+                known = ", ".join(SIM_DECKS)
+                hint = _suggest(deck_name, SIM_DECKS) or f"; known decks: {known}"
+                raise at.error(f"unknown deck {deck_name!r}{hint}")
+            fitted.append(deck_name)
+        decks[name] = tuple(fitted)
+    return MappingProxyType(decks)
 
 
 def _in_range(value: float, low: float, high: float, unit: str, where: Where) -> float:

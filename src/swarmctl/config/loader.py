@@ -18,7 +18,7 @@ import yaml
 
 from swarmctl.config._node import Table, Where, describe
 from swarmctl.config._sections import read_flight, read_logging, read_mocap, read_radios
-from swarmctl.config._sim import read_faults, read_sim
+from swarmctl.config._sim import read_decks, read_faults, read_sim
 from swarmctl.config._vehicles import check_bodies, read_profiles, read_vehicles
 from swarmctl.config.schema import StationConfig
 from swarmctl.errors import ConfigError
@@ -101,6 +101,7 @@ def loads(text: str, source: str = "<string>") -> StationConfig:
     mocap = check_bodies(root, vehicles, sim, flight, mocap)
     bodies = [vehicle.body for vehicle in vehicles] + [body.name for body in sim.bodies]
     faults = read_faults(sim_table, vehicles, radios, bodies)
+    decks = read_decks(sim_table, vehicles)
     return StationConfig(
         source=source,
         radios=tuple(radio.config for radio in radios),
@@ -109,7 +110,7 @@ def loads(text: str, source: str = "<string>") -> StationConfig:
         profiles=profiles.by_name,
         flight=flight,
         logging=logging,
-        sim=dataclasses.replace(sim, faults=faults),
+        sim=dataclasses.replace(sim, faults=faults, decks=decks),
     )
 
 

@@ -235,6 +235,12 @@ class SimConfig:
     """Overrides of the simulated vehicle's physical parameters, by name (see docs/sim.md)."""
     bodies: tuple[SimBodyConfig, ...] = ()
     faults: tuple[FaultConfig, ...] = ()
+    quiet: bool = False
+    """Sensor noise off (gyro, accelerometer, barometer, attitude): an exact-zero world."""
+    test_params: bool = False
+    """Add the ``sim`` parameter group (one parameter of every wire type) to every vehicle."""
+    decks: Mapping[str, tuple[str, ...]] = field(default_factory=lambda: MappingProxyType({}))
+    """Decks fitted per vehicle name (``flow2``, ``ledring``)."""
 
     def model_of(self, radio_index: int) -> Literal["PA", "CR2"]:
         """The simulated dongle model for a radio index."""

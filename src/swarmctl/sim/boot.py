@@ -79,7 +79,8 @@ def power_on(s: FloatArray, p: FloatArray, lanes: npt.NDArray[np.intp]) -> None:
     The yaw estimate reads 0 at the current heading; the attitude estimate is valid at once
     (the firmware's settles within about a second of lying still).
     """
-    for rows in (st.ESTIMATE_ROWS, st.CONTROL_ROWS, st.SETPOINT_ROWS, st.SUPERVISOR_ROWS):
+    rows_cleared = (st.ESTIMATE_ROWS, st.CONTROL_ROWS, st.SETPOINT_ROWS, st.SUPERVISOR_ROWS)
+    for rows in (*rows_cleared, st.LOGGED_ROWS):
         s[rows, lanes] = 0.0
     s[st.SP_MODE, lanes] = MODE_NONE
     s[st.RESET, lanes] = 1.0

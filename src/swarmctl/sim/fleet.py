@@ -25,15 +25,18 @@ Pure: time is an argument; callers serialise access (the simulated USB backend's
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from swarmctl.config._sim import SIM_DECKS
 from swarmctl.errors import ConfigError
 from swarmctl.sim.air import Air, RadioPipe
 from swarmctl.sim.firmware.crazyflie import SimCrazyflie
+from swarmctl.sim.firmware.param_table import FirmwareBuild
 from swarmctl.sim.firmware.timeline import FirmwareTimeline
 from swarmctl.sim.params import VehicleParams
 from swarmctl.sim.swarm import SimSwarm
@@ -43,7 +46,6 @@ if TYPE_CHECKING:
 
     from swarmctl.config.schema import FaultConfig, StationConfig
     from swarmctl.model import Vec3
-    from swarmctl.sim.firmware.param_table import FirmwareBuild
 
 __all__ = ["VEHICLE_FAULT_KINDS", "BodyPose", "SimFleet"]
 
@@ -143,16 +145,15 @@ class SimFleet:
             compiled=compiled,
         )
         timeline = FirmwareTimeline(swarm)
-        vehicles = [
-            SimCrazyflie(
-                swarm,
-                lane,
-                RadioPipe(vehicle.uri.channel, vehicle.uri.datarate, vehicle.uri.address),
-                timeline=timeline,
-                build=build,
-            )
-            for lane, vehicle in enumerate(config.vehicles)
-        ]
+        base = FirmwareBuild() if build is None else build
+        if config.sim.test_params:
+            base = dataclasses.replace(base, every_type_group=True)
+        vehicles = []
+        for lane, vehicle in enumerate(config.vehicles):
+            fitted = tuple(SIM_DECKS[deck] for deck in config.sim.decks.get(vehicle.name, ()))
+            pipe = RadioPipe(vehicle.uri.channel, vehicle.uri.datarate, vehicle.uri.address)
+            own = dataclasses.replace(base, decks=(*base.decks, *fitted))
+            vehicles.append(SimCrazyflie(swarm, lane, pipe, timeline=timeline, build=own))
         static = [(body.name, body.position, body.yaw_deg) for body in config.sim.bodies]
         return cls(
             swarm,

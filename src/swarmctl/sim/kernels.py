@@ -19,7 +19,7 @@ import functools
 import sys
 from collections.abc import Callable
 
-from swarmctl.sim import dynamics, estimator, jit, kernel_params, onboard, state, supervisor
+from swarmctl.sim import dynamics, estimator, jit, kernel_params, onboard, pid, state, supervisor
 from swarmctl.sim import kernel_params as kp
 from swarmctl.sim.dynamics import integrate_body, sense, update_battery, update_motors
 from swarmctl.sim.estimator import estimate_attitude, estimate_position
@@ -103,5 +103,5 @@ def run_vehicles(
 @functools.cache
 def compiled_runner() -> Runner:
     """:func:`run_vehicles` compiled by numba (cached on disk; first compile takes a while)."""
-    modules = (dynamics, estimator, onboard, supervisor, jit, kernel_params, state)
+    modules = (dynamics, estimator, onboard, pid, supervisor, jit, kernel_params, state)
     return compile_kernel(run_vehicles, (*modules, sys.modules[__name__]))

@@ -31,10 +31,17 @@ import numpy as np
 from swarmctl.sim import kernel_params as kp
 from swarmctl.sim.jit import Lanes, any_lane, jitable, select
 from swarmctl.sim.params import UINT16_MAX
+from swarmctl.sim.pid import clamp, gains, pid, pid_rows, reset_pid, wrap180
 from swarmctl.sim.state import (
     ATT_PITCH,
     ATT_ROLL,
+    ATT_SP_PITCH,
+    ATT_SP_ROLL,
     ATT_YAW,
+    BODY_VX,
+    BODY_VY,
+    BODY_X,
+    BODY_Y,
     EST_PITCH,
     EST_ROLL,
     EST_VX,
@@ -66,6 +73,10 @@ from swarmctl.sim.state import (
     RATE_SP_ROLL,
     RATE_SP_YAW,
     RATE_YAW,
+    REQ1,
+    REQ2,
+    REQ3,
+    REQ4,
     SP_MODE,
     SP_PITCH,
     SP_ROLL,
@@ -79,6 +90,12 @@ from swarmctl.sim.state import (
     SP_YAWRATE,
     SP_Z,
     SUP_STATE,
+    TGT_VX,
+    TGT_VY,
+    TGT_VZ,
+    TGT_X,
+    TGT_Y,
+    TGT_Z,
     THRUST,
     VEL_X,
     VEL_Y,
@@ -148,111 +165,23 @@ def wire_rpyt_to_internal(
 
 
 @jitable
-def wrap180(angle: Lanes) -> Lanes:
-    """Wrap degrees into [−180, 180)."""
-    return angle - 360.0 * np.floor((angle + 180.0) / 360.0)
-
-
-@jitable
-def clamp(x: Lanes, low: Lanes, high: Lanes) -> Lanes:
-    """Clamp every lane into [low, high]."""
-    return np.minimum(np.maximum(x, low), high)
-
-
-@jitable
-def pid(
-    desired: Lanes,
-    measured: Lanes,
-    prev_measured: Lanes,
-    integ: Lanes,
-    kp: float,
-    ki: float,
-    kd: float,
-    ilimit: float,
-    dt: float,
-) -> tuple[Lanes, Lanes]:
-    """The firmware's PID step (sim.md §2.3): returns (output, new integral).
-
-    D acts on the measurement; the integral of the error is clamped to ±ilimit before ki.
-    """
-    error = desired - measured
-    integ = clamp(integ + error * dt, -ilimit, ilimit)
-    return kp * error - kd * (measured - prev_measured) / dt + ki * integ, integ
-
-
-@jitable
-def pid_yaw(
-    desired: Lanes,
-    measured: Lanes,
-    prev_measured: Lanes,
-    integ: Lanes,
-    kp: float,
-    ki: float,
-    kd: float,
-    ilimit: float,
-    dt: float,
-) -> tuple[Lanes, Lanes]:
-    """:func:`pid` for yaw angles: error and D delta wrapped to ±180° (sim.md §2.3)."""
-    error = wrap180(desired - measured)
-    integ = clamp(integ + error * dt, -ilimit, ilimit)
-    delta = wrap180(measured - prev_measured)
-    return kp * error - kd * delta / dt + ki * integ, integ
-
-
-@jitable
-def pid_rows(
-    s: FloatArray,
-    ix: Lanes,
-    row: int,
-    desired: Lanes,
-    measured: Lanes,
-    terms: tuple[Lanes, Lanes, Lanes, Lanes],
-    dt: Lanes,
-    run: Lanes,
-    angle: bool,
-) -> Lanes:
-    """:func:`pid` (or :func:`pid_yaw` when ``angle``) on the PID stored at ``row`` (integral)
-    and ``row + 1`` (previous measurement), with ``terms`` = (kp, ki, kd, iLimit); lanes where
-    ``run`` is false keep their state (the loop is off there)."""
-    if angle:
-        out, integ = pid_yaw(desired, measured, s[row + 1, ix], s[row, ix], *terms, dt)
-    else:
-        out, integ = pid(desired, measured, s[row + 1, ix], s[row, ix], *terms, dt)
-    s[row, ix] = select(run, integ, s[row, ix])
-    s[row + 1, ix] = select(run, measured, s[row + 1, ix])
-    return out
-
-
-@jitable
-def gains(p: FloatArray, ix: Lanes, kp_row: int) -> tuple[Lanes, Lanes, Lanes, Lanes]:
-    """(kp, ki, kd, iLimit) of a loop whose four parameter rows start at ``kp_row``."""
-    return p[kp_row, ix], p[kp_row + 1, ix], p[kp_row + 2, ix], p[kp_row + 3, ix]
-
-
-@jitable
-def _reset_pid(s: FloatArray, ix: Lanes, row: int, measured: Lanes, where: Lanes) -> None:
-    s[row, ix] = select(where, 0.0, s[row, ix])
-    s[row + 1, ix] = select(where, measured, s[row + 1, ix])
-
-
-@jitable
 def reset_controllers(s: FloatArray, ix: Lanes, where: Lanes) -> None:
     """Reset every PID in the lanes ``where`` holds (firmware pidReset: integral 0, previous
     measurement = current), and the yaw setpoint to the current yaw (sim.md §2.1)."""
     cos_yaw, sin_yaw = np.cos(s[EST_YAW, ix] * DEG2RAD), np.sin(s[EST_YAW, ix] * DEG2RAD)
     ex, ey, evx, evy = s[EST_X, ix], s[EST_Y, ix], s[EST_VX, ix], s[EST_VY, ix]
-    _reset_pid(s, ix, ATT_ROLL, s[EST_ROLL, ix], where)
-    _reset_pid(s, ix, ATT_PITCH, s[EST_PITCH, ix], where)
-    _reset_pid(s, ix, ATT_YAW, s[EST_YAW, ix], where)
-    _reset_pid(s, ix, RATE_ROLL, s[GX, ix], where)
-    _reset_pid(s, ix, RATE_PITCH, -s[GY, ix], where)
-    _reset_pid(s, ix, RATE_YAW, s[GZ, ix], where)
-    _reset_pid(s, ix, POS_X, ex * cos_yaw + ey * sin_yaw, where)
-    _reset_pid(s, ix, POS_Y, -ex * sin_yaw + ey * cos_yaw, where)
-    _reset_pid(s, ix, POS_Z, s[EST_Z, ix], where)
-    _reset_pid(s, ix, VEL_X, evx * cos_yaw + evy * sin_yaw, where)
-    _reset_pid(s, ix, VEL_Y, -evx * sin_yaw + evy * cos_yaw, where)
-    _reset_pid(s, ix, VEL_Z, s[EST_VZ, ix], where)
+    reset_pid(s, ix, ATT_ROLL, s[EST_ROLL, ix], where)
+    reset_pid(s, ix, ATT_PITCH, s[EST_PITCH, ix], where)
+    reset_pid(s, ix, ATT_YAW, s[EST_YAW, ix], where)
+    reset_pid(s, ix, RATE_ROLL, s[GX, ix], where)
+    reset_pid(s, ix, RATE_PITCH, -s[GY, ix], where)
+    reset_pid(s, ix, RATE_YAW, s[GZ, ix], where)
+    reset_pid(s, ix, POS_X, ex * cos_yaw + ey * sin_yaw, where)
+    reset_pid(s, ix, POS_Y, -ex * sin_yaw + ey * cos_yaw, where)
+    reset_pid(s, ix, POS_Z, s[EST_Z, ix], where)
+    reset_pid(s, ix, VEL_X, evx * cos_yaw + evy * sin_yaw, where)
+    reset_pid(s, ix, VEL_Y, -evx * sin_yaw + evy * cos_yaw, where)
+    reset_pid(s, ix, VEL_Z, s[EST_VZ, ix], where)
     s[YAW_DESIRED, ix] = select(where, s[EST_YAW, ix], s[YAW_DESIRED, ix])
 
 
@@ -315,8 +244,14 @@ def position_control(p: FloatArray, s: FloatArray, ix: Lanes) -> None:
         is_pos, clamp(vy_p, -limit, limit), select(is_vel, -vx_w * sin_yaw + vy_w * cos_yaw, vy_w)
     )
     vsz = select(run_z, clamp(vz_p, -p[kp.POS_Z_VLIMIT, ix], p[kp.POS_Z_VLIMIT, ix]), s[SP_VZ, ix])
+    s[TGT_X, ix] = select(run_xy, sx * cos_yaw + sy * sin_yaw, s[TGT_X, ix])
+    s[TGT_Y, ix] = select(run_xy, -sx * sin_yaw + sy * cos_yaw, s[TGT_Y, ix])
+    s[TGT_Z, ix] = select(run_z, s[SP_Z, ix], s[TGT_Z, ix])
+    s[TGT_VX, ix], s[TGT_VY, ix], s[TGT_VZ, ix] = vsx, vsy, vsz
     # Velocity PID loops: pitch = −PID(vx), roll = −PID(vy), thrust = 1000·PID(vz) + base.
     evx, evy = s[EST_VX, ix], s[EST_VY, ix]
+    s[BODY_X, ix], s[BODY_Y, ix] = ex * cos_yaw + ey * sin_yaw, -ex * sin_yaw + ey * cos_yaw
+    s[BODY_VX, ix], s[BODY_VY, ix] = evx * cos_yaw + evy * sin_yaw, -evx * sin_yaw + evy * cos_yaw
     vel_xy = (p[kp.VEL_XY_KP, ix], p[kp.VEL_XY_KI, ix], p[kp.VEL_XY_KD, ix], p[kp.PID_IL, ix])
     pitch_raw = pid_rows(s, ix, VEL_X, vsx, evx * cos_yaw + evy * sin_yaw, vel_xy, dt, xy_on, False)
     roll_raw = pid_rows(s, ix, VEL_Y, vsy, -evx * sin_yaw + evy * cos_yaw, vel_xy, dt, xy_on, False)
@@ -357,6 +292,7 @@ def attitude_control(p: FloatArray, s: FloatArray, ix: Lanes, motors_on: Lanes) 
         absolute_yaw, s[SP_YAW, ix], wrap180(s[YAW_DESIRED, ix] + yawrate * p[kp.ATT_DT, ix])
     )
     dt = p[kp.ATT_DT, ix]
+    s[ATT_SP_ROLL, ix], s[ATT_SP_PITCH, ix] = roll_d, pitch_d
     # Attitude loop: angle errors → rate setpoints (deg/s), not clamped.
     att, att_yaw = gains(p, ix, kp.ATT_RP_KP), gains(p, ix, kp.ATT_YAW_KP)
     rate_roll = pid_rows(s, ix, ATT_ROLL, roll_d, s[EST_ROLL, ix], att, dt, True, False)
@@ -394,6 +330,7 @@ def mix(p: FloatArray, s: FloatArray, ix: Lanes, motors_on: Lanes) -> None:
     m2 = np.trunc(thrust - r - q - y)
     m3 = np.trunc(thrust + r - q + y)
     m4 = np.trunc(thrust + r + q - y)
+    s[REQ1, ix], s[REQ2, ix], s[REQ3, ix], s[REQ4, ix] = m1, m2, m3, m4
     excess = np.maximum(np.maximum(np.maximum(m1, m2), np.maximum(m3, m4)) - UINT16_MAX, 0.0)
     idle = p[kp.IDLE_THRUST, ix]
     s[M1, ix] = select(motors_on, np.maximum(m1 - excess, idle), 0.0)

@@ -136,6 +136,9 @@ class VehicleParams:
     # --- sensor noise (sim.md §5); off by default so tests are exact and repeatable ---
     attitude_noise_deg: float = 0.0  # σ on the estimate; ≈0.1 is realistic (§5)
     gyro_noise_dps: float = 0.0  # σ on the gyro; 0.1–0.5 is realistic (§5)
+    baro_noise_m: float = 0.0  # σ on baro.asl
+    baro_drift_mps: float = 0.0  # random-walk drift of baro.asl, m per √s
+    baro_ground_asl_m: float = 0.0  # pressure altitude of the lab floor
 
     # --- rate PID, roll/pitch and yaw (sim.md §2.3, §2.4; FW platform_defaults_cf2.h) ---
     rate_rp_kp: float = 250.0

@@ -23,6 +23,7 @@ __all__ = [
     "CONTROL_ROWS",
     "ESTIMATE_ROWS",
     "FIELDS",
+    "LOGGED_ROWS",
     "SETPOINT_ROWS",
     "SUPERVISOR_ROWS",
     "FloatArray",
@@ -65,9 +66,17 @@ FloatArray = npt.NDArray[np.float64]
 # --- injected faults and noise levels --------------------------------------------------
 (OK1, OK2, OK3, OK4) = range(124, 128)  # 1 = motor works, 0 = failed
 (WIND_X, WIND_Y, WIND_Z, ATT_SIGMA, GYRO_SIGMA) = range(128, 133)  # N (world); σ deg, deg/s
+# --- what the controllers log (pid_attitude, pid_rate, posCtl, controller, motor.mNreq) ----
+#: P, I, D terms of the 12 PIDs, in the order of their state rows (ATT_ROLL … VEL_Z): the PID
+#: whose integral is row r keeps its terms at TERMS + 3·(r − ATT_ROLL)/2 (P), +1 (I), +2 (D).
+TERMS = 133
+(TGT_X, TGT_Y, TGT_Z, TGT_VX, TGT_VY, TGT_VZ) = range(169, 175)  # position-PID desired, body
+(BODY_X, BODY_Y, BODY_VX, BODY_VY) = range(175, 179)  # estimate in the heading frame
+(ATT_SP_ROLL, ATT_SP_PITCH) = range(179, 181)  # the attitude loop's desired roll, pitch (deg)
+(REQ1, REQ2, REQ3, REQ4) = range(181, 185)  # motor commands before the cap (motor.mNreq)
 
 #: Number of rows.
-FIELDS = 133
+FIELDS = 185
 
 #: Row ranges the firmware reboot clears (everything but body, IMU, battery charge, faults).
 ESTIMATE_ROWS = slice(EST_ROLL, EXT_PENDING + 1)
@@ -75,6 +84,7 @@ CONTROL_ROWS = slice(ATT_ROLL, RESET + 1)
 SETPOINT_ROWS = slice(SP_MODE, SP_TIME + 1)
 SUPERVISOR_ROWS = slice(SUP_STATE, ESTOP_LAST + 1)
 BATTERY_ROWS = slice(SOC, PM_STATE + 1)
+LOGGED_ROWS = slice(TERMS, REQ4 + 1)
 
 
 class Tables(NamedTuple):

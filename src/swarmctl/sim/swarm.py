@@ -483,7 +483,7 @@ class SimSwarm:
             SwarmctlError: an unknown variable name or vehicle index.
         """
         self._check(i)
-        return read_log_variable(self._s, self._tables, i, name)
+        return read_log_variable(self._s, self._p, self._tables, i, name)
 
     # ------------------------------------------------------------ internals
 

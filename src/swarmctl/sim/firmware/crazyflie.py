@@ -34,17 +34,19 @@ from swarmctl.protocol import (
     NULL_HEADER,
     CrtpPacket,
     Port,
-    SupervisorFlag,
 )
 from swarmctl.sim.firmware.commander import Commander
 from swarmctl.sim.firmware.effects import apply_param_effects
 from swarmctl.sim.firmware.hl import HighLevelCommander
+from swarmctl.sim.firmware.kalman import KalmanCovariance
 from swarmctl.sim.firmware.localization import Localization
 from swarmctl.sim.firmware.log import LogService
+from swarmctl.sim.firmware.log_values import RSSI, FirmwareLogSources, read_firmware_log
 from swarmctl.sim.firmware.nrf import NrfAction, NrfRadio, SideChannel
 from swarmctl.sim.firmware.param_table import FirmwareBuild, param_specs
 from swarmctl.sim.firmware.params import ParamService, ParamStore
 from swarmctl.sim.firmware.platform import PlatformServices, boot_banner, console_packets
+from swarmctl.sim.firmware.sensors import Barometer
 from swarmctl.sim.firmware.stats import (
     FirmwareCounters,
     FirmwareStatistics,
@@ -63,8 +65,6 @@ __all__ = ["RADIO_ACTIVITY_TIMEOUT_S", "SimCrazyflie"]
 
 #: A Crazyflie counts the radio as connected while a packet arrived this recently (§2.4).
 RADIO_ACTIVITY_TIMEOUT_S = 1.0
-#: RSSI the simulated link reports (radio.rssi, −dBm): a strong signal across a room.
-_RSSI = 40.0
 
 
 class SimCrazyflie:
@@ -102,7 +102,19 @@ class SimCrazyflie:
                 swarm, index, self._commander, self.parameter, self._set_group_mask
             )
         self._supervisor = Supervisor(swarm, index, self._hl)
-        self._localization = Localization(swarm, index, pipe.address)
+        self._kalman = KalmanCovariance(self._float_param, self._timeline.now)
+        self._localization = Localization(swarm, index, pipe.address, self._kalman)
+        self._baro = Barometer(swarm, index, seed=pipe.address)
+        self._sources = FirmwareLogSources(
+            swarm,
+            index,
+            self._float_param,
+            self._localization,
+            self._supervisor,
+            self._kalman,
+            self._radio,
+            self._sensor,
+        )
         self._services = PlatformServices(self._build, self._supervisor, self.parameter)
         self._tx: deque[bytes] = deque()
         self._counters = FirmwareCounters()
@@ -176,6 +188,9 @@ class SimCrazyflie:
         """
         return self._params.store.get(complete_name)
 
+    def _float_param(self, complete_name: str) -> float:
+        return float(self._params.store.get(complete_name))
+
     def statistics(self) -> FirmwareStatistics:
         """What this firmware did with its packets so far."""
         return self._counters.snapshot()
@@ -214,6 +229,7 @@ class SimCrazyflie:
         if self._hl is not None:
             self._hl.reset()
         self._localization.reset()
+        self._kalman.reset(now)
         self._tx.clear()
         self._services.reset()
         self._rx_unicast = self._rx_broadcast = 0
@@ -354,27 +370,19 @@ class SimCrazyflie:
 
     def _read(self, name: str) -> float:
         """The value of log variable ``name`` now."""
+        return read_firmware_log(self._sources, name, self._timeline.now)
+
+    def _radio(self, item: str) -> float:
+        counts = {"numRxUc": self._rx_unicast, "numRxBc": self._rx_broadcast}
+        if item in counts:
+            return float(counts[item] & 0xFFFF)
+        return RSSI if item == "rssi" else float(self.connected(self._timeline.now))
+
+    def _sensor(self, name: str, now: float) -> float | None:
         group, _, item = name.partition(".")
-        if group == "radio":
-            counts = {"numRxUc": self._rx_unicast, "numRxBc": self._rx_broadcast}
-            if item in counts:
-                return float(counts[item] & 0xFFFF)
-            return _RSSI if item == "rssi" else float(self.connected(self._timeline.now))
-        if group == "locSrv":
-            loc = self._localization
-            pose = dict(zip(("x", "y", "z"), loc.position, strict=True))
-            pose |= dict(zip(("qx", "qy", "qz", "qw"), loc.quaternion, strict=True))
-            return pose[item]
-        if name == "supervisor.info":
-            return float(self._supervisor.bitfield())
-        if group == "sys":
-            flags = {
-                "canfly": SupervisorFlag.CAN_FLY,
-                "isFlying": SupervisorFlag.IS_FLYING,
-                "isTumbled": SupervisorFlag.IS_TUMBLED,
-            }
-            return float(bool(self._supervisor.bitfield() & flags[item]))
-        return self._swarm.log_value(self._index, name)
+        if group == "baro":
+            return self._baro.read(item, now)
+        return None
 
     def _set_group_mask(self, mask: int) -> None:
         self._params.store.set("hlCommander.groupmask", mask & 0xFF)
@@ -444,6 +452,10 @@ class SimCrazyflie:
 
     def _apply_params(self, changed: tuple[int, ...]) -> None:
         """Make written parameters act where their names say so (``firmware_effects``)."""
+        store = self._params.store
+        for ident in changed:
+            if store.specs[ident].complete_name == "kalman.resetEstimation" and store.value(ident):
+                self._kalman.reset(self._timeline.now)
         effects = apply_param_effects(
             self._params.store, changed, self._swarm, self._index, self._supervisor.bitfield()
         )

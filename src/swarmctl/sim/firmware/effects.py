@@ -11,7 +11,11 @@ names say so, after param_logic.c's callbacks and the modules that read them:
 - ``stabilizer.stop`` ≠ 0 e-stops (supervisor.c ``paramEmergencyStop``);
 - ``kalman.resetEstimation`` ≠ 0 resets the estimator (``SimSwarm.reset_estimator``) and
   falls back to 0, as the Kalman filter clears it once it has reset;
-- ``supervisor.infdmp`` ≠ 0 prints the supervisor state on the console and falls back to 0.
+- ``supervisor.infdmp`` ≠ 0 prints the supervisor state on the console and falls back to 0;
+- ``stabilizer.estimator`` and ``stabilizer.controller`` read back the active type: 0 selects
+  the default (Kalman with a Flow deck, else complementary; the PID controller), a type the
+  simulator does not have is refused and the active one stays;
+- ``system.taskDump`` ≠ 0 answers on the console and falls back to 0.
 
 Everything else (``crtpsrv.echoDelay``, ``hlCommander.groupmask``, ``commander.enHighLevel``,
 ``flightmode.posSet``) is read where it is used. Pure.
@@ -28,6 +32,7 @@ from swarmctl.sim.supervisor import STATE_NAMES
 if TYPE_CHECKING:
     from collections.abc import Iterable
 
+    from swarmctl.protocol import ParamValue
     from swarmctl.sim.firmware.params import ParamStore
     from swarmctl.sim.swarm import SimSwarm
 
@@ -51,6 +56,7 @@ def apply_param_effects(
     """
     gains: dict[str, float] = {}
     console = ""
+    refused = 0
     for ident in changed:
         spec = store.specs[ident]
         value = store.value(ident)
@@ -62,13 +68,45 @@ def apply_param_effects(
         elif name == "kalman.resetEstimation" and value:
             swarm.reset_estimator(index)
             store.set(name, 0)  # the estimator clears the flag once it has reset
+        elif name in _SELECTORS:
+            active, note = _SELECTORS[name](int(value), spec.default)
+            if active != value:
+                store.set(name, active)
+                console += note
+                refused += 1
+        elif name == "system.taskDump" and value:
+            console += _TASK_DUMP
+            store.set(name, 0)
         elif name == "supervisor.infdmp" and value:
             state = STATE_NAMES[int(swarm.supervisor_state[index])]
             console += (
                 f"SUP: Supervisor info ---\nSUP: State: {state}\nSUP: Bitfield: 0x{bitfield:04X}\n"
             )
             store.set(name, 0)
-    return ParamEffects(console, _retune(swarm, index, gains) if gains else 0)
+    return ParamEffects(console, refused + (_retune(swarm, index, gains) if gains else 0))
+
+
+def _estimator(value: int, default: ParamValue) -> tuple[int, str]:
+    """stabilizer.estimator: 0 picks the deck's choice, 1 and 2 are simulated, UKF is not."""
+    if value == 0:
+        return int(default), ""
+    if value in (1, 2):
+        return value, ""
+    return int(default), "ESTIMATOR: only complementary (1) and Kalman (2) are simulated\n"
+
+
+def _controller(value: int, default: ParamValue) -> tuple[int, str]:
+    """stabilizer.controller: the simulated vehicle flies the PID controller (1) only."""
+    if value in (0, 1):
+        return 1, ""
+    return 1, "CONTROLLER: only the PID controller (1) is simulated\n"
+
+
+_SELECTORS = {"stabilizer.estimator": _estimator, "stabilizer.controller": _controller}
+_TASK_DUMP = (
+    "SYS: Task dump: the simulated firmware runs its services as one event loop; "
+    "it has no FreeRTOS tasks to list\n"
+)
 
 
 def _retune(swarm: SimSwarm, index: int, gains: dict[str, float]) -> int:

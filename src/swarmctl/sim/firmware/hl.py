@@ -13,8 +13,8 @@ the supervisor is locked or crashed, ENOEXEC for a command the firmware does not
 command whose group mask excludes this vehicle (``hlCommander.groupmask``) is answered 0 and
 ignored. Not simulated, answered ENOEXEC and documented in docs/sim.md: ``spiral`` and
 ``start_trajectory`` (there is no trajectory memory); ``define_trajectory`` is accepted for
-ids below 10 as the firmware accepts it. ``commander.enHighLevel = 0`` keeps the planner's
-output off the motors. Pure.
+ids below 10 as the firmware accepts it. ``commander.enHighLevel`` is answered but, as in the
+firmware since the push-based HL commander (2021), not read. Pure.
 """
 
 from __future__ import annotations
@@ -280,8 +280,6 @@ class HighLevelCommander:
         if self._commander.priority > PRIORITY_HIGH_LEVEL:
             # A streamed setpoint took over: the firmware stops the planner (commander.c).
             self.state, self._segment = PlannerState.STOPPED, None
-            return
-        if not self._param("commander.enHighLevel"):
             return
         if not self._commander.accept(PRIORITY_HIGH_LEVEL):
             return

@@ -27,6 +27,7 @@ from swarmctl.protocol import (
 from swarmctl.sim.firmware.stats import IgnoreReason, Outcome
 
 if TYPE_CHECKING:
+    from swarmctl.sim.firmware.kalman import KalmanCovariance
     from swarmctl.sim.swarm import SimSwarm
 
 __all__ = ["Localization"]
@@ -51,8 +52,11 @@ class Localization:
         my_id: the id packed items are addressed by (the radio address's lowest byte).
     """
 
-    def __init__(self, swarm: SimSwarm, index: int, my_id: int) -> None:
+    def __init__(
+        self, swarm: SimSwarm, index: int, my_id: int, kalman: KalmanCovariance | None = None
+    ) -> None:
         self._swarm = swarm
+        self._kalman = kalman
         self._index = index
         self.my_id = my_id & 0xFF
         self.position = (0.0, 0.0, 0.0)
@@ -102,6 +106,8 @@ class Localization:
             return Outcome.ignore(IgnoreReason.MALFORMED)
         x, y, z = position
         self._swarm.external_position(self._index, x, y, z, now)
+        if self._kalman is not None:
+            self._kalman.external_position(now)
         self.position = position
         return Outcome()
 
@@ -116,6 +122,8 @@ class Localization:
         if not finite or not norm > 1e-6:
             return Outcome.ignore(IgnoreReason.MALFORMED)
         self._swarm.external_pose(self._index, position, quaternion, now)
+        if self._kalman is not None:
+            self._kalman.external_pose(now)
         self.position = position
         qx, qy, qz, qw = (q / norm for q in quaternion)
         self.quaternion = (qx, qy, qz, qw)

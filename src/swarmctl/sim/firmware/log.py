@@ -1,9 +1,8 @@
 """The simulated firmware's log subsystem, port 5: TOC, block control, periodic data (§7).
 
-The TOC lists the variables the real firmware has under the same names and types
-(``stateEstimate``, ``stabilizer``, ``pm``, ``supervisor``, ``motor``, ``radio``, ``gyro``,
-``acc``, ``locSrv``, and the deprecated ``sys`` group of older builds). Block control follows
-log.c, including its quirks:
+The TOC lists the variables the real firmware has under the same names and types (the data
+module ``toc_logs``; the deprecated ``sys`` group of older builds is a build option, and a
+fitted deck adds its own variables). Block control follows log.c, including its quirks:
 
 - create: EEXIST for an id in use, ENOMEM past 16 blocks; then each entry is appended in turn:
   E2BIG when it would take the values past 26 bytes, ENOMEM past 128 variables in all, ENOENT
@@ -51,6 +50,7 @@ from swarmctl.protocol import (
     toc_crc,
 )
 from swarmctl.sim.firmware.stats import IgnoreReason, Outcome
+from swarmctl.sim.firmware.toc_logs import LOG_ROWS
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -80,29 +80,41 @@ class LogVariable:
         return f"{self.group}.{self.name}"
 
 
+_TYPES = {
+    "u8": LogType.UINT8,
+    "i8": LogType.INT8,
+    "u16": LogType.UINT16,
+    "i16": LogType.INT16,
+    "u32": LogType.UINT32,
+    "i32": LogType.INT32,
+    "f": LogType.FLOAT,
+}
+#: Log variables a fitted deck adds (flowdeck_v1v2.c ``motion``, ``range.zrange``).
+DECK_LOG_ROWS = {
+    "bcFlow2": "motion.deltaX i16\nmotion.deltaY i16\nmotion.squal u8\nrange.zrange u16"
+}
+_DEPRECATED_SYS = frozenset({"sys.canfly", "sys.isFlying", "sys.isTumbled"})
+
+
+def _rows(text: str) -> list[tuple[str, str, LogType]]:
+    rows = []
+    for line in text.splitlines():
+        if line.strip():
+            name, kind = line.split()
+            group, _, item = name.partition(".")
+            rows.append((group, item, _TYPES[kind]))
+    return rows
+
+
 def log_variables(build: FirmwareBuild) -> tuple[LogVariable, ...]:
-    """The log TOC in id order (crtp.md §7 "common variables")."""
-    f, u8, u16 = LogType.FLOAT, LogType.UINT8, LogType.UINT16
-    table: list[tuple[str, str, LogType]] = [
-        *(("stateEstimate", n, f) for n in ("x", "y", "z", "vx", "vy", "vz")),
-        *(("stateEstimate", n, f) for n in ("roll", "pitch", "yaw")),
-        *(("stabilizer", n, f) for n in ("roll", "pitch", "yaw", "thrust")),
-        ("pm", "vbat", f),
-        ("pm", "vbatMV", u16),
-        ("pm", "state", LogType.INT8),
-        ("pm", "batteryLevel", u8),
-        ("supervisor", "info", u16),
-        *(("motor", f"m{n}", u16) for n in range(1, 5)),
-        ("radio", "rssi", u8),
-        ("radio", "isConnected", u8),
-        ("radio", "numRxBc", u16),
-        ("radio", "numRxUc", u16),
-        *(("gyro", n, f) for n in "xyz"),
-        *(("acc", n, f) for n in "xyz"),
-        *(("locSrv", n, f) for n in ("x", "y", "z", "qx", "qy", "qz", "qw")),
+    """The log TOC in id order (``toc_logs.LOG_ROWS``, then the fitted decks' variables)."""
+    table = [
+        row
+        for row in _rows(LOG_ROWS)
+        if build.deprecated_sys_log or f"{row[0]}.{row[1]}" not in _DEPRECATED_SYS
     ]
-    if build.deprecated_sys_log:
-        table += [("sys", n, u8) for n in ("canfly", "isFlying", "isTumbled")]
+    for deck in build.decks:
+        table += _rows(DECK_LOG_ROWS.get(deck, ""))
     return tuple(LogVariable(group, name, kind) for group, name, kind in table)
 
 

@@ -1,34 +1,90 @@
-"""The simulated firmware's parameter TOC: groups, names, types and defaults of the real firmware.
+"""The simulated firmware's parameter TOC: the firmware's names, types, flags and defaults.
 
-Names, types and flags follow the Crazyflie firmware (crtp.md §8: ``pid_rate``/``pid_attitude``
-in attitude_pid_controller.c, ``posCtlPid``/``velCtlPid`` in position_controller_pid.c,
-``stabilizer``, ``flightmode``, ``supervisor``, ``locSrv``, ``crtpsrv``, ``kalman``, ``pm``,
-``hlCommander`` and the read-only ``system``/``firmware``/``cpu`` entries). Controller gains are
-persistent (extended type 1) as on a CF2.1, and take their defaults from the simulated vehicle's
-:class:`~swarmctl.sim.params.VehicleParams`, so a config override shows up in the TOC too.
+The rows themselves are data (``toc_params.PARAM_ROWS``, the firmware's own TOC). This module
+turns them into :class:`ParamSpec` entries for one vehicle and build:
 
-Two deliberate additions, documented in docs/sim.md: the group ``sim`` holds one parameter of
-every wire type (the real firmware has no FP16, 64-bit or double params, but clients must cope
-with them), and build options (:class:`FirmwareBuild`) change the TOC the way Kconfig does.
+- controller gains and limits, ``pm`` thresholds and ``powerDist.idleThrust`` take their
+  defaults from the vehicle's :class:`~swarmctl.sim.params.VehicleParams` (``VEHICLE_FIELDS``),
+  so a config override shows up in the TOC, and a write retunes the model (``effects``);
+- build options (:class:`FirmwareBuild`) change the TOC the way Kconfig does: no HL commander,
+  the fitted decks (``deck.bcFlow2`` reads 1 with the Flow deck v2), and the ``sim`` group of
+  one parameter per wire type, which no firmware has and which is only there when asked for;
+- ``cpu.id2`` differs between vehicles, as chip ids do.
+
 Pure data.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 from swarmctl.protocol import ParamType, ParamTypeByte, ParamValue
+from swarmctl.sim.firmware.toc_params import PARAM_ROWS
 
 if TYPE_CHECKING:
     from swarmctl.sim.params import VehicleParams
 
-__all__ = ["EXTENDED_PERSISTENT", "FirmwareBuild", "ParamSpec", "param_specs"]
+__all__ = [
+    "DECKS",
+    "EXTENDED_PERSISTENT",
+    "VEHICLE_FIELDS",
+    "FirmwareBuild",
+    "ParamSpec",
+    "param_specs",
+]
 
 #: Extended-type bit 0: the param can be stored persistently (crtp.md §8, misc 0x07).
 EXTENDED_PERSISTENT = 0x01
 
-F, U8, U16 = ParamType.FLOAT, ParamType.U8, ParamType.U16
+#: Deck names a simulated vehicle can be fitted with, as the ``deck`` group spells them.
+DECKS = ("bcFlow2", "bcLedRing")
+
+_TYPES = MappingProxyType(
+    {
+        "u8": ParamType.U8,
+        "i8": ParamType.I8,
+        "u16": ParamType.U16,
+        "i16": ParamType.I16,
+        "u32": ParamType.U32,
+        "i32": ParamType.I32,
+        "f": ParamType.FLOAT,
+    }
+)
+
+
+def _vehicle_fields() -> dict[str, str]:
+    fields: dict[str, str] = {}
+    for group, prefix in (("pid_rate", "rate"), ("pid_attitude", "att")):
+        for term in ("kp", "ki", "kd"):
+            fields[f"{group}.roll_{term}"] = f"{prefix}_rp_{term}"
+            fields[f"{group}.pitch_{term}"] = f"{prefix}_rp_{term}"
+            fields[f"{group}.yaw_{term}"] = f"{prefix}_yaw_{term}"
+    for axis in "xy":
+        fields[f"posCtlPid.{axis}Kp"], fields[f"posCtlPid.{axis}Ki"] = "pos_xy_kp", "pos_xy_ki"
+        fields[f"posCtlPid.{axis}VelMax"] = "pos_vel_max_mps"
+        for term in ("Kp", "Ki", "Kd"):
+            fields[f"velCtlPid.v{axis}{term}"] = f"vel_xy_{term.lower()}"
+    fields |= {
+        "posCtlPid.zKp": "pos_z_kp",
+        "posCtlPid.zKi": "pos_z_ki",
+        "posCtlPid.zVelMax": "pos_vel_z_max_mps",
+        "posCtlPid.rLimit": "vel_rp_limit_deg",
+        "posCtlPid.pLimit": "vel_rp_limit_deg",
+        "posCtlPid.thrustBase": "thrust_base",
+        "posCtlPid.thrustMin": "thrust_min_cmd",
+        "velCtlPid.vzKp": "vel_z_kp",
+        "velCtlPid.vzKi": "vel_z_ki",
+        "pm.lowVoltage": "battery_low_v",
+        "pm.criticalLowVoltage": "battery_critical_v",
+        "powerDist.idleThrust": "idle_thrust",
+    }
+    return fields
+
+
+#: Parameter → the :class:`VehicleParams` field that gives its default and that a write sets.
+VEHICLE_FIELDS = MappingProxyType(_vehicle_fields())
 
 
 @dataclass(frozen=True, slots=True)
@@ -38,7 +94,9 @@ class FirmwareBuild:
     ``version`` is the git tag the platform service reports; ``high_level_commander`` compiles
     in the HL commander (port 8 and the ``hlCommander``/``commander`` params);
     ``deprecated_sys_log`` keeps the ``sys.*`` log variables that builds before 2024-06 had;
-    ``tx_queue_size`` is the STM32's CRTP TX FIFO (crtp.md §3: 200 entries).
+    ``tx_queue_size`` is the STM32's CRTP TX FIFO (crtp.md §3: 200 entries); ``decks`` are the
+    fitted decks (names of ``DECKS``); ``every_type_group`` adds the ``sim`` group of one
+    parameter per wire type, for clients that must cope with types no firmware uses.
     """
 
     version: str = "2025.12 +sim"
@@ -46,6 +104,8 @@ class FirmwareBuild:
     high_level_commander: bool = True
     deprecated_sys_log: bool = True
     tx_queue_size: int = 200
+    decks: tuple[str, ...] = ()
+    every_type_group: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,161 +134,75 @@ class ParamSpec:
         return flags.to_byte()
 
 
-def _gains(
-    group: str, names: tuple[str, ...], fields: dict[str, str], vehicle: VehicleParams
-) -> list[ParamSpec]:
-    specs = []
-    for name in names:
-        field = fields.get(name)
-        default = float(getattr(vehicle, field)) if field else 0.0
-        specs.append(ParamSpec(group, name, F, default, persistent=True, vehicle_field=field))
-    return specs
+def _parse(line: str) -> ParamSpec:
+    name, kind, access, *rest = line.split()
+    flags, default = set(rest[:-1]), rest[-1]
+    group, _, item = name.partition(".")
+    param_type = _TYPES[kind]
+    value: ParamValue = float(default) if param_type is ParamType.FLOAT else int(default)
+    return ParamSpec(
+        group,
+        item,
+        param_type,
+        value,
+        read_only=access == "RO",
+        core="C" in flags,
+        persistent="P" in flags,
+        vehicle_field=VEHICLE_FIELDS.get(name),
+    )
 
 
-def _attitude_groups(vehicle: VehicleParams) -> list[ParamSpec]:
-    """pid_rate and pid_attitude (FW attitude_pid_controller.c, crtp.md §8 table)."""
-    terms = ("kp", "ki", "kd", "kff")
-    names = tuple(f"{axis}_{term}" for axis in ("roll", "pitch", "yaw") for term in terms)
-    rate = {f"{a}_{t}": f"rate_rp_{t}" for a in ("roll", "pitch") for t in terms[:3]}
-    rate |= {f"yaw_{t}": f"rate_yaw_{t}" for t in terms[:3]}
-    attitude = {f"{a}_{t}": f"att_rp_{t}" for a in ("roll", "pitch") for t in terms[:3]}
-    attitude |= {f"yaw_{t}": f"att_yaw_{t}" for t in terms[:3]}
-    specs = _gains("pid_rate", names, rate, vehicle)
-    specs += [
-        ParamSpec("pid_rate", "rateFiltEn", U8, 0, persistent=True),
-        ParamSpec("pid_rate", "omxFiltCut", F, 20.0, persistent=True),
-        ParamSpec("pid_rate", "omyFiltCut", F, 20.0, persistent=True),
-        ParamSpec("pid_rate", "omzFiltCut", F, 5.0, persistent=True),
-    ]
-    specs += _gains("pid_attitude", names, attitude, vehicle)
-    specs += [
-        ParamSpec("pid_attitude", "yawMaxDelta", F, 0.0, persistent=True),
-        ParamSpec("pid_attitude", "attFiltEn", U8, 0, persistent=True),
-        ParamSpec("pid_attitude", "attFiltCut", F, 15.0, persistent=True),
-    ]
-    return specs
+#: Every row of the firmware's TOC, parsed once.
+FIRMWARE_PARAMS = tuple(_parse(line) for line in PARAM_ROWS.splitlines() if line.strip())
 
-
-def _u16(name: str, default: int, field: str) -> ParamSpec:
-    return ParamSpec("posCtlPid", name, U16, default, persistent=True, vehicle_field=field)
-
-
-def _position_groups(vehicle: VehicleParams) -> list[ParamSpec]:
-    """posCtlPid and velCtlPid (FW position_controller_pid.c, crtp.md §8)."""
-    axes = ("x", "y", "z")
-    pos_names = tuple(f"{a}{t}" for a in axes for t in ("Kp", "Ki", "Kd", "Kff"))
-    pos_fields = {"xKp": "pos_xy_kp", "yKp": "pos_xy_kp", "xKi": "pos_xy_ki", "yKi": "pos_xy_ki"}
-    pos_fields |= {"zKp": "pos_z_kp", "zKi": "pos_z_ki"}
-    specs = _gains("posCtlPid", pos_names, pos_fields, vehicle)
-    base, floor = round(vehicle.thrust_base), round(vehicle.thrust_min_cmd)
-    specs += [
-        _u16("thrustBase", base, "thrust_base"),
-        _u16("thrustMin", floor, "thrust_min_cmd"),
-    ]
-    for name, field in (
-        ("rLimit", "vel_rp_limit_deg"),
-        ("pLimit", "vel_rp_limit_deg"),
-        ("xVelMax", "pos_vel_max_mps"),
-        ("yVelMax", "pos_vel_max_mps"),
-        ("zVelMax", "pos_vel_z_max_mps"),
-    ):
-        default = float(getattr(vehicle, field))
-        specs.append(ParamSpec("posCtlPid", name, F, default, persistent=True, vehicle_field=field))
-    vel_names = tuple(f"v{a}{t}" for a in axes for t in ("Kp", "Ki", "Kd", "KFF"))
-    vel_fields = {f"v{a}{t}": f"vel_xy_{t.lower()}" for a in "xy" for t in ("Kp", "Ki", "Kd")}
-    vel_fields |= {"vzKp": "vel_z_kp", "vzKi": "vel_z_ki"}
-    return specs + _gains("velCtlPid", vel_names, vel_fields, vehicle)
-
-
-def _system_groups(vehicle: VehicleParams, build: FirmwareBuild) -> list[ParamSpec]:
-    specs = [
-        ParamSpec("stabilizer", "estimator", U8, 0, core=True),
-        ParamSpec("stabilizer", "controller", U8, 0, core=True),
-        ParamSpec("stabilizer", "stop", U8, 0, core=True),
-    ]
-    if build.high_level_commander:
-        specs.append(ParamSpec("commander", "enHighLevel", U8, 1))
-    specs += [
-        ParamSpec("flightmode", name, U8, default)
-        for name, default in (
-            ("althold", 0),
-            ("poshold", 0),
-            ("posSet", 0),
-            ("yawMode", 2),
-            ("yawRst", 0),
-            ("stabModeRoll", 1),
-            ("stabModePitch", 1),
-            ("stabModeYaw", 0),
-        )
-    ]
-    specs += [
-        ParamSpec("supervisor", "tmblChckEn", U8, 1, persistent=True),
-        ParamSpec("supervisor", "prefltTimeout", U16, 30000, persistent=True),
-        ParamSpec("supervisor", "landedTimeout", U16, 3000, persistent=True),
-        ParamSpec("supervisor", "infdmp", U8, 0),
-        ParamSpec("locSrv", "extPosStdDev", F, 0.01),
-        ParamSpec("locSrv", "extQuatStdDev", F, 4.5e-3),
-        ParamSpec("crtpsrv", "echoDelay", U16, 0),
-        ParamSpec("kalman", "resetEstimation", U8, 0),
-        ParamSpec("kalman", "initialX", F, 0.0),
-        ParamSpec("kalman", "initialY", F, 0.0),
-        ParamSpec("kalman", "initialZ", F, 0.0),
-        ParamSpec("kalman", "initialYaw", F, 0.0),
-        ParamSpec(
-            "pm",
-            "lowVoltage",
-            F,
-            vehicle.battery_low_v,
-            persistent=True,
-            vehicle_field="battery_low_v",
-        ),
-        ParamSpec(
-            "pm",
-            "criticalLowVoltage",
-            F,
-            vehicle.battery_critical_v,
-            persistent=True,
-            vehicle_field="battery_critical_v",
-        ),
-    ]
-    if build.high_level_commander:
-        specs += [
-            ParamSpec("hlCommander", "vtoff", F, 0.5),
-            ParamSpec("hlCommander", "vland", F, 0.5),
-            ParamSpec("hlCommander", "groupmask", U8, 0),
-        ]
-    return specs
-
-
-def _identity_groups(cpu_id: int) -> list[ParamSpec]:
-    """Read-only build and chip identity (FW system.c, version.c, platform: ``cpu.*``)."""
-    return [
-        ParamSpec("system", "selftestPassed", U8, 1, read_only=True, core=True),
-        ParamSpec("firmware", "revision0", ParamType.U32, 0x5A1D_F00D, read_only=True),
-        ParamSpec("firmware", "revision1", U16, 0, read_only=True),
-        ParamSpec("firmware", "modified", U8, 0, read_only=True),
-        ParamSpec("cpu", "flash", U16, 1024, read_only=True),
-        ParamSpec("cpu", "id0", ParamType.U32, 0x0042_0043, read_only=True),
-        ParamSpec("cpu", "id1", ParamType.U32, 0x4D53_1234, read_only=True),
-        ParamSpec("cpu", "id2", ParamType.U32, cpu_id & 0xFFFF_FFFF, read_only=True),
-    ]
+_HL_GROUPS = frozenset({"commander", "hlCommander"})
 
 
 def _every_type_group() -> list[ParamSpec]:
     """``sim.*``: one param per wire type, so clients can exercise every decoder."""
     return [
         ParamSpec("sim", "i8", ParamType.I8, -8),
-        ParamSpec("sim", "u8", U8, 8),
+        ParamSpec("sim", "u8", ParamType.U8, 8),
         ParamSpec("sim", "i16", ParamType.I16, -1600),
-        ParamSpec("sim", "u16", U16, 1600),
+        ParamSpec("sim", "u16", ParamType.U16, 1600),
         ParamSpec("sim", "i32", ParamType.I32, -320000),
         ParamSpec("sim", "u32", ParamType.U32, 320000),
         ParamSpec("sim", "i64", ParamType.I64, -(2**40)),
         ParamSpec("sim", "u64", ParamType.U64, 2**40),
         ParamSpec("sim", "half", ParamType.FP16, 0.5),
-        ParamSpec("sim", "float", F, 1.25),
+        ParamSpec("sim", "float", ParamType.FLOAT, 1.25),
         ParamSpec("sim", "double", ParamType.DOUBLE, 2.5),
     ]
+
+
+def _for_vehicle(
+    spec: ParamSpec, vehicle: VehicleParams, build: FirmwareBuild, cpu_id: int
+) -> ParamSpec:
+    name = spec.complete_name
+    if spec.vehicle_field is not None:
+        value = float(getattr(vehicle, spec.vehicle_field))
+        default: ParamValue = value if spec.param_type is ParamType.FLOAT else round(value)
+        return _replace_default(spec, default)
+    if name == "cpu.id2":
+        return _replace_default(spec, cpu_id & 0xFFFF_FFFF)
+    if spec.group == "deck":
+        return _replace_default(spec, int(spec.name in build.decks))
+    if name == "stabilizer.estimator":  # reads back the active one: Kalman with a flow deck
+        return _replace_default(spec, 2 if "bcFlow2" in build.decks else 1)
+    return spec
+
+
+def _replace_default(spec: ParamSpec, default: ParamValue) -> ParamSpec:
+    return ParamSpec(
+        spec.group,
+        spec.name,
+        spec.param_type,
+        default,
+        spec.read_only,
+        spec.core,
+        spec.persistent,
+        spec.vehicle_field,
+    )
 
 
 def param_specs(vehicle: VehicleParams, build: FirmwareBuild, cpu_id: int) -> tuple[ParamSpec, ...]:
@@ -237,6 +211,11 @@ def param_specs(vehicle: VehicleParams, build: FirmwareBuild, cpu_id: int) -> tu
     ``cpu_id`` makes ``cpu.id2`` differ between vehicles, as the chip ids of real ones do; it
     is part of no name, so the TOC CRC stays the same across vehicles.
     """
-    specs = _attitude_groups(vehicle) + _position_groups(vehicle)
-    specs += _system_groups(vehicle, build) + _identity_groups(cpu_id) + _every_type_group()
+    specs = [
+        _for_vehicle(spec, vehicle, build, cpu_id)
+        for spec in FIRMWARE_PARAMS
+        if build.high_level_commander or spec.group not in _HL_GROUPS
+    ]
+    if build.every_type_group:
+        specs += _every_type_group()
     return tuple(specs)
