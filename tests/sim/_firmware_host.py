@@ -27,7 +27,7 @@ if TYPE_CHECKING:
 
 ADDRESS = 0xE7E7E7E707
 PIPE = RadioPipe(80, DataRate.RATE_2M, ADDRESS)
-PARAMS = VehicleParams()
+PARAMS = VehicleParams().quiet()  # the exact-zero world: no sensor noise
 HOVER = round(PARAMS.hover_command)
 
 

@@ -12,7 +12,7 @@ from swarmctl.sim.swarm import SimSwarm
 if TYPE_CHECKING:
     from collections.abc import Callable
 
-PARAMS = VehicleParams()
+PARAMS = VehicleParams().quiet()  # the exact-zero world: no sensor noise
 #: The integer RPYT thrust closest to the hover command of the default model (sim.md §1.8).
 HOVER = round(PARAMS.hover_command)
 STEP = 0.01  # the ground station's 100 Hz

@@ -28,6 +28,7 @@ from swarmctl.sim import kernel_params as kp
 from swarmctl.sim.jit import Lanes, jitable, select
 from swarmctl.sim.params import UINT16_MAX
 from swarmctl.sim.state import (
+    ACC_SIGMA,
     AX,
     AX1,
     AX2,
@@ -154,7 +155,7 @@ def sense(p: FloatArray, s: FloatArray, noise: FloatArray, j: int, ix: Lanes) ->
     """Read gyro (deg/s) and accelerometer (g) from the body and low-pass them (sim.md §2.2).
 
     ``noise[j % len(noise), ix, 3:6]`` are standard-normal gyro draws scaled by the per-vehicle
-    σ (row GYRO_SIGMA).
+    σ (row GYRO_SIGMA), ``noise[…, 6:9]`` accelerometer draws scaled by ACC_SIGMA.
     """
     row = j % noise.shape[0]
     sigma = s[GYRO_SIGMA, ix]
@@ -169,9 +170,11 @@ def sense(p: FloatArray, s: FloatArray, noise: FloatArray, j: int, ix: Lanes) ->
     _filter_into(s, ix, s[WX, ix] * RAD2DEG + sigma * noise[row, ix, 3], GX, GX1, GX2, gyro)
     _filter_into(s, ix, s[WY, ix] * RAD2DEG + sigma * noise[row, ix, 4], GY, GY1, GY2, gyro)
     _filter_into(s, ix, s[WZ, ix] * RAD2DEG + sigma * noise[row, ix, 5], GZ, GZ1, GZ2, gyro)
-    _filter_into(s, ix, s[SFX, ix] / p[kp.GRAVITY, ix], AX, AX1, AX2, acc)
-    _filter_into(s, ix, s[SFY, ix] / p[kp.GRAVITY, ix], AY, AY1, AY2, acc)
-    _filter_into(s, ix, s[SFZ, ix] / p[kp.GRAVITY, ix], AZ, AZ1, AZ2, acc)
+    acc_sigma = s[ACC_SIGMA, ix]
+    g = p[kp.GRAVITY, ix]
+    _filter_into(s, ix, s[SFX, ix] / g + acc_sigma * noise[row, ix, 6], AX, AX1, AX2, acc)
+    _filter_into(s, ix, s[SFY, ix] / g + acc_sigma * noise[row, ix, 7], AY, AY1, AY2, acc)
+    _filter_into(s, ix, s[SFZ, ix] / g + acc_sigma * noise[row, ix, 8], AZ, AZ1, AZ2, acc)
 
 
 @jitable

@@ -134,7 +134,10 @@ class SimFleet:
         Raises:
             ConfigError: a ``sim.vehicle`` override is unknown or invalid.
         """
-        params = VehicleParams().with_overrides(config.sim.vehicle)
+        params = VehicleParams()
+        if config.sim.quiet:
+            params = params.quiet()
+        params = params.with_overrides(config.sim.vehicle)
         starts = np.array([vehicle.start for vehicle in config.vehicles], dtype=np.float64)
         yaws = np.array([vehicle.start_yaw_deg for vehicle in config.vehicles])
         swarm = SimSwarm(

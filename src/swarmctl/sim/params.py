@@ -20,11 +20,19 @@ from swarmctl.errors import ConfigError
 if TYPE_CHECKING:
     from collections.abc import Mapping
 
-__all__ = ["UINT16_MAX", "VehicleParams"]
+__all__ = ["NOISE_FIELDS", "UINT16_MAX", "VehicleParams"]
 
 #: Largest motor command (uint16), the unit of the thrust setpoint (sim.md §1.7).
 UINT16_MAX = 65535.0
 
+#: The sensor-noise fields :meth:`VehicleParams.quiet` turns off.
+NOISE_FIELDS = (
+    "gyro_noise_dps",
+    "acc_noise_g",
+    "attitude_noise_deg",
+    "baro_noise_m",
+    "baro_drift_mps",
+)
 #: Fields that must be > 0.
 _POSITIVE = frozenset(
     {
@@ -133,11 +141,13 @@ class VehicleParams:
     gyro_lpf_hz: float = 80.0  # 2nd-order gyro low-pass (§2.2)
     acc_lpf_hz: float = 30.0  # 2nd-order accelerometer low-pass (§2.2)
 
-    # --- sensor noise (sim.md §5); off by default so tests are exact and repeatable ---
-    attitude_noise_deg: float = 0.0  # σ on the estimate; ≈0.1 is realistic (§5)
-    gyro_noise_dps: float = 0.0  # σ on the gyro; 0.1–0.5 is realistic (§5)
-    baro_noise_m: float = 0.0  # σ on baro.asl
-    baro_drift_mps: float = 0.0  # random-walk drift of baro.asl, m per √s
+    # --- sensor noise (sim.md §5), on as on a real Crazyflie; ``quiet()`` turns it off ---
+    # σ per 1 kHz sample before the low-pass filters: white noise density × √(1000 Hz / 2).
+    gyro_noise_dps: float = 0.31  # BMI088 datasheet: gyro noise density 0.014 °/s/√Hz
+    acc_noise_g: float = 0.0039  # BMI088 datasheet: acc noise density 175 µg/√Hz (±3 g)
+    attitude_noise_deg: float = 0.05  # σ on the 250 Hz attitude estimate [inference]
+    baro_noise_m: float = 0.05  # σ on baro.asl; BMP388 at the CF's oversampling [inference]
+    baro_drift_mps: float = 0.005  # random-walk drift of baro.asl, m per √s [inference]
     baro_ground_asl_m: float = 0.0  # pressure altitude of the lab floor
 
     # --- rate PID, roll/pitch and yaw (sim.md §2.3, §2.4; FW platform_defaults_cf2.h) ---
@@ -217,6 +227,11 @@ class VehicleParams:
                     f"sim.vehicle.{name}: expected a whole fraction of physics_rate_hz "
                     f"({self.physics_rate_hz}), got {getattr(self, name)}"
                 )
+
+    def quiet(self) -> VehicleParams:
+        """This vehicle without sensor noise: the exact-zero world some tests want."""
+        silent: dict[str, Any] = dict.fromkeys(NOISE_FIELDS, 0.0)
+        return dataclasses.replace(self, **silent)
 
     @classmethod
     def names(cls) -> tuple[str, ...]:

@@ -74,9 +74,10 @@ TERMS = 133
 (BODY_X, BODY_Y, BODY_VX, BODY_VY) = range(175, 179)  # estimate in the heading frame
 (ATT_SP_ROLL, ATT_SP_PITCH) = range(179, 181)  # the attitude loop's desired roll, pitch (deg)
 (REQ1, REQ2, REQ3, REQ4) = range(181, 185)  # motor commands before the cap (motor.mNreq)
+ACC_SIGMA = 185  # σ of the accelerometer noise (g)
 
 #: Number of rows.
-FIELDS = 185
+FIELDS = 186
 
 #: Row ranges the firmware reboot clears (everything but body, IMU, battery charge, faults).
 ESTIMATE_ROWS = slice(EST_ROLL, EXT_PENDING + 1)

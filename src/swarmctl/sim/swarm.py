@@ -51,8 +51,11 @@ if TYPE_CHECKING:
 
 __all__ = ["SimSwarm"]
 
-#: Ticks per compiled call; bounds the noise buffer (ticks × N × 6 floats).
+#: Ticks per compiled call; bounds the noise buffer (ticks × N × 9 floats).
 _CHUNK_TICKS = 2000
+#: Standard-normal draws per vehicle and tick: attitude (3), gyro (3), accelerometer (3).
+NOISE_CHANNELS = 9
+_SIGMA_ROWS = (st.ATT_SIGMA, st.GYRO_SIGMA, st.ACC_SIGMA)
 
 
 class SimSwarm:
@@ -64,7 +67,7 @@ class SimSwarm:
         params: the vehicle model (``VehicleParams().with_overrides(config.sim.vehicle)``).
         starts: (N, 3) start positions in the world frame, z ≥ 0 (z = 0 is on the floor).
         yaws_deg: (N,) true start headings; the firmware's yaw reads 0 there (power-on).
-        seed: seed of the noise generator (noise is off unless a σ is set).
+        seed: seed of the noise generators (``params.quiet()`` turns the noise off).
         compiled: run the numba kernel (True) or the pure-NumPy baseline (False).
 
     Raises:
@@ -97,8 +100,10 @@ class SimSwarm:
         self._runner: Runner = compiled_runner() if compiled else run_lanes
         self._run: Runner | None = None
         """``_runner`` bound to our argument types on the first ``advance`` (``jit_entry``)."""
+        self.seed = seed
+        """The noise seed; the firmware's own sensors (barometer) derive theirs from it."""
         self._rng = np.random.default_rng(seed)
-        self._quiet = np.zeros((1, n, 6))
+        self._quiet = np.zeros((1, n, NOISE_CHANNELS))
         self._tick = 0
         self._s = allocate(n)
         s = self._s
@@ -108,7 +113,8 @@ class SimSwarm:
         s[st.OK1 : st.OK4 + 1] = 1.0
         s[st.ATT_SIGMA] = params.attitude_noise_deg
         s[st.GYRO_SIGMA] = params.gyro_noise_dps
-        self._noisy = params.attitude_noise_deg != 0.0 or params.gyro_noise_dps != 0.0
+        s[st.ACC_SIGMA] = params.acc_noise_g
+        self._noisy = bool(np.any(s[list(_SIGMA_ROWS)] != 0.0))
         s[st.SOC] = params.battery_start_soc
         s[st.CURRENT] = params.idle_current_a
         s[st.VBAT] = self._open_circuit(s[st.SOC]) - self._p[kp.R_INT] * s[st.CURRENT]
@@ -139,7 +145,7 @@ class SimSwarm:
             args = (self._p, self._schedule, self._tables, self._s, noise, self._tick, ticks)
             if self._run is None:  # first call: the dispatcher loads the code, then bind it
                 self._runner(*args)
-                # The arrays are never replaced and noise is always (ticks, N, 6) float64.
+                # The arrays are never replaced and noise is always (ticks, N, 9) float64.
                 self._run = entry_point(self._runner, *args)
             else:
                 self._run(*args)
@@ -285,11 +291,16 @@ class SimSwarm:
         s[st.VBAT, i] = loaded - self._p[kp.R_INT, i] * s[st.CURRENT, i]
         s[st.VBAT_FILT, i] = s[st.VBAT, i]
 
-    def set_noise(self, i: int, attitude_deg: float, gyro_dps: float) -> None:
-        """Set the attitude-estimate and gyro noise σ of vehicle i (0 turns noise off)."""
+    def set_noise(
+        self, i: int, attitude_deg: float, gyro_dps: float, acc_g: float | None = None
+    ) -> None:
+        """Set the attitude-estimate, gyro and (when given) accelerometer noise σ of vehicle i
+        (0 turns that noise off)."""
         self._check(i)
         self._s[st.ATT_SIGMA, i], self._s[st.GYRO_SIGMA, i] = attitude_deg, gyro_dps
-        self._noisy = bool(np.any(self._s[st.ATT_SIGMA : st.GYRO_SIGMA + 1] != 0.0))
+        if acc_g is not None:
+            self._s[st.ACC_SIGMA, i] = acc_g
+        self._noisy = bool(np.any(self._s[list(_SIGMA_ROWS)] != 0.0))
 
     def vehicle_params(self, i: int) -> VehicleParams:
         """The parameters vehicle i flies with now."""
@@ -501,7 +512,7 @@ class SimSwarm:
 
     def _noise(self, ticks: int) -> FloatArray:
         if self._noisy:
-            return self._rng.standard_normal((ticks, self.n, 6))
+            return self._rng.standard_normal((ticks, self.n, NOISE_CHANNELS))
         return self._quiet
 
     def _open_circuit(self, soc: FloatArray) -> FloatArray:

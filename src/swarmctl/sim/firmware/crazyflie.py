@@ -104,7 +104,7 @@ class SimCrazyflie:
         self._supervisor = Supervisor(swarm, index, self._hl)
         self._kalman = KalmanCovariance(self._float_param, self._timeline.now)
         self._localization = Localization(swarm, index, pipe.address, self._kalman)
-        self._baro = Barometer(swarm, index, seed=pipe.address)
+        self._baro = Barometer(swarm, index, seed=(swarm.seed, index))
         self._sources = FirmwareLogSources(
             swarm,
             index,

@@ -35,7 +35,7 @@ def pressure_hpa(asl_m: float) -> float:
 class Barometer:
     """One vehicle's barometer (module docstring); samples at most once per 10 ms."""
 
-    def __init__(self, swarm: SimSwarm, index: int, seed: int) -> None:
+    def __init__(self, swarm: SimSwarm, index: int, seed: tuple[int, int]) -> None:
         self._swarm = swarm
         self._index = index
         self._rng = np.random.default_rng(seed)
