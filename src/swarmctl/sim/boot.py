@@ -83,6 +83,8 @@ def power_on(s: FloatArray, p: FloatArray, lanes: npt.NDArray[np.intp]) -> None:
     for rows in (*rows_cleared, st.LOGGED_ROWS):
         s[rows, lanes] = 0.0
     s[st.SP_MODE, lanes] = MODE_NONE
+    s[st.ALT_VEL, lanes] = 0.0
+    s[st.EST_Z, lanes] = s[st.BARO_ASL, lanes]  # the altitude estimate starts at the barometer
     s[st.RESET, lanes] = 1.0
     s[st.SUP_STATE, lanes] = PRE_FLIGHT_CHECKS_NOT_PASSED
     s[st.TILT_SINCE, lanes] = s[st.DOWN_SINCE, lanes] = -1.0

@@ -4,7 +4,10 @@ The default estimator of the real Crazyflie (complementary filter, Kalman with e
 re-implemented. Instead (sim.md §5 option a) the attitude estimate is the true attitude sampled
 at 250 Hz plus optional noise, in the firmware's conventions: roll right-handed, pitch legacy
 (negated), yaw relative to the power-on heading. Position and velocity come from extpos samples
-through an α-β tracker [inference] standing in for the Kalman filter. Pure: no time, no IO.
+through an α-β tracker [inference] standing in for the Kalman filter. Until a first extpos
+sample arrives, z and vz come from the barometer and the accelerometer as the complementary
+estimator's altitude estimator does (position_estimator_altitude.c): noisy, drifting with the
+barometer, and offset by the lab's pressure altitude. Pure: no time, no IO.
 """
 
 from __future__ import annotations
@@ -18,7 +21,13 @@ from swarmctl.sim.dynamics import RAD2DEG
 from swarmctl.sim.jit import Lanes, jitable, select
 from swarmctl.sim.onboard import clamp, wrap180
 from swarmctl.sim.state import (
+    ALT_VEL,
     ATT_SIGMA,
+    AX,
+    AY,
+    AZ,
+    BARO_ASL,
+    BARO_DRIFT,
     EST_PITCH,
     EST_ROLL,
     EST_VX,
@@ -35,6 +44,7 @@ from swarmctl.sim.state import (
     EXT_Y,
     EXT_Z,
     HAS_POSITION,
+    PZ,
     QW,
     QX,
     QY,
@@ -45,7 +55,12 @@ from swarmctl.sim.state import (
 if TYPE_CHECKING:
     from swarmctl.sim.state import FloatArray
 
-__all__ = ["estimate_attitude", "estimate_position"]
+__all__ = [
+    "estimate_altitude",
+    "estimate_attitude",
+    "estimate_position",
+    "integrate_vertical_speed",
+]
 
 
 @jitable
@@ -106,3 +121,45 @@ def estimate_position(p: FloatArray, s: FloatArray, ix: Lanes) -> None:
     s[EXT_PREV_TIME, ix] = select(pending, s[EXT_TIME, ix], s[EXT_PREV_TIME, ix])
     s[EXT_PENDING, ix] = 0.0
     s[HAS_POSITION, ix] = select(known, 1.0, 0.0)
+
+
+@jitable
+def _deadband(x: Lanes, band: Lanes) -> Lanes:
+    return select(np.abs(x) < band, 0.0, select(x > 0.0, x - band, x + band))
+
+
+@jitable
+def integrate_vertical_speed(p: FloatArray, s: FloatArray, ix: Lanes) -> None:
+    """250 Hz: the vertical acceleration (world, g, gravity removed, deadbanded) integrated
+    into a decaying vertical speed (positionUpdateVelocity)."""
+    qx, qy, qz, qw = s[QX, ix], s[QY, ix], s[QZ, ix], s[QW, ix]
+    acc_z = (
+        2.0 * (qx * qz - qy * qw) * s[AX, ix]
+        + 2.0 * (qy * qz + qx * qw) * s[AY, ix]
+        + (1.0 - 2.0 * (qx * qx + qy * qy)) * s[AZ, ix]
+        - 1.0
+    )
+    gained = s[ALT_VEL, ix] + _deadband(acc_z, p[kp.ALT_DEADBAND, ix]) * p[kp.EST_DT, ix] * 9.81
+    s[ALT_VEL, ix] = gained * p[kp.ALT_VZ_ALPHA, ix]
+
+
+@jitable
+def estimate_altitude(p: FloatArray, s: FloatArray, noise: FloatArray, j: int, ix: Lanes) -> None:
+    """100 Hz: sample the barometer, then (lanes without extpos) blend it into z.
+
+    The barometer reads the floor's pressure altitude + the true height + a random-walk drift
+    + white noise (``noise[…, 9:11]``). The estimate is z = α·z + (1 − α)·asl + f·v·dt and vz
+    its difference quotient, as positionEstimate does without a range sensor.
+    """
+    row = j % noise.shape[0]
+    drift = s[BARO_DRIFT, ix] + p[kp.BARO_DRIFT_STEP, ix] * noise[row, ix, 9]
+    s[BARO_DRIFT, ix] = drift
+    asl = p[kp.BARO_GROUND, ix] + s[PZ, ix] + drift + p[kp.BARO_NOISE, ix] * noise[row, ix, 10]
+    s[BARO_ASL, ix] = asl
+    dt = p[kp.POS_DT, ix]
+    alpha = p[kp.ALT_ALPHA, ix]
+    previous = s[EST_Z, ix]
+    z = alpha * previous + (1.0 - alpha) * asl + p[kp.ALT_VEL_FACTOR, ix] * s[ALT_VEL, ix] * dt
+    use = s[HAS_POSITION, ix] == 0.0
+    s[EST_Z, ix] = select(use, z, previous)
+    s[EST_VZ, ix] = select(use, (z - previous) / dt, s[EST_VZ, ix])

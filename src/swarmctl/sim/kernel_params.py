@@ -47,9 +47,13 @@ __all__ = ["ROWS", "biquad_coefficients", "pack", "pack_column", "schedule", "ta
 (EXT_ALPHA, EXT_BETA) = range(80, 82)
 (LEVELOUT_S, SHUTDOWN_S, FLYING_TIMEOUT_S, LANDED_TIMEOUT_S) = range(82, 86)
 (TILT_G, TILT_S, DOWN_G, DOWN_S, FREEFALL_G, ESTOP_TIMEOUT_S) = range(86, 92)
+# Barometer (σ per 100 Hz sample, drift step σ per sample, floor altitude) and the altitude
+# estimator's posEstAlt parameters; EST_DT is the attitude estimator's period.
+(BARO_NOISE, BARO_DRIFT_STEP, BARO_GROUND) = range(92, 95)
+(ALT_ALPHA, ALT_VEL_FACTOR, ALT_DEADBAND, ALT_VZ_ALPHA, EST_DT) = range(95, 100)
 
 #: Number of rows.
-ROWS = 92
+ROWS = 100
 
 
 def biquad_coefficients(
@@ -167,6 +171,14 @@ def pack_column(params: VehicleParams) -> FloatArray:
         DOWN_S: params.tumble_down_s,
         FREEFALL_G: params.freefall_g,
         ESTOP_TIMEOUT_S: params.estop_watchdog_s,
+        BARO_NOISE: params.baro_noise_m,
+        BARO_DRIFT_STEP: params.baro_drift_mps * math.sqrt(dt * sched.position_every),
+        BARO_GROUND: params.baro_ground_asl_m,
+        ALT_ALPHA: params.alt_alpha_asl,
+        ALT_VEL_FACTOR: params.alt_vel_factor,
+        ALT_DEADBAND: params.alt_vacc_deadband_g,
+        ALT_VZ_ALPHA: params.alt_velz_alpha,
+        EST_DT: dt * sched.estimator_every,
     }
     column = np.full(ROWS, np.nan)
     for row, value in values.items():

@@ -1,7 +1,8 @@
 """The multi-tick simulator loop, once as NumPy array code and once compiled by numba.
 
 :func:`tick` is the whole firmware + physics step in the order the firmware runs it (sim.md
-§2.2, §5): IMU filters every tick; attitude estimate when ``k % 4 == 0``; extpos fold-in;
+§2.2, §5): IMU filters every tick; attitude estimate and the vertical speed when
+``k % 4 == 0``; extpos fold-in; barometer and altitude estimate when ``k % 10 == 0``;
 supervisor when ``k % 40 == 0``; position controller when ``k % 10 == 0``; attitude and rate
 PID when ``k % 2 == 0``; mixer, motors, rigid body and battery every tick (the divisors come
 from :class:`~swarmctl.sim.state.Schedule`).
@@ -22,7 +23,12 @@ from collections.abc import Callable
 from swarmctl.sim import dynamics, estimator, jit, kernel_params, onboard, pid, state, supervisor
 from swarmctl.sim import kernel_params as kp
 from swarmctl.sim.dynamics import integrate_body, sense, update_battery, update_motors
-from swarmctl.sim.estimator import estimate_attitude, estimate_position
+from swarmctl.sim.estimator import (
+    estimate_altitude,
+    estimate_attitude,
+    estimate_position,
+    integrate_vertical_speed,
+)
 from swarmctl.sim.jit import Lanes, any_lane, compile_kernel, jitable
 from swarmctl.sim.onboard import attitude_control, mix, position_control, reset_controllers
 from swarmctl.sim.state import RESET, SUP_STATE, FloatArray, Schedule, Tables
@@ -51,7 +57,10 @@ def tick(
     sense(p, s, noise, j, ix)
     if k % sched.estimator_every == 0:
         estimate_attitude(p, s, noise, j, ix)
+        integrate_vertical_speed(p, s, ix)
     estimate_position(p, s, ix)
+    if k % sched.position_every == 0:
+        estimate_altitude(p, s, noise, j, ix)
     if k % sched.supervisor_every == 0:
         supervise(p, s, t, ix)
     motors_on = motors_allowed(s[SUP_STATE, ix])

@@ -64,7 +64,16 @@ _POSITIVE = frozenset(
     }
 )
 #: Fields that must lie in [0, 1].
-_FRACTION = frozenset({"battery_start_soc", "vbat_filter_alpha", "extpos_alpha", "extpos_beta"})
+_FRACTION = frozenset(
+    {
+        "battery_start_soc",
+        "vbat_filter_alpha",
+        "extpos_alpha",
+        "extpos_beta",
+        "alt_alpha_asl",
+        "alt_velz_alpha",
+    }
+)
 #: Loop rates that must divide the physics rate into whole ticks (sim.md §5 "integer tick k").
 _LOOP_RATES = (
     "attitude_rate_hz",
@@ -189,6 +198,11 @@ class VehicleParams:
     # α-β tracker on extpos samples, standing in for the Kalman filter [inference] (§2.6)
     extpos_alpha: float = 0.5
     extpos_beta: float = 0.167  # Benedict–Bordner β = α²/(2 − α)
+    # Altitude estimator without extpos or decks (FW position_estimator_altitude.c, posEstAlt)
+    alt_alpha_asl: float = 0.9  # estAlphaAsl: weight of the old estimate against baro.asl
+    alt_vel_factor: float = 1.0  # velFactor: weight of the integrated vertical speed
+    alt_vacc_deadband_g: float = 0.04  # vAccDeadband: vertical acceleration deadband (g)
+    alt_velz_alpha: float = 0.995  # velZAlpha: decay of the integrated vertical speed
 
     # --- supervisor (sim.md §3; FW supervisor.c, platform_defaults.h) ---
     setpoint_levelout_s: float = 0.5  # COMMANDER_WDT_TIMEOUT_STABILIZE

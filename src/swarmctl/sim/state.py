@@ -75,9 +75,11 @@ TERMS = 133
 (ATT_SP_ROLL, ATT_SP_PITCH) = range(179, 181)  # the attitude loop's desired roll, pitch (deg)
 (REQ1, REQ2, REQ3, REQ4) = range(181, 185)  # motor commands before the cap (motor.mNreq)
 ACC_SIGMA = 185  # σ of the accelerometer noise (g)
+# --- barometer: reported altitude and its drift (m); the altitude estimator's vertical speed
+(BARO_ASL, BARO_DRIFT, ALT_VEL) = range(186, 189)
 
 #: Number of rows.
-FIELDS = 186
+FIELDS = 189
 
 #: Row ranges the firmware reboot clears (everything but body, IMU, battery charge, faults).
 ESTIMATE_ROWS = slice(EST_ROLL, EXT_PENDING + 1)

@@ -51,10 +51,10 @@ if TYPE_CHECKING:
 
 __all__ = ["SimSwarm"]
 
-#: Ticks per compiled call; bounds the noise buffer (ticks × N × 9 floats).
+#: Ticks per compiled call; bounds the noise buffer (ticks × N × 11 floats).
 _CHUNK_TICKS = 2000
-#: Standard-normal draws per vehicle and tick: attitude (3), gyro (3), accelerometer (3).
-NOISE_CHANNELS = 9
+#: Standard-normal draws per vehicle and tick: attitude (3), gyro (3), accelerometer (3) …
+NOISE_CHANNELS = 11  # … and the barometer's drift and noise (2)
 _SIGMA_ROWS = (st.ATT_SIGMA, st.GYRO_SIGMA, st.ACC_SIGMA)
 
 
@@ -100,8 +100,6 @@ class SimSwarm:
         self._runner: Runner = compiled_runner() if compiled else run_lanes
         self._run: Runner | None = None
         """``_runner`` bound to our argument types on the first ``advance`` (``jit_entry``)."""
-        self.seed = seed
-        """The noise seed; the firmware's own sensors (barometer) derive theirs from it."""
         self._rng = np.random.default_rng(seed)
         self._quiet = np.zeros((1, n, NOISE_CHANNELS))
         self._tick = 0
@@ -114,7 +112,8 @@ class SimSwarm:
         s[st.ATT_SIGMA] = params.attitude_noise_deg
         s[st.GYRO_SIGMA] = params.gyro_noise_dps
         s[st.ACC_SIGMA] = params.acc_noise_g
-        self._noisy = bool(np.any(s[list(_SIGMA_ROWS)] != 0.0))
+        s[st.BARO_ASL] = params.baro_ground_asl_m + s[st.PZ]
+        self._noisy = self._any_noise()
         s[st.SOC] = params.battery_start_soc
         s[st.CURRENT] = params.idle_current_a
         s[st.VBAT] = self._open_circuit(s[st.SOC]) - self._p[kp.R_INT] * s[st.CURRENT]
@@ -145,7 +144,7 @@ class SimSwarm:
             args = (self._p, self._schedule, self._tables, self._s, noise, self._tick, ticks)
             if self._run is None:  # first call: the dispatcher loads the code, then bind it
                 self._runner(*args)
-                # The arrays are never replaced and noise is always (ticks, N, 9) float64.
+                # The arrays are never replaced and noise is always (ticks, N, 11) float64.
                 self._run = entry_point(self._runner, *args)
             else:
                 self._run(*args)
@@ -300,7 +299,7 @@ class SimSwarm:
         self._s[st.ATT_SIGMA, i], self._s[st.GYRO_SIGMA, i] = attitude_deg, gyro_dps
         if acc_g is not None:
             self._s[st.ACC_SIGMA, i] = acc_g
-        self._noisy = bool(np.any(self._s[list(_SIGMA_ROWS)] != 0.0))
+        self._noisy = self._any_noise()
 
     def vehicle_params(self, i: int) -> VehicleParams:
         """The parameters vehicle i flies with now."""
@@ -419,6 +418,11 @@ class SimSwarm:
         return self._rows(st.AX, st.AZ)
 
     @property
+    def baro_asl(self) -> FloatArray:
+        """(N,) the barometer's altitude (m): floor altitude + height + drift + noise."""
+        return self._row(st.BARO_ASL)
+
+    @property
     def thrust_cmd(self) -> FloatArray:
         """(N,) the thrust the controller hands to the mixer (stabilizer.thrust, counts)."""
         return self._row(st.THRUST)
@@ -509,6 +513,10 @@ class SimSwarm:
             s[st.RESET, i] = 1.0  # a mode change resets every PID (sim.md §2.1)
         s[st.SP_MODE, i] = mode
         s[st.SP_TIME, i] = now
+
+    def _any_noise(self) -> bool:
+        barometer = self._p[[kp.BARO_NOISE, kp.BARO_DRIFT_STEP]]
+        return bool(np.any(self._s[list(_SIGMA_ROWS)] != 0.0) or np.any(barometer != 0.0))
 
     def _noise(self, ticks: int) -> FloatArray:
         if self._noisy:

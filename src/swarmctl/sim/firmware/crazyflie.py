@@ -104,7 +104,7 @@ class SimCrazyflie:
         self._supervisor = Supervisor(swarm, index, self._hl)
         self._kalman = KalmanCovariance(self._float_param, self._timeline.now)
         self._localization = Localization(swarm, index, pipe.address, self._kalman)
-        self._baro = Barometer(swarm, index, seed=(swarm.seed, index))
+        self._baro = Barometer(swarm, index)
         self._sources = FirmwareLogSources(
             swarm,
             index,
@@ -381,7 +381,7 @@ class SimCrazyflie:
     def _sensor(self, name: str, now: float) -> float | None:
         group, _, item = name.partition(".")
         if group == "baro":
-            return self._baro.read(item, now)
+            return self._baro.read(item)
         return None
 
     def _set_group_mask(self, mask: int) -> None:

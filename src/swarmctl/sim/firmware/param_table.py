@@ -79,6 +79,10 @@ def _vehicle_fields() -> dict[str, str]:
         "pm.lowVoltage": "battery_low_v",
         "pm.criticalLowVoltage": "battery_critical_v",
         "powerDist.idleThrust": "idle_thrust",
+        "posEstAlt.estAlphaAsl": "alt_alpha_asl",
+        "posEstAlt.velFactor": "alt_vel_factor",
+        "posEstAlt.vAccDeadband": "alt_vacc_deadband_g",
+        "posEstAlt.velZAlpha": "alt_velz_alpha",
     }
     return fields
 

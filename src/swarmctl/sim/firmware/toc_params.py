@@ -149,6 +149,11 @@ posCtlPid.zKff                   f    RW P     0.0
 posCtlPid.zKi                    f    RW P     0.5
 posCtlPid.zKp                    f    RW P     2.0
 posCtlPid.zVelMax                f    RW P     1.0
+posEstAlt.estAlphaAsl             f    RW P C   0.9
+posEstAlt.estAlphaZr              f    RW P C   0.9
+posEstAlt.vAccDeadband            f    RW P C   0.04
+posEstAlt.velFactor               f    RW P     1.0
+posEstAlt.velZAlpha               f    RW P     0.995
 powerDist.idleThrust             u32  RW P C   0
 ring.effect                      u8   RW P C   6
 ring.emptyCharge                 f    RW C     3.1
