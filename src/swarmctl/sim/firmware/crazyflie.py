@@ -42,6 +42,7 @@ from swarmctl.sim.firmware.kalman import KalmanCovariance
 from swarmctl.sim.firmware.localization import Localization
 from swarmctl.sim.firmware.log import LogService
 from swarmctl.sim.firmware.log_values import RSSI, FirmwareLogSources, read_firmware_log
+from swarmctl.sim.firmware.memory import MemoryService
 from swarmctl.sim.firmware.nrf import NrfAction, NrfRadio, SideChannel
 from swarmctl.sim.firmware.param_table import FirmwareBuild, param_specs
 from swarmctl.sim.firmware.params import ParamService, ParamStore
@@ -99,9 +100,15 @@ class SimCrazyflie:
         self._hl: HighLevelCommander | None = None
         if self._build.high_level_commander:
             self._hl = HighLevelCommander(
-                swarm, index, self._commander, self.parameter, self._set_group_mask
+                swarm,
+                index,
+                self._commander,
+                self.parameter,
+                self._set_group_mask,
+                lambda: self._memory.trajectory,
             )
         self._supervisor = Supervisor(swarm, index, self._hl)
+        self._memory = MemoryService(self._build.decks, pipe.address)
         self._kalman = KalmanCovariance(self._float_param, self._timeline.now)
         self._localization = Localization(swarm, index, pipe.address, self._kalman)
         self._baro = Barometer(swarm, index)
@@ -230,6 +237,7 @@ class SimCrazyflie:
             self._hl.reset()
         self._localization.reset()
         self._kalman.reset(now)
+        self._memory.reset()
         self._tx.clear()
         self._services.reset()
         self._rx_unicast = self._rx_broadcast = 0
@@ -382,6 +390,8 @@ class SimCrazyflie:
         group, _, item = name.partition(".")
         if group == "baro":
             return self._baro.read(item)
+        if name == "memTst.errCntW":
+            return float(self._memory.tester_write_errors)
         return None
 
     def _set_group_mask(self, mask: int) -> None:
@@ -447,15 +457,19 @@ class SimCrazyflie:
         if port is Port.PLATFORM:
             return self._services.platform(channel, data, now)
         if port is Port.MEMORY:
-            return self._services.memory(channel, data)
+            return self._memory.handle(channel, data)
         return Outcome.ignore(IgnoreReason.UNKNOWN_PORT)
 
     def _apply_params(self, changed: tuple[int, ...]) -> None:
         """Make written parameters act where their names say so (``firmware_effects``)."""
         store = self._params.store
         for ident in changed:
-            if store.specs[ident].complete_name == "kalman.resetEstimation" and store.value(ident):
+            name = store.specs[ident].complete_name
+            if name == "kalman.resetEstimation" and store.value(ident):
                 self._kalman.reset(self._timeline.now)
+            elif name == "memTst.resetW" and store.value(ident):
+                self._memory.reset_tester()
+                store.set(name, 0)
         effects = apply_param_effects(
             self._params.store, changed, self._swarm, self._index, self._supervisor.bitfield()
         )

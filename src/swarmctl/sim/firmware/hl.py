@@ -11,10 +11,11 @@ setpoint overrides it and stops the planner, and notify-setpoint-stop hands cont
 Replies are the firmware's: ``[cmd, byte1, byte2, errno]`` for every command — 0, EBUSY while
 the supervisor is locked or crashed, ENOEXEC for a command the firmware does not know. A
 command whose group mask excludes this vehicle (``hlCommander.groupmask``) is answered 0 and
-ignored. Not simulated, answered ENOEXEC and documented in docs/sim.md: ``spiral`` and
-``start_trajectory`` (there is no trajectory memory); ``define_trajectory`` is accepted for
-ids below 10 as the firmware accepts it. ``commander.enHighLevel`` is answered but, as in the
-firmware since the push-based HL commander (2021), not read. Pure.
+ignored. ``define_trajectory`` (ids below 10) names a trajectory in the trajectory memory;
+``start_trajectory`` (v1 and v2) flies a poly4d one (``firmware.trajectory``: relative,
+reversed, time scale). Not simulated, answered ENOEXEC and documented in docs/sim.md:
+``spiral`` and the compressed trajectory format. ``commander.enHighLevel`` is answered but,
+as in the firmware since the push-based HL commander (2021), not read. Pure.
 """
 
 from __future__ import annotations
@@ -34,12 +35,14 @@ from swarmctl.protocol import (
     HlDefineTrajectory,
     HlGoTo,
     HlLand,
+    HlStartTrajectory,
     HlStop,
     HlTakeoff,
     decode_high_level_command,
 )
 from swarmctl.sim.firmware.commander import PRIORITY_HIGH_LEVEL
 from swarmctl.sim.firmware.stats import IgnoreReason, Outcome
+from swarmctl.sim.firmware.trajectory import TrajectoryRun, parse_poly4d
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -59,13 +62,8 @@ _TRAJECTORY_SLOTS = 10
 _SET_GROUP_MASK = struct.Struct("<BB")
 _GO_TO_V1 = struct.Struct("<BBBfffff")
 _WITH_VELOCITY = struct.Struct("<BBfBfBf")
-_NOT_SIMULATED = frozenset(
-    {
-        HighLevelCommand.SPIRAL,
-        HighLevelCommand.START_TRAJECTORY,
-        HighLevelCommand.START_TRAJECTORY_2,
-    }
-)
+_START_TRAJECTORY_V1 = struct.Struct("<BBBBBf")
+_NOT_SIMULATED = frozenset({HighLevelCommand.SPIRAL})
 _MOTION = frozenset(
     {
         HighLevelCommand.TAKEOFF_2,
@@ -74,6 +72,8 @@ _MOTION = frozenset(
         HighLevelCommand.LAND_WITH_VELOCITY,
         HighLevelCommand.GO_TO,
         HighLevelCommand.GO_TO_2,
+        HighLevelCommand.START_TRAJECTORY,
+        HighLevelCommand.START_TRAJECTORY_2,
     }
 )
 
@@ -116,19 +116,23 @@ class HighLevelCommander:
         commander: Commander,
         param: Callable[[str], ParamValue],
         set_group_mask: Callable[[int], None],
+        trajectory_memory: Callable[[], bytes] = bytes,
     ) -> None:
         self._swarm = swarm
+        self._memory = trajectory_memory
+        self._definitions: dict[int, HlDefineTrajectory] = {}
         self._index = index
         self._commander = commander
         self._param = param
         self._set_group_mask = set_group_mask
         self.state = PlannerState.DISABLED
-        self._segment: _Segment | None = None
+        self._segment: _Segment | TrajectoryRun | None = None
         self._next_tick: float | None = None
 
     def reset(self) -> None:
-        """Boot: planner disabled."""
+        """Boot: planner disabled, no trajectories defined."""
         self.state = PlannerState.DISABLED
+        self._definitions.clear()
         self._segment = None
         self._next_tick = None
 
@@ -180,6 +184,14 @@ class HighLevelCommander:
             return self._vertical_with_velocity(data, now, landing=False)
         if command is HighLevelCommand.LAND_WITH_VELOCITY:
             return self._vertical_with_velocity(data, now, landing=True)
+        if command is HighLevelCommand.START_TRAJECTORY:
+            _, mask, relative, reverse, ident, scale = _unpack(
+                _START_TRAJECTORY_V1, data, "HL start trajectory v1"
+            )
+            if not self._in_group(int(mask)):
+                return Errno.OK
+            run = HlStartTrajectory(int(ident), float(scale), bool(relative), False, bool(reverse))
+            return self._start_trajectory(run, now)
         if command is HighLevelCommand.GO_TO:
             _, mask, relative, x, y, z, yaw, duration = _unpack(_GO_TO_V1, data, "HL go to v1")
             if self._in_group(int(mask)):
@@ -187,7 +199,10 @@ class HighLevelCommander:
             return Errno.OK
         message = decode_high_level_command(data)
         if isinstance(message, HlDefineTrajectory):
-            return Errno.OK if message.trajectory_id < _TRAJECTORY_SLOTS else Errno.ENOEXEC
+            if message.trajectory_id >= _TRAJECTORY_SLOTS:
+                return Errno.ENOEXEC
+            self._definitions[message.trajectory_id] = message
+            return Errno.OK
         if not self._in_group(message.group_mask):
             return Errno.OK
         if isinstance(message, HlStop):
@@ -196,6 +211,8 @@ class HighLevelCommander:
             landing = isinstance(message, HlLand)
             goal_yaw = None if message.use_current_yaw else message.yaw
             self._vertical(message.height, goal_yaw, message.duration, landing, now)
+        elif isinstance(message, HlStartTrajectory):
+            return self._start_trajectory(message, now)
         elif isinstance(message, HlGoTo):
             target = (message.x, message.y, message.z)
             self._go_to(target, message.yaw, message.duration, message.relative, now)
@@ -264,6 +281,30 @@ class HighLevelCommander:
             self._plan(goal, yaw + math.degrees(yaw_rad), duration, False, now)
         else:
             self._plan(target, math.degrees(yaw_rad), duration, False, now)
+
+    def _start_trajectory(self, request: HlStartTrajectory, now: float) -> int:
+        """Fly a defined poly4d trajectory from the trajectory memory (``firmware.trajectory``)."""
+        definition = self._definitions.get(request.trajectory_id)
+        if definition is None or definition.trajectory_type != 0:
+            return Errno.ENOEXEC  # undefined, or the compressed format (not simulated)
+        pieces = parse_poly4d(self._memory(), definition.offset, definition.n_pieces)
+        if pieces is None or not request.time_scale > 0.0:
+            return Errno.ENOEXEC
+        origin = None
+        if request.relative_position:
+            (x, y, z), yaw = self._origin()
+            origin = (x, y, z, math.radians(yaw))
+        self._segment = TrajectoryRun.start(
+            pieces,
+            now,
+            request.time_scale,
+            reversed_=request.reversed,
+            origin=origin,
+            relative_yaw=request.relative_yaw,
+        )
+        self.state = PlannerState.FLYING
+        self.tick(now)
+        return Errno.OK
 
     def _stop(self, now: float) -> None:
         self.state = PlannerState.STOPPED

@@ -26,8 +26,6 @@ from swarmctl.protocol import (
     DeviceTypeReply,
     FirmwareVersionReply,
     LinkChannel,
-    MemoryCountReply,
-    MemoryCountRequest,
     PlatformChannel,
     Port,
     ProtocolVersionReply,
@@ -138,9 +136,3 @@ class PlatformServices:
                 return Outcome.answer(FirmwareVersionReply(self._build.version))
             return Outcome.answer(DeviceTypeReply(self._build.device_type))
         return Outcome.ignore(IgnoreReason.UNSUPPORTED)  # the app channel has no app here
-
-    def memory(self, channel: int, data: bytes) -> Outcome:
-        """Port 4: no memories (crtp.md §8 connect order)."""
-        if channel == 0 and data == MemoryCountRequest().encode():
-            return Outcome.answer(MemoryCountReply(0))
-        return Outcome.ignore(IgnoreReason.UNSUPPORTED)

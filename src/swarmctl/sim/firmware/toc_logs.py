@@ -18,7 +18,6 @@ LEFT_OUT = {
     "kalman.rtPred": "measured task rates of the Kalman task, which the simulator does not run",
     "kalman.rtUpdate": "measured task rates of the Kalman task, which the simulator does not run",
     "kalman.rtFinal": "measured task rates of the Kalman task, which the simulator does not run",
-    "memTst.errCntW": "the memory tester is not simulated yet",
     "pm.extCurr": "reads an expansion-port ADC pin; no deck drives it",
     "pm.extVbat": "reads an expansion-port ADC pin; no deck drives it",
     "pm.extVbatMV": "reads an expansion-port ADC pin; no deck drives it",
@@ -120,6 +119,7 @@ locSrv.qz                        f
 locSrv.x                         f
 locSrv.y                         f
 locSrv.z                         f
+memTst.errCntW                   u32
 motor.m1                         u16
 motor.m1req                      i32
 motor.m2                         u16
