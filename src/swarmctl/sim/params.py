@@ -72,6 +72,7 @@ _FRACTION = frozenset(
         "extpos_beta",
         "alt_alpha_asl",
         "alt_velz_alpha",
+        "flow_surface_quality",
     }
 )
 #: Loop rates that must divide the physics rate into whole ticks (sim.md §5 "integer tick k").
@@ -158,6 +159,7 @@ class VehicleParams:
     baro_noise_m: float = 0.05  # σ on baro.asl; BMP388 at the CF's oversampling [inference]
     baro_drift_mps: float = 0.005  # random-walk drift of baro.asl, m per √s [inference]
     baro_ground_asl_m: float = 0.0  # pressure altitude of the lab floor
+    flow_surface_quality: float = 0.7  # floor texture for a Flow deck, 0 (none) … 1 [inference]
 
     # --- rate PID, roll/pitch and yaw (sim.md §2.3, §2.4; FW platform_defaults_cf2.h) ---
     rate_rp_kp: float = 250.0

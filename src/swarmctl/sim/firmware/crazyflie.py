@@ -37,6 +37,7 @@ from swarmctl.protocol import (
 )
 from swarmctl.sim.firmware.commander import Commander
 from swarmctl.sim.firmware.effects import apply_param_effects
+from swarmctl.sim.firmware.flowdeck import FlowDeck
 from swarmctl.sim.firmware.hl import HighLevelCommander
 from swarmctl.sim.firmware.kalman import KalmanCovariance
 from swarmctl.sim.firmware.localization import Localization
@@ -112,6 +113,11 @@ class SimCrazyflie:
         self._kalman = KalmanCovariance(self._float_param, self._timeline.now)
         self._localization = Localization(swarm, index, pipe.address, self._kalman)
         self._baro = Barometer(swarm, index)
+        self._flow: FlowDeck | None = None
+        if "bcFlow2" in self._build.decks:
+            seed = pipe.address & 0xFFFF_FFFF
+            now = self._timeline.now
+            self._flow = FlowDeck(swarm, index, self._kalman, self._float_param, seed, now)
         self._sources = FirmwareLogSources(
             swarm,
             index,
@@ -238,6 +244,8 @@ class SimCrazyflie:
         self._localization.reset()
         self._kalman.reset(now)
         self._memory.reset()
+        if self._flow is not None:
+            self._flow.reset(now)
         self._tx.clear()
         self._services.reset()
         self._rx_unicast = self._rx_broadcast = 0
@@ -306,6 +314,10 @@ class SimCrazyflie:
             tick = self._hl.next_deadline()
             if tick is not None and (earliest is None or tick < earliest):
                 earliest = tick
+        if self._flow is not None:
+            flow = self._flow.next_deadline()
+            if earliest is None or flow < earliest:
+                earliest = flow
         echo = self._services.next_deadline()
         if echo is not None and (earliest is None or echo < earliest):
             earliest = echo
@@ -326,6 +338,8 @@ class SimCrazyflie:
             tick = self._hl.next_deadline()
             if tick is not None and tick <= t:
                 self._hl.tick(t)
+        if self._flow is not None and self._flow.next_deadline() <= t:
+            self._flow.measure(t)
         for echo in self._services.due(t):
             self._queue(echo)
 
@@ -392,6 +406,10 @@ class SimCrazyflie:
             return self._baro.read(item)
         if name == "memTst.errCntW":
             return float(self._memory.tester_write_errors)
+        if self._flow is not None and group in ("motion", "range"):
+            flow = self._flow
+            values = {"deltaX": flow.delta[0], "deltaY": flow.delta[1], "squal": flow.squal}
+            return flow.zrange_mm if item == "zrange" else values[item]
         return None
 
     def _set_group_mask(self, mask: int) -> None:
@@ -467,6 +485,8 @@ class SimCrazyflie:
             name = store.specs[ident].complete_name
             if name == "kalman.resetEstimation" and store.value(ident):
                 self._kalman.reset(self._timeline.now)
+                if self._flow is not None:
+                    self._flow.reset(self._timeline.now)
             elif name == "memTst.resetW" and store.value(ident):
                 self._memory.reset_tester()
                 store.set(name, 0)

@@ -14,7 +14,8 @@ errors:
 - an extpos sample is a scalar update of each position axis with σ = ``locSrv.extPosStdDev``;
   an extpose also updates the attitude errors with σ = ``locSrv.extQuatStdDev``.
 
-So the variances fall while extpos arrives and grow when it stops. Pure: ``now`` is an
+A Flow deck adds velocity updates of x and y and height updates of z. So the variances fall
+while measurements arrive and grow when they stop. Pure: ``now`` is an
 argument.
 """
 
@@ -53,6 +54,13 @@ class _Axis:
         pv = self.pv + dt * self.vv
         pp += (acc_noise * dt * dt + vel_noise * dt + pos_noise) ** 2
         vv = self.vv + (acc_noise * dt + vel_noise) ** 2
+        self.pp, self.pv, self.vv = _bound(pp), pv, _bound(vv)
+
+    def velocity_update(self, sigma: float) -> None:
+        gain_den = self.vv + sigma * sigma
+        pp = self.pp - self.pv * self.pv / gain_den
+        pv = self.pv - self.pv * self.vv / gain_den
+        vv = self.vv - self.vv * self.vv / gain_den
         self.pp, self.pv, self.vv = _bound(pp), pv, _bound(vv)
 
     def update(self, sigma: float) -> None:
@@ -100,6 +108,17 @@ class KalmanCovariance:
         sigma = self._param("locSrv.extPosStdDev")
         for axis in self._axes:
             axis.update(sigma)
+
+    def velocity_update(self, sigma: float, now: float) -> None:
+        """A flow measurement of the horizontal velocity (σ m/s) at ``now``."""
+        self.advance(now)
+        for axis in self._axes[:2]:
+            axis.velocity_update(sigma)
+
+    def height_update(self, sigma: float, now: float) -> None:
+        """A range measurement of the height (σ m) at ``now``."""
+        self.advance(now)
+        self._axes[2].update(sigma)
 
     def external_pose(self, now: float) -> None:
         """An extpose sample (position and attitude) arrived at ``now``."""
