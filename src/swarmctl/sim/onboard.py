@@ -167,15 +167,18 @@ def wire_rpyt_to_internal(
 @jitable
 def reset_controllers(s: FloatArray, ix: Lanes, where: Lanes) -> None:
     """Reset every PID in the lanes ``where`` holds (firmware pidReset: integral 0, previous
-    measurement = current), and the yaw setpoint to the current yaw (sim.md §2.1)."""
+    measurement = current; 0 for the rate PIDs, as attitude_pid_controller.c resets them),
+    and the yaw setpoint to the current yaw (sim.md §2.1)."""
     cos_yaw, sin_yaw = np.cos(s[EST_YAW, ix] * DEG2RAD), np.sin(s[EST_YAW, ix] * DEG2RAD)
     ex, ey, evx, evy = s[EST_X, ix], s[EST_Y, ix], s[EST_VX, ix], s[EST_VY, ix]
     reset_pid(s, ix, ATT_ROLL, s[EST_ROLL, ix], where)
     reset_pid(s, ix, ATT_PITCH, s[EST_PITCH, ix], where)
     reset_pid(s, ix, ATT_YAW, s[EST_YAW, ix], where)
-    reset_pid(s, ix, RATE_ROLL, s[GX, ix], where)
-    reset_pid(s, ix, RATE_PITCH, -s[GY, ix], where)
-    reset_pid(s, ix, RATE_YAW, s[GZ, ix], where)
+    # attitudeControllerResetAllPID: the rate PIDs restart with a previous measurement of 0,
+    # so the first step after a reset sees the whole rate as a derivative kick (as the FW).
+    reset_pid(s, ix, RATE_ROLL, 0.0, where)
+    reset_pid(s, ix, RATE_PITCH, 0.0, where)
+    reset_pid(s, ix, RATE_YAW, 0.0, where)
     reset_pid(s, ix, POS_X, ex * cos_yaw + ey * sin_yaw, where)
     reset_pid(s, ix, POS_Y, -ex * sin_yaw + ey * cos_yaw, where)
     reset_pid(s, ix, POS_Z, s[EST_Z, ix], where)
