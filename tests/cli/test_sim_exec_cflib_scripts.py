@@ -95,3 +95,19 @@ def test_autonomous_sequence_with_reset_estimator_and_a_trajectory(tmp_path: Pat
     # relative: the trajectory runs 0.4 m along x, then 0.4 m along y, from the hover point
     assert seen["end"] == pytest.approx([x0 + 0.4, y0 + 0.4, 0.5], abs=0.12)
     assert seen["landed"][2] < 0.1
+
+
+def test_a_four_vehicle_swarm_sequence(tmp_path: Path) -> None:
+    port = _free_port()
+    config = _config(tmp_path, "four.yaml", port)
+    uris = [f"radio://0/80/2M/E7E7E7E70{n}" for n in (1, 2)]
+    uris += [f"radio://1/90/2M/E7E7E7E70{n}" for n in (3, 4)]
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    args = (f"127.0.0.1:{port}", str(cache), *uris)
+    seen = _exec(config, "swarm_sequence.py", *args, vrpn=True, timeout=240.0)
+    assert set(seen["bitmask"].values()) == {255}
+    for name, (x0, y0, _) in seen["start"].items():
+        assert seen["up"][name][2] == pytest.approx(0.5, abs=0.1), name
+        assert seen["moved"][name] == pytest.approx([x0 + 0.3, y0, 0.5], abs=0.12), name
+        assert seen["landed"][name][2] < 0.1, name
