@@ -4,20 +4,17 @@ It is an :class:`~swarmctl.sim.air.AirPeer` holding a lane of the shared
 :class:`~swarmctl.sim.swarm.SimSwarm`. Every packet first advances the shared
 :class:`~swarmctl.sim.firmware.timeline.FirmwareTimeline` to its arrival time (which fires due
 log blocks, planner ticks and delayed echoes at their own times), then goes through the nRF
-(``firmware_nrf``: safelink, side channel) and, if it reaches the STM32, to the service on its
+(``firmware.nrf``: safelink, side channel) and, if it reaches the STM32, to the service on its
 port. Replies join the STM32's bounded CRTP TX queue (overflow is counted); for every radio
 packet the nRF forwards — null pings included — the STM32 hands **one** queued packet to the
 nRF ("one up, one down", crtp.md §2.4), and the nRF sends it in the ack of a later packet.
 So a reply comes back two packets after its request, as on the real link.
 
-Services (crtp.md §2-§9): link (echo after ``crtpsrv.echoDelay``, source, sink), platform
-(version 12, firmware string, device type; commands echoed), memory (no memories), console
-(a boot banner once the radio is up), params (``firmware_params``), log (``firmware_log``),
-commander (``firmware_commander``), localization, high-level commander, supervisor. The 1 s
-radio-activity rule: a log block that fires when no packet arrived for over 1 s resets the
-log system and flushes the TX queue. Param writes act where the name says so
-(``firmware_effects``): gains retune the onboard PIDs, ``stabilizer.stop`` e-stops,
-``kalman.resetEstimation`` resets the estimator.
+Services (crtp.md §2-§9): link, platform, memory (``firmware.memory``), console, params,
+log, commander, localization, high-level commander, supervisor; sensors, memories and decks
+live in ``firmware.peripherals``. The 1 s radio-activity rule: a log block that fires when no
+packet arrived for over 1 s resets the log system and flushes the TX queue. Param writes act
+where the name says so (``firmware.effects``).
 
 Pure: no clock, no IO; ``now`` is an argument and the caller serialises calls.
 """
@@ -37,18 +34,15 @@ from swarmctl.protocol import (
 )
 from swarmctl.sim.firmware.commander import Commander
 from swarmctl.sim.firmware.effects import apply_param_effects
-from swarmctl.sim.firmware.flowdeck import FlowDeck
 from swarmctl.sim.firmware.hl import HighLevelCommander
-from swarmctl.sim.firmware.kalman import KalmanCovariance
 from swarmctl.sim.firmware.localization import Localization
 from swarmctl.sim.firmware.log import LogService
 from swarmctl.sim.firmware.log_values import RSSI, FirmwareLogSources, read_firmware_log
-from swarmctl.sim.firmware.memory import MemoryService
 from swarmctl.sim.firmware.nrf import NrfAction, NrfRadio, SideChannel
 from swarmctl.sim.firmware.param_table import FirmwareBuild, param_specs
 from swarmctl.sim.firmware.params import ParamService, ParamStore
+from swarmctl.sim.firmware.peripherals import Peripherals
 from swarmctl.sim.firmware.platform import PlatformServices, boot_banner, console_packets
-from swarmctl.sim.firmware.sensors import Barometer
 from swarmctl.sim.firmware.stats import (
     FirmwareCounters,
     FirmwareStatistics,
@@ -106,27 +100,23 @@ class SimCrazyflie:
                 self._commander,
                 self.parameter,
                 self._set_group_mask,
-                lambda: self._memory.trajectory,
+                lambda: self._devices.memory.trajectory,
             )
         self._supervisor = Supervisor(swarm, index, self._hl)
-        self._memory = MemoryService(self._build.decks, pipe.address)
-        self._kalman = KalmanCovariance(self._float_param, self._timeline.now)
-        self._localization = Localization(swarm, index, pipe.address, self._kalman)
-        self._baro = Barometer(swarm, index)
-        self._flow: FlowDeck | None = None
-        if "bcFlow2" in self._build.decks:
-            seed = pipe.address & 0xFFFF_FFFF
-            now = self._timeline.now
-            self._flow = FlowDeck(swarm, index, self._kalman, self._float_param, seed, now)
+        self._devices = Peripherals(
+            swarm, index, self._build.decks, pipe.address, self._float_param, self._timeline.now
+        )
+        kalman = self._devices.kalman
+        self._localization = Localization(swarm, index, pipe.address, kalman)
         self._sources = FirmwareLogSources(
             swarm,
             index,
             self._float_param,
             self._localization,
             self._supervisor,
-            self._kalman,
+            kalman,
             self._radio,
-            self._sensor,
+            self._devices.read,
         )
         self._services = PlatformServices(self._build, self._supervisor, self.parameter)
         self._tx: deque[bytes] = deque()
@@ -242,10 +232,7 @@ class SimCrazyflie:
         if self._hl is not None:
             self._hl.reset()
         self._localization.reset()
-        self._kalman.reset(now)
-        self._memory.reset()
-        if self._flow is not None:
-            self._flow.reset(now)
+        self._devices.reboot(now)
         self._tx.clear()
         self._services.reset()
         self._rx_unicast = self._rx_broadcast = 0
@@ -314,10 +301,9 @@ class SimCrazyflie:
             tick = self._hl.next_deadline()
             if tick is not None and (earliest is None or tick < earliest):
                 earliest = tick
-        if self._flow is not None:
-            flow = self._flow.next_deadline()
-            if earliest is None or flow < earliest:
-                earliest = flow
+        deck = self._devices.next_deadline()
+        if deck is not None and (earliest is None or deck < earliest):
+            earliest = deck
         echo = self._services.next_deadline()
         if echo is not None and (earliest is None or echo < earliest):
             earliest = echo
@@ -338,8 +324,7 @@ class SimCrazyflie:
             tick = self._hl.next_deadline()
             if tick is not None and tick <= t:
                 self._hl.tick(t)
-        if self._flow is not None and self._flow.next_deadline() <= t:
-            self._flow.measure(t)
+        self._devices.on_deadline(t)
         for echo in self._services.due(t):
             self._queue(echo)
 
@@ -399,18 +384,6 @@ class SimCrazyflie:
         if item in counts:
             return float(counts[item] & 0xFFFF)
         return RSSI if item == "rssi" else float(self.connected(self._timeline.now))
-
-    def _sensor(self, name: str, now: float) -> float | None:
-        group, _, item = name.partition(".")
-        if group == "baro":
-            return self._baro.read(item)
-        if name == "memTst.errCntW":
-            return float(self._memory.tester_write_errors)
-        if self._flow is not None and group in ("motion", "range"):
-            flow = self._flow
-            values = {"deltaX": flow.delta[0], "deltaY": flow.delta[1], "squal": flow.squal}
-            return flow.zrange_mm if item == "zrange" else values[item]
-        return None
 
     def _set_group_mask(self, mask: int) -> None:
         self._params.store.set("hlCommander.groupmask", mask & 0xFF)
@@ -475,21 +448,12 @@ class SimCrazyflie:
         if port is Port.PLATFORM:
             return self._services.platform(channel, data, now)
         if port is Port.MEMORY:
-            return self._memory.handle(channel, data)
+            return self._devices.memory.handle(channel, data)
         return Outcome.ignore(IgnoreReason.UNKNOWN_PORT)
 
     def _apply_params(self, changed: tuple[int, ...]) -> None:
         """Make written parameters act where their names say so (``firmware_effects``)."""
-        store = self._params.store
-        for ident in changed:
-            name = store.specs[ident].complete_name
-            if name == "kalman.resetEstimation" and store.value(ident):
-                self._kalman.reset(self._timeline.now)
-                if self._flow is not None:
-                    self._flow.reset(self._timeline.now)
-            elif name == "memTst.resetW" and store.value(ident):
-                self._memory.reset_tester()
-                store.set(name, 0)
+        self._devices.written(self._params.store, changed, self._timeline.now)
         effects = apply_param_effects(
             self._params.store, changed, self._swarm, self._index, self._supervisor.bitfield()
         )
