@@ -102,16 +102,29 @@ def test_a_poly4d_trajectory_flies_relative_reversed_and_scaled(
     assert z == pytest.approx(expected[1], abs=0.1)
 
 
-def test_an_undefined_or_compressed_trajectory_is_refused() -> None:
-    _, vehicle = make_vehicle()
-    link = HostLink(vehicle)
-    start = p.HlStartTrajectory(1).encode()
+def test_a_compressed_trajectory_flies_forwards_at_time_scale_one() -> None:
+    swarm, vehicle = make_vehicle()
+    link = HostLink(vehicle, step=0.01)
+    # start (0, 0, 0), yaw 0; one 2 s piece: x linear to 400 mm; then the end marker
+    raw = struct.pack("<4h", 0, 0, 0, 0) + struct.pack("<BHh", 0x01, 2000, 400)
+    raw += struct.pack("<BH", 0, 0)
+    assert _write(link, 1, 100, raw) == 0
+    define = p.HlDefineTrajectory(2, 100, 1, trajectory_type=1).encode()
+    link.request(packet(p.Port.HIGH_LEVEL, 0, define), port=p.Port.HIGH_LEVEL, channel=0)
+    takeoff = p.HlTakeoff(height=0.5, duration=1.5, use_current_yaw=True).encode()
+    link.request(packet(p.Port.HIGH_LEVEL, 0, takeoff), port=p.Port.HIGH_LEVEL, channel=0)
+    _fly(link, swarm, 3.0)
+    for refused in (
+        p.HlStartTrajectory(2, 2.0, relative_position=True),
+        p.HlStartTrajectory(2, 1.0, relative_position=True, reversed=True),
+        p.HlStartTrajectory(7),
+    ):
+        answer = link.request(
+            packet(p.Port.HIGH_LEVEL, 0, refused.encode()), port=p.Port.HIGH_LEVEL, channel=0
+        )
+        assert answer.data[3] == p.Errno.ENOEXEC
+    start = p.HlStartTrajectory(2, 1.0, relative_position=True).encode()
     reply = link.request(packet(p.Port.HIGH_LEVEL, 0, start), port=p.Port.HIGH_LEVEL, channel=0)
-    assert reply.data[3] == p.Errno.ENOEXEC
-    link.request(
-        packet(p.Port.HIGH_LEVEL, 0, p.HlDefineTrajectory(1, 0, 1, 1).encode()),
-        port=p.Port.HIGH_LEVEL,
-        channel=0,
-    )
-    reply = link.request(packet(p.Port.HIGH_LEVEL, 0, start), port=p.Port.HIGH_LEVEL, channel=0)
-    assert reply.data[3] == p.Errno.ENOEXEC
+    assert reply.data[3] == 0
+    _fly(link, swarm, 3.5)
+    assert swarm.position[0] == pytest.approx((0.4, 0.0, 0.5), abs=0.08)

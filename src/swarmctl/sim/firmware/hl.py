@@ -13,9 +13,10 @@ the supervisor is locked or crashed, ENOEXEC for a command the firmware does not
 command whose group mask excludes this vehicle (``hlCommander.groupmask``) is answered 0 and
 ignored. ``define_trajectory`` (ids below 10) names a trajectory in the trajectory memory;
 ``start_trajectory`` (v1 and v2) flies a poly4d one (``firmware.trajectory``: relative,
-reversed, time scale). Not simulated, answered ENOEXEC and documented in docs/sim.md:
-``spiral`` and the compressed trajectory format. ``commander.enHighLevel`` is answered but,
-as in the firmware since the push-based HL commander (2021), not read. Pure.
+reversed, time scale) or a compressed one (relative; time scale 1 and forwards only, as the
+firmware). Not simulated, answered ENOEXEC and documented in docs/sim.md: ``spiral``.
+``commander.enHighLevel`` is answered but, as in the firmware since the push-based HL
+commander (2021), not read. Pure.
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ from swarmctl.protocol import (
 )
 from swarmctl.sim.firmware.commander import PRIORITY_HIGH_LEVEL
 from swarmctl.sim.firmware.stats import IgnoreReason, Outcome
-from swarmctl.sim.firmware.trajectory import TrajectoryRun, parse_poly4d
+from swarmctl.sim.firmware.trajectory import TrajectoryRun, parse_compressed, parse_poly4d
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -285,9 +286,14 @@ class HighLevelCommander:
     def _start_trajectory(self, request: HlStartTrajectory, now: float) -> int:
         """Fly a defined poly4d trajectory from the trajectory memory (``firmware.trajectory``)."""
         definition = self._definitions.get(request.trajectory_id)
-        if definition is None or definition.trajectory_type != 0:
-            return Errno.ENOEXEC  # undefined, or the compressed format (not simulated)
-        pieces = parse_poly4d(self._memory(), definition.offset, definition.n_pieces)
+        if definition is None or definition.trajectory_type not in (0, 1):
+            return Errno.ENOEXEC
+        if definition.trajectory_type == 1:  # compressed: time scale 1 and forwards only
+            if request.time_scale != 1.0 or request.reversed:
+                return Errno.ENOEXEC
+            pieces = parse_compressed(self._memory(), definition.offset)
+        else:
+            pieces = parse_poly4d(self._memory(), definition.offset, definition.n_pieces)
         if pieces is None or not request.time_scale > 0.0:
             return Errno.ENOEXEC
         origin = None

@@ -5,7 +5,13 @@ coefficients of a degree-7 polynomial in the piece's own time, then the piece's 
 (float32, s). The planner evaluates the piece the time falls in; ``time_scale`` stretches the
 trajectory (> 1 slower), ``reversed`` runs it from the end, and a relative start shifts it so
 that it begins where the vehicle is (position; yaw too when asked). After the last piece the
-setpoint stays at the end. Yaw is stored in radians. Pure.
+setpoint stays at the end. Yaw is stored in radians.
+
+The compressed format (pptraj_compressed.c) starts with x, y, z in mm and yaw in 1/10° as
+int16, then pieces of a header byte (two bits per axis x, y, z, yaw: 0, 1, 3 or 7 control
+points), a u16 duration in ms (0 ends the trajectory) and the control points as int16; each
+axis is a Bézier curve from the end of the previous piece through its control points. The
+firmware runs it only at time scale 1 and forwards. Pure.
 """
 
 from __future__ import annotations
@@ -14,7 +20,7 @@ import math
 import struct
 from dataclasses import dataclass
 
-__all__ = ["PIECE_SIZE", "Piece", "TrajectoryRun", "parse_poly4d"]
+__all__ = ["PIECE_SIZE", "Piece", "TrajectoryRun", "parse_compressed", "parse_poly4d"]
 
 PIECE_SIZE = 132
 _PIECE = struct.Struct("<32ff")
@@ -51,6 +57,51 @@ def parse_poly4d(memory: bytes, offset: int, n_pieces: int) -> tuple[Piece, ...]
         axes = tuple(tuple(coefficients[8 * a : 8 * a + 8]) for a in range(4))
         pieces.append(Piece(axes, duration))
     return tuple(pieces)
+
+
+_CONTROL_POINTS = (0, 1, 3, 7)
+_SCALES = (1000.0, 1000.0, 1000.0, 10.0)  # mm; 1/10 degree
+
+
+def _bezier_coefficients(points: list[float], duration: float) -> tuple[float, ...]:
+    """Power-basis coefficients in piece time of the Bézier curve through ``points``."""
+    n = len(points) - 1
+    coefficients = []
+    for k in range(n + 1):
+        total = sum((-1) ** (k - i) * math.comb(k, i) * points[i] for i in range(k + 1))
+        coefficients.append(math.comb(n, k) * total / duration**k)
+    return tuple((coefficients + [0.0] * 8)[:8])
+
+
+def parse_compressed(memory: bytes, offset: int) -> tuple[Piece, ...] | None:
+    """The pieces of the compressed trajectory at ``offset``; None when it is malformed."""
+    try:
+        start = list(struct.unpack_from("<4h", memory, offset))
+        end = [start[a] / _SCALES[a] for a in range(4)]
+        end[3] = math.radians(end[3])
+        cursor = offset + 8
+        pieces = []
+        while True:
+            header, duration_ms = struct.unpack_from("<BH", memory, cursor)
+            cursor += 3
+            if duration_ms == 0:
+                break
+            duration = duration_ms / 1000.0
+            axes = []
+            for a in range(4):
+                count = _CONTROL_POINTS[(header >> (2 * a)) & 0x03]
+                raw = struct.unpack_from(f"<{count}h", memory, cursor)
+                cursor += 2 * count
+                scaled = [v / _SCALES[a] for v in raw]
+                if a == 3:
+                    scaled = [math.radians(v) for v in scaled]
+                axes.append(_bezier_coefficients([end[a], *scaled], duration))
+            piece = Piece(tuple(axes), duration)
+            pieces.append(piece)
+            end = list(piece.at(duration))
+    except struct.error:
+        return None
+    return tuple(pieces) or None
 
 
 def _evaluate(pieces: tuple[Piece, ...], t: float) -> tuple[float, float, float, float]:
