@@ -49,6 +49,7 @@ def _exec(config: Path, script: str, *args: str, vrpn: bool, timeout: float = 12
     return parsed
 
 
+@pytest.mark.timeout(180)  # a child process on the wall clock
 def test_params_persistent_logs_and_console(tmp_path: Path) -> None:
     seen = _exec(
         _config(tmp_path, "one.yaml", _free_port()), "params_logs_console.py", URI, vrpn=False
@@ -68,6 +69,7 @@ def test_params_persistent_logs_and_console(tmp_path: Path) -> None:
     assert "Task dump" in seen["console"]
 
 
+@pytest.mark.timeout(180)  # a child process on the wall clock
 def test_motion_commander_flies_the_flow_deck(tmp_path: Path) -> None:
     port = _free_port()
     config = _config(tmp_path, "one-flow.yaml", port)
@@ -84,6 +86,7 @@ def test_motion_commander_flies_the_flow_deck(tmp_path: Path) -> None:
     assert seen["landed"][2] < 0.1
 
 
+@pytest.mark.timeout(180)  # a child process on the wall clock
 def test_autonomous_sequence_with_reset_estimator_and_a_trajectory(tmp_path: Path) -> None:
     port = _free_port()
     config = _config(tmp_path, "one.yaml", port)
@@ -97,6 +100,7 @@ def test_autonomous_sequence_with_reset_estimator_and_a_trajectory(tmp_path: Pat
     assert seen["landed"][2] < 0.1
 
 
+@pytest.mark.timeout(180)  # a child process on the wall clock
 def test_a_four_vehicle_swarm_sequence(tmp_path: Path) -> None:
     port = _free_port()
     config = _config(tmp_path, "four.yaml", port)
@@ -111,3 +115,31 @@ def test_a_four_vehicle_swarm_sequence(tmp_path: Path) -> None:
         assert seen["up"][name][2] == pytest.approx(0.5, abs=0.1), name
         assert seen["moved"][name] == pytest.approx([x0 + 0.3, y0, 0.5], abs=0.12), name
         assert seen["landed"][name][2] < 0.1, name
+
+
+@pytest.mark.timeout(420)  # ten vehicles connect over one dongle on the wall clock
+def test_a_ten_vehicle_test_rig_logs_attitude_and_passes_the_memory_tester(
+    tmp_path: Path,
+) -> None:
+    """Bitcraze's rig layout: channel 42 at 2M, addresses E7E7E74201 … E7E7E7420A."""
+    addresses = [f"E7E7E742{n:02X}" for n in range(1, 11)]
+    lines = ["radios:", "  - index: 0", "mocap:", "  server: tcp://127.0.0.1:3883", "vehicles:"]
+    for n, address in enumerate(addresses):
+        lines += [
+            f"  - name: cf{n + 1}",
+            f"    uri: radio://0/42/2M/{address}",
+            f"    start: [{(n % 5) * 0.5}, {(n // 5) * 0.5}, 0.0]",
+        ]
+    config = tmp_path / "rig.yaml"
+    config.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    uris = [f"radio://0/42/2M/{address}" for address in addresses]
+    seen = _exec(config, "test_rig.py", str(cache), *uris, vrpn=False, timeout=400.0)
+    assert sorted(seen) == sorted(uris)
+    for uri, vehicle in seen.items():
+        assert vehicle["roll"] != 0.0, uri  # sensor noise reaches the attitude estimate
+        assert vehicle["pitch"] != 0.0, uri
+        assert vehicle["written"], uri
+        assert vehicle["read"], uri
+        assert vehicle["valid"], uri
