@@ -53,6 +53,8 @@ PURE_PREFIXES = (
     "swarmctl.model",
     "swarmctl.errors",
     "swarmctl.lazy",
+    "swarmctl.alerts",  # the repeat rule for alerts and log lines
+    "swarmctl.radio.saturation",  # which dongle falls short, and whose fault
     # scripted flights and flight reports: arithmetic over records and times
     "swarmctl.scripts.schema",
     "swarmctl.scripts.hand",

@@ -144,16 +144,41 @@ def _close_log(sink: CsvSink) -> None:
 
 
 def _ui(args: argparse.Namespace, config: StationConfig) -> UiRunner:
-    """The terminal UI, or plain log lines with ``--headless`` (or when not on a terminal)."""
+    """The terminal UI, or plain log lines with ``--headless`` (or when not on a terminal).
+
+    Log lines still take keys when stdin is a terminal in the foreground (``… | tee log``).
+    """
     from swarmctl.ui import ViewThresholds, run_headless, run_ui
 
     thresholds = ViewThresholds.from_config(config)
     if args.headless or args.lockstep or not sys.stdout.isatty():
-        return lambda snapshots, _commands, done: run_headless(
-            snapshots, sys.stdout, done=done, thresholds=thresholds
-        )
+        from swarmctl.ui.keys import keyboard_fd, read_keys
+
+        keys = None if args.lockstep else keyboard_fd(sys.stdin)
+        if not (args.headless or args.lockstep):
+            print(f"swarmctl: {_no_terminal_notice(keys is not None)}", file=sys.stderr)
+
+        async def headless(
+            snapshots: Callable[[], Any], commands: asyncio.Queue[Any], done: asyncio.Event
+        ) -> None:
+            async with asyncio.TaskGroup() as group:
+                if keys is not None:
+                    group.create_task(read_keys(commands, keys, done))
+                await run_headless(snapshots, sys.stdout, done=done, thresholds=thresholds)
+
+        return headless
     return lambda snapshots, commands, done: run_ui(
         snapshots, commands, done=done, thresholds=thresholds
+    )
+
+
+def _no_terminal_notice(keys: bool) -> str:
+    """The one line that says why there is no live view, and whether the keys work."""
+    if keys:
+        return "stdout is not a terminal: log lines instead of the live view; keys still work"
+    return (
+        "stdout is not a terminal: log lines instead of the live view; stdin is not a "
+        "terminal either, so no keys (end with --duration, Ctrl-C or kill)"
     )
 
 
@@ -169,6 +194,29 @@ def _summary(result: StationResult) -> None:
     for report in result.stop_reports:
         unreached = f"; NOT reached: {', '.join(report.unreached)}" if report.unreached else ""
         print(f"safety stop: reached {', '.join(report.reached)}{unreached}", file=sys.stderr)
+
+
+def _log_to_stderr() -> None:
+    """Warnings on stderr, a repeated line once and then counted (``ui.log_limit``)."""
+    from swarmctl.ui.log_limit import RepeatFilter
+
+    root = logging.getLogger()
+    before = list(root.handlers)
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    for handler in root.handlers:
+        if handler not in before:
+            handler.addFilter(RepeatFilter())
+
+
+def _prepare_kernels(args: argparse.Namespace) -> None:
+    """Compile or load the flight kernels now, with a line on stderr when that takes long."""
+    from swarmctl.cli.kernels import prepare_flight_kernels
+    from swarmctl.cli.numba_cache import numba_cache_directory
+
+    def say(line: str) -> None:
+        print(f"swarmctl: {line}", file=sys.stderr, flush=True)
+
+    prepare_flight_kernels(sim=args.sim, cache=numba_cache_directory(os.environ), say=say)
 
 
 def run_fly(args: argparse.Namespace) -> int:
@@ -196,7 +244,8 @@ def run_fly(args: argparse.Namespace) -> int:
         raise ConfigError("give a CONFIG, or a --script whose 'config:' names one")
     config = load(config_path)
     _check_log_room(args, config, script)
-    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    _log_to_stderr()
+    _prepare_kernels(args)
     started = time.perf_counter()
     try:
         if args.lockstep:
