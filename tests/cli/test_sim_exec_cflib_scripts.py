@@ -135,7 +135,7 @@ def test_a_ten_vehicle_test_rig_logs_attitude_and_passes_the_memory_tester(
     cache = tmp_path / "cache"
     cache.mkdir()
     uris = [f"radio://0/42/2M/{address}" for address in addresses]
-    seen = _exec(config, "test_rig.py", str(cache), *uris, vrpn=False, timeout=400.0)
+    seen = _exec(config, "rig_check.py", str(cache), *uris, vrpn=False, timeout=400.0)
     assert sorted(seen) == sorted(uris)
     for uri, vehicle in seen.items():
         assert vehicle["roll"] != 0.0, uri  # sensor noise reaches the attitude estimate
