@@ -4,10 +4,10 @@
 # rests at 1.2 m, inside the dead band between the land and take-off heights.
 description: gesture take-off, follow, land
 config: ../four.yaml
-duration_s: 18
+duration_s: 20
 seed: 6
 steps:
-  - at: 2.5
+  - at: 4.5   # after connect: four vehicles download the firmware's whole TOC first
     hand:
       - {after: 0.0, position: [0.0, -1.5, 1.0]}
       - {after: 0.5, position: [0.0, -1.5, 1.8]}
@@ -21,12 +21,12 @@ steps:
       - {after: 11.2, position: [0.4, -1.5, 1.2]}
       - {after: 12.0, position: [0.4, -1.5, 1.2]}
       - {after: 12.5, position: [0.4, -1.5, 0.2]}
-  - {at: 14, follow: off}
+  - {at: 16, follow: off}
 expect:
-  - {state_change: TAKEOFF, from: 2.8, until: 3.2}
-  - {state_change: FOLLOW, from: 7, until: 7.3}
-  - {overshoot_below: 0.06, after: 8.4}   # seed §5.1: ≈0.05 m; measured 0.053 m
-  - {max_tracking_error_below: 0.10, from: 7, until: 14.5}
-  - {state_change: LANDING, from: 14.5, until: 15.2}
+  - {state_change: TAKEOFF, from: 4.8, until: 5.2}
+  - {state_change: FOLLOW, from: 9, until: 9.3}
+  - {overshoot_below: 0.06, after: 10.4}   # seed §5.1: ≈0.05 m; measured 0.053 m
+  - {max_tracking_error_below: 0.10, from: 9, until: 16.5}
+  - {state_change: LANDING, from: 16.5, until: 17.2}
   - {no_crash: true}
   - {all_landed: true}
