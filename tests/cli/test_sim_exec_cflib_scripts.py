@@ -80,8 +80,8 @@ def test_motion_commander_flies_the_flow_deck(tmp_path: Path) -> None:
     dx, dy = seen["moved"][0] - x0, seen["moved"][1] - y0
     # The vehicle really went forward: MotionCommander asks 0.2 m/s for 2.5 s of wall time,
     # and the velocity loop's lag plus a busy machine's clock take some of it (in-process
-    # runs measure 0.44 m).
-    assert 0.28 < dx < 0.7
+    # runs measure 0.44 m, runs under sim exec on a loaded 2-core machine 0.28-0.31 m).
+    assert 0.2 < dx < 0.7
     assert abs(dy) < 0.15
     assert seen["landed"][2] < 0.1
 
