@@ -11,18 +11,21 @@ style VRPN offers (vrpn.md §2):
   back (§2.1), our UDP description right after the cookie, and reports over UDP — believed
   only from the server's address — as well as over TCP (§8).
 
-Once connected it never gives up: when the server goes away it reconnects by itself, first at
-once and then every ~2 s like the real client (§11), and the bodies simply age (go stale) in
-between. A connection that carries no data at all for ``silence_timeout_s`` is dropped and
-redialled, because VRPN has no idle timeout of its own (§11). Only the *first* connection has
-a deadline: ``open_vrpn`` fails with one clear line if the server cannot be reached within
-``connect_timeout_s``.
+Once connected it never gives up: when the server goes away it reconnects by itself, and the
+bodies simply age (go stale) in between. Redials back off (:mod:`swarmctl.mocap.backoff`):
+0.1 s after a failure or a short-lived connection, doubling to a 2 s cap, with jitter; a
+connection that lived ≥ 5 s resets the sequence. So a server that accepts and drops every
+connection at once gets a few connections in six seconds, not thousands. A connection that
+carries no data at all for ``silence_timeout_s`` is dropped and redialled, because VRPN has no
+idle timeout of its own (§11). Only the *first* connection has a deadline: ``open_vrpn`` fails
+with one clear line if the server cannot be reached within ``connect_timeout_s``.
 
 Poses are kept newest-wins (:mod:`swarmctl.mocap.bodies`): :meth:`VrpnClient.frames` yields
 one frame per read, but a consumer that falls behind gets the reads it missed merged into one
 frame with only the newest pose of each body, never a backlog. All times are the running
 loop's ``loop.time()``, so under ``swarmctl.runtime.VirtualTimeLoop`` the client follows
-virtual time. Every task is a child of one TaskGroup owned by ``open_vrpn``.
+virtual time. ``open_vrpn`` runs the client as a service
+(:func:`~swarmctl.runtime.service.run_service`): every task is a child of its TaskGroup.
 """
 
 from __future__ import annotations
@@ -30,23 +33,27 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import ipaddress
+import random
 import socket
 import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from swarmctl.errors import MocapError, MocapUnreachable
+from swarmctl.errors import MocapUnreachable
+from swarmctl.mocap.backoff import BackoffPolicy, Redial
 from swarmctl.mocap.bodies import BodyStore
 from swarmctl.mocap.feed import FrameFeed, MocapFrame
 from swarmctl.mocap.frames import AxisMap
 from swarmctl.mocap.session import BodyNaming, ClientSession, SessionCounters
 from swarmctl.mocap.transports import LobDialer, ReadHooks, StreamProtocol
+from swarmctl.runtime.service import run_service
 
 if TYPE_CHECKING:
-    from collections.abc import AsyncIterator, Collection
+    from collections.abc import AsyncIterator, Callable, Collection
 
     from swarmctl.config.schema import MocapConfig
     from swarmctl.mocap.bodies import BodyPose, BodyStatistics
+    from swarmctl.runtime.service import ServiceStatus
 
 __all__ = ["MocapFrame", "MocapStatistics", "VrpnClient", "open_vrpn"]
 
@@ -67,6 +74,9 @@ class MocapStatistics:
     malformed: int
     lobs_sent: int
     last_error: str | None
+    refused_connect_backs: int = 0
+    """Classic mode: TCP connections to our listen socket from an address other than the
+    server's, closed unanswered (never sent our cookie)."""
 
 
 class VrpnClient:
@@ -82,9 +92,11 @@ class VrpnClient:
         *,
         bodies: Collection[str] | None = None,
         stale_after_s: float | None = None,
-        retry_interval_s: float = 2.0,
+        attempt_timeout_s: float = 2.0,
         ping_interval_s: float = 1.0,
         silence_timeout_s: float = 5.0,
+        backoff: BackoffPolicy | None = None,
+        draw: Callable[[], float] | None = None,
     ) -> None:
         self.config = config
         self._store = BodyStore(
@@ -92,7 +104,8 @@ class VrpnClient:
         )
         self._naming = BodyNaming.build(config.body_mode, config.tracker, bodies)
         self._axes = AxisMap.from_config(config)
-        self._retry_interval_s = retry_interval_s
+        self._attempt_timeout_s = attempt_timeout_s
+        self._redial = Redial(backoff or BackoffPolicy(), draw or random.Random().random)
         self._ping_interval_s = ping_interval_s
         self._silence_timeout_s = silence_timeout_s
         self._loop = asyncio.get_running_loop()
@@ -101,7 +114,6 @@ class VrpnClient:
         self._hooks = ReadHooks(self._now, self._delivered)
         self._lob: LobDialer | None = None
         self._connected = asyncio.Event()
-        self._first_connection: asyncio.Future[None] = self._loop.create_future()
         self._server_ip: str | None = None
         self._last_rx = 0.0
         self._session: ClientSession | None = None
@@ -154,6 +166,7 @@ class VrpnClient:
             malformed=totals.malformed + live.malformed,
             lobs_sent=0 if self._lob is None else self._lob.lobs_sent,
             last_error=self._last_error,
+            refused_connect_backs=0 if self._lob is None else self._lob.refused_connect_backs,
         )
 
     async def wait_connected(self) -> None:
@@ -201,13 +214,15 @@ class VrpnClient:
             raise self._unreachable(f"cannot resolve host {host!r} ({exc})") from exc
         return str(infos[0][4][0])
 
-    async def _run(self, connect_timeout_s: float) -> None:
-        """Connect, serve the connection, reconnect; forever once the first one came up."""
-        try:
-            self._server_ip = await self._resolve()
-        except MocapError as exc:
-            self._first_connection.set_exception(exc)
-            return
+    async def _run(self, status: ServiceStatus, connect_timeout_s: float) -> None:
+        """Connect, serve the connection, reconnect; forever once the first one came up.
+
+        ``status.started()`` is called when the first connection is up.
+
+        Raises:
+            MocapUnreachable: the host does not resolve, or no first connection in time.
+        """
+        self._server_ip = await self._resolve()
         deadline = self._now() + connect_timeout_s
         server = (self._server_ip, self.config.port)
         lob = None if self.config.tcp_only else LobDialer(self._hooks, server, self._new_session)
@@ -215,28 +230,29 @@ class VrpnClient:
         try:
             while True:
                 started = self._now()
-                limit = self._retry_interval_s
+                limit = self._attempt_timeout_s
                 if self._connections == 0:  # only the first connection has a deadline
                     if started >= deadline:
-                        reason = self._last_error or "no answer"
-                        self._first_connection.set_exception(self._unreachable(reason))
-                        return
+                        raise self._unreachable(self._last_error or "no answer")
                     limit = min(limit, deadline - started)
                 if lob is None:
                     stream = await self._dial_tcp(limit)
                 else:
                     stream = await lob.dial(limit)
                     self._last_error = lob.last_error if stream is None else self._last_error
-                if stream is not None:
-                    await self._serve(stream)
-                    continue  # after a drop, redial at once (vrpn.md §11)
-                wake = started + self._retry_interval_s
+                if stream is None:
+                    wake = self._redial.attempt_failed(started)
+                else:
+                    connected_at = self._now()
+                    await self._serve(stream, status)
+                    wake = self._redial.connection_ended(connected_at, self._now())
                 if self._connections == 0:
                     wake = min(wake, deadline)
                 await asyncio.sleep(max(0.0, wake - self._now()))
         finally:
             if lob is not None:
                 lob.close()
+            self._feed.close()  # frames() ends for every reader
 
     async def _dial_tcp(self, limit: float) -> StreamProtocol | None:
         """One ``tcp://`` connection attempt; None (and ``_last_error``) if it failed."""
@@ -258,15 +274,15 @@ class VrpnClient:
             return None
         return stream
 
-    async def _serve(self, stream: StreamProtocol) -> None:
+    async def _serve(self, stream: StreamProtocol, status: ServiceStatus) -> None:
         """Run one established connection until it ends, then fold its counters in."""
         session = stream.session
         self._session = session
         self._connections += 1
         self._connected.set()
         self._last_rx = self._now()
-        if not self._first_connection.done():
-            self._first_connection.set_result(None)
+        if self._connections == 1:
+            status.started()
         try:
             while True:
                 quiet_until = self._last_rx + self._silence_timeout_s
@@ -286,9 +302,6 @@ class VrpnClient:
             totals.foreign_datagrams += counters.foreign_datagrams
             totals.malformed += counters.malformed
 
-    def _close(self) -> None:
-        self._feed.close()
-
 
 @contextlib.asynccontextmanager
 async def open_vrpn(
@@ -297,9 +310,11 @@ async def open_vrpn(
     bodies: Collection[str] | None = None,
     stale_after_s: float | None = None,
     connect_timeout_s: float = 3.0,
-    retry_interval_s: float = 2.0,
+    attempt_timeout_s: float = 2.0,
     ping_interval_s: float = 1.0,
     silence_timeout_s: float = 5.0,
+    backoff: BackoffPolicy | None = None,
+    draw: Callable[[], float] | None = None,
 ) -> AsyncIterator[VrpnClient]:
     """Connect to the VRPN server ``config`` names and keep a connection up until exit.
 
@@ -308,9 +323,12 @@ async def open_vrpn(
         bodies: the body names to keep; None keeps every body the server announces.
         stale_after_s: staleness threshold (default ``config.stale_after_s``).
         connect_timeout_s: how long the first connection may take before we give up.
-        retry_interval_s: pause between connection attempts (VRPN's own client: ~2 s).
+        attempt_timeout_s: how long one attempt waits for its TCP connect or, in classic
+            mode, for the connect-back after the lob (VRPN's own client lobs every ~2 s).
         ping_interval_s: how often to ping for the round-trip time.
         silence_timeout_s: drop and redial a connection that carries nothing this long.
+        backoff: the redial pauses (default :class:`BackoffPolicy`: 0.1 s doubling to 2 s).
+        draw: uniform draws in [0, 1) for the jitter (default: a fresh ``random.Random``).
 
     Raises:
         MocapUnreachable: no connection within ``connect_timeout_s`` (refused, no answer, no
@@ -320,20 +338,13 @@ async def open_vrpn(
         config,
         bodies=bodies,
         stale_after_s=stale_after_s,
-        retry_interval_s=retry_interval_s,
+        attempt_timeout_s=attempt_timeout_s,
         ping_interval_s=ping_interval_s,
         silence_timeout_s=silence_timeout_s,
+        backoff=backoff,
+        draw=draw,
     )
-    failure: Exception | None = None
-    async with asyncio.TaskGroup() as tasks:
-        runner = tasks.create_task(client._run(connect_timeout_s), name=f"vrpn {config.server}")
-        try:
-            await client._first_connection
-            yield client
-        except Exception as exc:  # noqa: BLE001  re-raised below, outside the TaskGroup
-            failure = exc
-        finally:
-            client._close()
-            runner.cancel()
-    if failure is not None:
-        raise failure
+    async with run_service(
+        lambda status: client._run(status, connect_timeout_s), name=f"vrpn {config.server}"
+    ):
+        yield client

@@ -13,7 +13,7 @@ and the operator's fix differs:
   to serve the USB transfers (CPU load again, below the point where ticks run late).
 
 The station knows all of it: its own late ticks (``station.timing``), each link's air time,
-retries and setpoint rates (``radio.link_stats``) and the budget. A dongle over its budget is
+retries and setpoint rates (``radio.link.stats``) and the budget. A dongle over its budget is
 full whatever else happens; otherwise late ticks win, because air times measured on a starved
 loop are no evidence against the dongle.
 
@@ -29,7 +29,7 @@ if TYPE_CHECKING:
     from collections.abc import Mapping, Sequence
 
     from swarmctl.radio.budget import DongleBudget
-    from swarmctl.radio.link_stats import LinkCounters
+    from swarmctl.radio.link.stats import LinkCounters
 
 __all__ = [
     "CHECK_EVERY_S",

@@ -37,8 +37,8 @@ from swarmctl.sim.firmware.effects import apply_param_effects
 from swarmctl.sim.firmware.hl import HighLevelCommander
 from swarmctl.sim.firmware.localization import Localization
 from swarmctl.sim.firmware.log import LogService
-from swarmctl.sim.firmware.log_values import RSSI, FirmwareLogSources, read_firmware_log
-from swarmctl.sim.firmware.nrf import NrfAction, NrfRadio, SideChannel
+from swarmctl.sim.firmware.log_values import FirmwareLogSources, read_firmware_log
+from swarmctl.sim.firmware.nrf import RSSI_SAMPLE, NrfAction, NrfRadio, SideChannel
 from swarmctl.sim.firmware.param_table import FirmwareBuild, param_specs
 from swarmctl.sim.firmware.params import ParamService, ParamStore
 from swarmctl.sim.firmware.peripherals import Peripherals
@@ -61,6 +61,8 @@ __all__ = ["RADIO_ACTIVITY_TIMEOUT_S", "SimCrazyflie"]
 
 #: A Crazyflie counts the radio as connected while a packet arrived this recently (§2.4).
 RADIO_ACTIVITY_TIMEOUT_S = 1.0
+#: RSSI the simulated link reports (radio.rssi, −dBm): a strong signal across a room.
+_RSSI = float(RSSI_SAMPLE)
 
 
 class SimCrazyflie:
@@ -383,7 +385,7 @@ class SimCrazyflie:
         counts = {"numRxUc": self._rx_unicast, "numRxBc": self._rx_broadcast}
         if item in counts:
             return float(counts[item] & 0xFFFF)
-        return RSSI if item == "rssi" else float(self.connected(self._timeline.now))
+        return _RSSI if item == "rssi" else float(self.connected(self._timeline.now))
 
     def _set_group_mask(self, mask: int) -> None:
         self._params.store.set("hlCommander.groupmask", mask & 0xFF)

@@ -35,9 +35,6 @@ if TYPE_CHECKING:
 
 __all__ = ["FirmwareLogSources", "read_firmware_log"]
 
-#: RSSI the simulated link reports (radio.rssi, −dBm): a strong signal across a room.
-RSSI = 40.0
-
 _SYS_FLAGS = {
     "canfly": SupervisorFlag.CAN_FLY,
     "isFlying": SupervisorFlag.IS_FLYING,
