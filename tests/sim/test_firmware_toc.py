@@ -58,7 +58,7 @@ def test_connect_sequence_and_full_toc_download_with_safelink() -> None:
     assert p.LogControlReply.decode(reset.data).errno == p.Errno.OK
     log_crc, log_items = _download(link, p.Port.LOG, log=True)
     memories = link.request(p.MemoryCountRequest(), port=p.Port.MEMORY, channel=0)
-    assert p.MemoryCountReply.decode(memories.data).count == 0
+    assert p.MemoryCountReply.decode(memories.data).count == 3  # LED ring, trajectory, tester
     param_crc, param_items = _download(link, p.Port.PARAM, log=False)
     assert log_crc != param_crc
     assert link.console, "the boot banner arrives once the radio is up"
@@ -154,15 +154,23 @@ def test_every_log_variable_can_be_logged() -> None:
     link = HostLink(vehicle)
     link.settle()
     items = vehicle.log.toc_items
-    for start in range(0, len(items), 6):
-        chunk = items[start : start + 6]
-        entries = tuple(
-            p.LogBlockEntry(i.ident, p.LogType(i.type_byte), p.LogType.FLOAT) for i in chunk
-        )
-        block = start // 6
-        assert link.request(p.CreateBlock(block, entries), port=p.Port.LOG, channel=1).data[2] == 0
-        link.send(p.StartBlock(block, 0))
-    link.poll(40)
-    data = [p.LogData.decode(r.data) for r in link.inbox if r.port is p.Port.LOG and r.channel == 2]
-    assert sorted(d.block_id for d in data) == list(range((len(items) + 5) // 6))
+    chunks = [items[start : start + 6] for start in range(0, len(items), 6)]
+    sampled = 0
+    for first in range(0, len(chunks), p.LOG_MAX_BLOCKS):  # 16 blocks at a time
+        batch = chunks[first : first + p.LOG_MAX_BLOCKS]
+        for block, chunk in enumerate(batch):
+            entries = tuple(
+                p.LogBlockEntry(i.ident, p.LogType(i.type_byte), p.LogType.FLOAT) for i in chunk
+            )
+            reply = link.request(p.CreateBlock(block, entries), port=p.Port.LOG, channel=1)
+            assert reply.data[2] == 0
+            link.send(p.StartBlock(block, 0))
+        link.poll(40)
+        logged = [r for r in link.inbox if r.port is p.Port.LOG and r.channel == 2]
+        data = [p.LogData.decode(r.data) for r in logged]
+        assert sorted(d.block_id for d in data) == list(range(len(batch)))
+        sampled += sum(len(chunk) for chunk in batch)
+        link.inbox.clear()
+        assert link.request(p.ResetLog(), port=p.Port.LOG, channel=1).data[2] == 0
+    assert sampled == len(items)
     assert set(vehicle.statistics().ignored) == {IgnoreReason.NULL_PACKET}  # the pings
