@@ -1,14 +1,18 @@
-"""The readiness rule and the safety stop after a failing station task, in lockstep."""
+"""The safety stop after a failing station task, in lockstep and through the CLI.
+
+The readiness rule itself is tested on the pure core (tests/core/test_rules.py).
+"""
 
 from __future__ import annotations
 
 import asyncio
+import functools
 from typing import TYPE_CHECKING
 
 from swarmctl import commands as cmd
-from swarmctl.cli import main
+from swarmctl.cli import build_parser, run_command
+from swarmctl.cli.fly_cmd import run_fly
 from swarmctl.errors import SwarmctlError
-from swarmctl.station import Station
 from tests.station.flying import (
     ONE,
     fly,
@@ -25,44 +29,7 @@ if TYPE_CHECKING:
     import pytest
 
     from swarmctl.sim.world import SimWorld
-
-
-def test_takeoff_before_ready_is_refused_naming_what_it_waits_for(tmp_path: Path) -> None:
-    async def script(station: Station, _world: SimWorld, marks: dict[str, float]) -> None:
-        await until(station, lambda s: True, "a first snapshot")
-        marks["early"] = now()
-        await station.commands.put(cmd.Takeoff())
-        await asyncio.sleep(1.0)
-        await until_ready(station)
-        await asyncio.sleep(4.0 - now())  # cf1's body drops out from 3.5 s
-        marks["blind"] = now()
-        await station.commands.put(cmd.Takeoff())
-        await until(station, in_state("HOVER", vehicles=["cf2"]), "cf2 hovering")
-        await station.commands.put(cmd.Quit())
-        await station.commands.put(cmd.Quit())
-
-    flight = fly(
-        two_config("[{kind: mocap_dropout, body: cf1, at_s: 3.5, duration_s: 5}]"),
-        tmp_path,
-        script,
-    )
-    assert flight.error is None
-    refusals = [
-        (float(e["t_s"]), e["vehicle"], e["text"])
-        for e in flight.events
-        if "not ready to fly" in e["text"]
-    ]
-    early = [r for r in refusals if r[0] < flight.marks["early"] + 0.5]
-    assert {vehicle for _t, vehicle, _text in early} == {"cf1", "cf2"}
-    for _t, _vehicle, text in early:
-        assert text.startswith("warning: not ready to fly: ")
-        assert text.removeprefix("warning: not ready to fly: ")  # names what it waits for
-    blind = [r for r in refusals if r[0] >= flight.marks["blind"]]
-    assert blind == [
-        (blind[0][0], "cf1", "warning: not ready to fly: mocap body 'cf1' is not fresh")
-    ]
-    assert flight.states("cf1") == ["GROUNDED"]
-    assert flight.states("cf2")[:3] == ["GROUNDED", "TAKEOFF", "HOVER"]
+    from swarmctl.station import StationHandle
 
 
 class InjectedError(SwarmctlError):
@@ -71,7 +38,7 @@ class InjectedError(SwarmctlError):
 
 def test_a_failing_station_task_still_stops_every_vehicle(tmp_path: Path) -> None:
     async def fail_while_hovering(
-        station: Station, _world: SimWorld, marks: dict[str, float]
+        station: StationHandle, _world: SimWorld, marks: dict[str, float]
     ) -> None:
         await until_ready(station)
         await station.commands.put(cmd.Takeoff())
@@ -95,19 +62,16 @@ def test_a_failing_station_task_still_stops_every_vehicle(tmp_path: Path) -> Non
 def test_a_failing_station_task_is_one_line_from_the_cli(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    original = Station.__init__
-
-    async def fail_soon(station: Station) -> None:
+    async def fail_soon(_station: StationHandle) -> None:
         await asyncio.sleep(1.0)
         raise InjectedError("injected fault\nwith a second line")
 
-    def with_failure(self: Station, *args: object, **kwargs: object) -> None:
-        kwargs["extras"] = [*kwargs.get("extras", ()), fail_soon]  # type: ignore[misc]
-        original(self, *args, **kwargs)  # type: ignore[arg-type]
-
-    monkeypatch.setattr(Station, "__init__", with_failure)
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
-    code = main(["fly", str(ONE), "--sim", "--lockstep", "--log-dir", str(tmp_path)])
+    args = build_parser().parse_args(
+        ["fly", str(ONE), "--sim", "--lockstep", "--log-dir", str(tmp_path)]
+    )
+    args.run = functools.partial(run_fly, extras=[fail_soon])
+    code = run_command(args)
     assert code == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1] == "swarmctl: error: injected fault"

@@ -22,7 +22,7 @@ from swarmctl.recording.csv_sink import CsvSink
 from swarmctl.runtime import run_lockstep
 from swarmctl.sim.supervisor import LOCKED, STATE_NAMES
 from swarmctl.sim.world import SimWorld, open_sim_world
-from swarmctl.station import Backends, Station, StationResult
+from swarmctl.station import Backends, Station, StationHandle, StationResult
 from swarmctl.vehicle.toc_cache import TocCache
 from tests.station.flying import (
     TWO_DONGLES_TWO_VEHICLES,
@@ -44,7 +44,7 @@ if TYPE_CHECKING:
 def fly_in_one_world(
     config: StationConfig,
     directory: Path,
-    scripts: list[Callable[[Station], Coroutine[Any, Any, None]]],
+    scripts: list[Callable[[StationHandle], Coroutine[Any, Any, None]]],
 ) -> tuple[list[StationResult], list[list[str]], list[list[str]]]:
     """Fly one station per script, one after the other, in the same simulated world.
 
@@ -88,7 +88,7 @@ def fly_in_one_world(
     return results, notes, supervisor
 
 
-async def take_off_land_quit(station: Station) -> None:
+async def take_off_land_quit(station: StationHandle) -> None:
     """Take off all, hover a second, land all, then quit once all are on the floor."""
     await until_ready(station)
     await station.commands.put(cmd.Takeoff())
@@ -99,7 +99,7 @@ async def take_off_land_quit(station: Station) -> None:
     await station.commands.put(cmd.Quit())
 
 
-async def take_off_then_quit_twice(station: Station) -> None:
+async def take_off_then_quit_twice(station: StationHandle) -> None:
     """Take off all, then quit twice while hovering: the motors stop in the air."""
     await until_ready(station)
     await station.commands.put(cmd.Takeoff())
@@ -130,7 +130,7 @@ def test_a_landed_quit_sends_no_estop_and_every_vehicle_takes_off_again(tmp_path
 def test_stopping_in_the_air_latches_the_simulated_firmware_until_power_cycled(
     tmp_path: Path,
 ) -> None:
-    async def try_to_take_off(station: Station) -> None:
+    async def try_to_take_off(station: StationHandle) -> None:
         await until(
             station,
             lambda s: all(v.link == "ready" and "locked" in v.progress for v in s.vehicles),
@@ -167,7 +167,7 @@ def test_a_quit_is_bounded_by_quit_timeout_s_then_the_motors_stop(tmp_path: Path
     assert config.flight.quit_timeout_s == 2.0
     marks: dict[str, float] = {}
 
-    async def climb_then_quit(station: Station) -> None:
+    async def climb_then_quit(station: StationHandle) -> None:
         await until_ready(station)
         await station.commands.put(cmd.Takeoff())
         await until(station, in_state("HOVER"), "all hovering")
@@ -191,7 +191,7 @@ def test_a_quit_is_bounded_by_quit_timeout_s_then_the_motors_stop(tmp_path: Path
 def test_a_take_off_during_a_quits_landing_is_refused_and_the_landing_completes(
     tmp_path: Path,
 ) -> None:
-    async def quit_then_take_off(station: Station) -> None:
+    async def quit_then_take_off(station: StationHandle) -> None:
         await until_ready(station)
         await station.commands.put(cmd.Takeoff())
         await until(station, in_state("HOVER"), "all hovering")

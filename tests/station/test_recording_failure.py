@@ -16,7 +16,7 @@ from swarmctl.recording import CsvSink
 from swarmctl.recording.line_file import LineFile
 from swarmctl.runtime import run_lockstep
 from swarmctl.sim.world import open_sim_world
-from swarmctl.station import Backends, Station, StationResult
+from swarmctl.station import Backends, Station, StationHandle, StationResult
 from swarmctl.vehicle.toc_cache import TocCache
 from tests.recording.test_write_failures import SmallDisk
 from tests.station.flying import in_state, one_config, until, until_ready
@@ -40,7 +40,7 @@ def test_a_full_disk_mid_flight_alerts_and_the_flight_goes_on(tmp_path: Path) ->
     sink = CsvSink(LineFile(ticks), LineFile(events))
     seen: dict[str, str] = {}
 
-    async def script(station: Station) -> None:
+    async def script(station: StationHandle) -> None:
         await until_ready(station)
         await station.commands.put(cmd.Takeoff())
         await until(station, in_state("HOVER"), "hovering", timeout_s=20)

@@ -16,7 +16,7 @@ if TYPE_CHECKING:
     from pathlib import Path
 
     from swarmctl.sim.world import SimWorld
-    from swarmctl.station import Station
+    from swarmctl.station import StationHandle
 
 SIX_ON_ONE_PA = """
 radios: [{index: 0, arc: 3}]
@@ -41,7 +41,7 @@ def test_a_saturated_dongle_is_one_alert_then_a_count_and_the_csv_keeps_all(
     config = loads(_config(), "six.yaml")
     seen: list[str] = []
 
-    async def watch(station: Station, _world: SimWorld, _marks: dict[str, float]) -> None:
+    async def watch(station: StationHandle, _world: SimWorld, _marks: dict[str, float]) -> None:
         deadline = asyncio.get_running_loop().time() + 40.0  # virtual seconds
         while asyncio.get_running_loop().time() < deadline:
             snap = station.snapshot()
@@ -50,10 +50,10 @@ def test_a_saturated_dongle_is_one_alert_then_a_count_and_the_csv_keeps_all(
                     seen.append(alert.text)
             if len(seen) >= 2:
                 await asyncio.sleep(3.5)  # three more checks, held back, before the end
-                station.done.set()
+                station.finish()
                 return
             await asyncio.sleep(0.1)
-        station.done.set()
+        station.finish()
 
     flight = fly(config, tmp_path, watch)
     assert flight.error is None, flight.error

@@ -33,13 +33,13 @@ from swarmctl.cli.numbers import positive_seconds
 
 if TYPE_CHECKING:
     import argparse
-    from collections.abc import Callable, Coroutine
+    from collections.abc import Callable, Coroutine, Sequence
 
     from swarmctl.config.schema import StationConfig
     from swarmctl.recording.csv_sink import CsvSink
     from swarmctl.scripts import Script
     from swarmctl.sim.vrpn_reports import PoseSource
-    from swarmctl.station import Station, StationResult, UiRunner
+    from swarmctl.station import StationHandle, StationResult, UiRunner
 
 __all__ = ["register", "run_fly", "toc_cache_directory"]
 
@@ -88,6 +88,7 @@ async def _fly(
     config: StationConfig,
     script: Script | None,
     exits: SignalExits,
+    tasks: Sequence[Callable[[StationHandle], Coroutine[Any, Any, None]]],
     config_path: str | None = None,
 ) -> tuple[StationResult, Path | None, float]:
     """Fly; return how it ended, the tick log's path and the script's time origin."""
@@ -102,7 +103,7 @@ async def _fly(
     if task is not None:
         exits.install(loop, task)
     origin = loop.time()
-    extras: list[Callable[[Station], Coroutine[Any, Any, None]]] = []
+    extras = list(tasks)
     if script is not None:
         from swarmctl.scripts import bind_script
 
@@ -267,8 +268,15 @@ def _prepare_kernels(args: argparse.Namespace) -> None:
     prepare_flight_kernels(sim=args.sim, cache=numba_cache_directory(os.environ), say=say)
 
 
-def run_fly(args: argparse.Namespace) -> int:
+def run_fly(
+    args: argparse.Namespace,
+    *,
+    extras: Sequence[Callable[[StationHandle], Coroutine[Any, Any, None]]] = (),
+) -> int:
     """Load the configuration and fly; the exit code tells how it ended.
+
+    ``extras`` are more tasks for the station's TaskGroup, given its ``StationHandle`` (a test
+    puts a failing one there).
 
     Raises:
         SwarmctlError: for an invalid configuration, a missing dongle, an unreachable mocap
@@ -298,10 +306,11 @@ def run_fly(args: argparse.Namespace) -> int:
     exits = SignalExits()
     try:
         if args.lockstep:
-            result, tick_path, origin = run_lockstep(_fly(args, config, script, exits))
+            result, tick_path, origin = run_lockstep(_fly(args, config, script, exits, extras))
         else:
             path = str(Path(config_path).resolve())
-            result, tick_path, origin = run_realtime(_fly(args, config, script, exits, path))
+            flight = _fly(args, config, script, exits, extras, path)
+            result, tick_path, origin = run_realtime(flight)
     except asyncio.CancelledError:
         # A signal before the station flew (nothing was airborne), or a cancellation held off
         # until the safety stop had finished (its lines are in the events file and above).

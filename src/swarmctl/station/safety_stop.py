@@ -22,7 +22,6 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from swarmctl.radio.stopping import pipe_of
-from swarmctl.recording.records import EventKind
 from swarmctl.station.stop_plan import (
     SafetyStopReport,
     VehicleAtStop,
@@ -32,11 +31,12 @@ from swarmctl.station.stop_plan import (
 )
 
 if TYPE_CHECKING:
-    from collections.abc import Collection, Mapping, Sequence
+    from collections.abc import Callable, Mapping, Sequence
 
+    from swarmctl.flight.states import FlightState
+    from swarmctl.radio.link import VehicleLink
     from swarmctl.radio.scheduler import RadioScheduler
     from swarmctl.radio.stopping import Pipe, StopReport
-    from swarmctl.station.control_loop import ControlLoop
     from swarmctl.station.stop_plan import EstopPlan
 
 __all__ = [
@@ -45,6 +45,7 @@ __all__ = [
     "TIMEOUT_S",
     "run_safety_stop",
     "stop_and_record",
+    "vehicles_at_stop",
 ]
 
 _log = logging.getLogger("swarmctl.station")
@@ -162,22 +163,29 @@ async def run_safety_stop(
     return progress.report(loop.time() - started, complete, interruptions)
 
 
-async def stop_and_record(
-    control: ControlLoop, radios: Mapping[int, RadioScheduler], flew: Collection[int]
-) -> SafetyStopReport:
-    """The station's safety stop: what each vehicle needs from its flight state, the stop, and
-    every fact it confirms on the flight's timeline (and in the log: a warning unless all
-    was confirmed). ``flew`` holds the indices of the vehicles that left the ground."""
-    loop = asyncio.get_running_loop()
-    vehicles = [
-        VehicleAtStop(v.name, control.pilot.machines[i].state, i in flew, pipe_of(v.link.target))
-        for i, v in enumerate(control.vehicles)
+def vehicles_at_stop(
+    links: Sequence[VehicleLink], at_stop: Sequence[tuple[FlightState, bool]]
+) -> list[VehicleAtStop]:
+    """Each vehicle as the stop plan needs it: the core's ``at_stop()`` (its flight state, and
+    whether it left the ground) beside the channel its link listens on."""
+    return [
+        VehicleAtStop(link.name, state, flew, pipe_of(link.target))
+        for link, (state, flew) in zip(links, at_stop, strict=True)
     ]
+
+
+async def stop_and_record(
+    vehicles: Sequence[VehicleAtStop],
+    radios: Mapping[int, RadioScheduler],
+    note: Callable[[str], None],
+) -> SafetyStopReport:
+    """The station's safety stop: the stop, and every fact it confirms as a ``note`` on the
+    flight's timeline (and in the log: a warning unless all was confirmed)."""
     names = ", ".join(v.name for v in vehicles)
-    control.event(loop.time(), EventKind.NOTE, f"safety stop: stop setpoints to {names}")
+    note(f"safety stop: stop setpoints to {names}")
     report = await run_safety_stop(radios, vehicles)
     level = logging.INFO if report.confirmed else logging.WARNING
     for line in stop_lines(report):
-        control.event(loop.time(), EventKind.NOTE, f"safety stop: {line}")
+        note(f"safety stop: {line}")
         _log.log(level, "safety stop: %s", line)
     return report

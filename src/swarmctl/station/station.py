@@ -1,94 +1,72 @@
-"""``Station``: the root TaskGroup of a flight, and the safety stop that always ends it.
+"""``Station``: the IO shell around the swarm core, and the safety stop that always ends a flight.
 
 ``Station(config, backends, ...).run()`` opens the mocap client and one radio scheduler per
 dongle (through the injected ``Backends`` — real hardware or the simulated lab, the station
-cannot tell), then runs every long-lived task as a child of one ``asyncio.TaskGroup``: a
-session per vehicle, the 100 Hz control tick, the operator's commands, the snapshot publisher,
-the recorder and the UI. Whatever ends the flight — ``q``, ``--duration``, a signal, a dongle
+cannot tell) and runs every long-lived task in one ``asyncio.TaskGroup``: a session per vehicle,
+the mocap frames, the fallback timer, the command and script queues, the status poll, the UI.
+Each task only turns what it hears into an event for ``SwarmCore.handle`` (core/), and
+``_feed`` sends every output where it goes: setpoints to the links, records to the recorder,
+snapshots to the UI. Whatever ends the flight — ``q``, ``--duration``, a signal, a dongle
 unplugged, a bug — the ``finally`` runs the safety stop before the radios close: stop setpoints
 to every vehicle, and the e-stop broadcast only where a vehicle is not confirmed landed with its
-motors stopped (``station.stop_plan``), shielded from cancellation and bounded in time
-(``station.safety_stop``); the records of that stop reach the CSV.
+motors stopped (``station.stop_plan``, from the core's ``at_stop()``), shielded from
+cancellation and bounded in time (``station.safety_stop``); the records of that stop reach the
+CSV through the core, as notes.
 
-A graceful quit (``q``, the end of ``--duration``, a first signal through ``request_quit``)
-lands every airborne vehicle and exits once all are down, or after ``flight.quit_timeout_s``
-with the motors of the rest stopped; a second quit stops the motors at once.
-
-The control tick follows the mocap: each new frame triggers a tick, and a timer fallback at 1.5
-periods keeps the loop going (and the failsafes watching) when the mocap falls silent.
+A graceful quit (``q``, the end of ``--duration`` or of a script, a first signal through
+``request_quit``) lands every airborne vehicle and exits once all are down (the core's rule), or
+after ``flight.quit_timeout_s`` (this shell's timer) with the motors of the rest stopped; a
+second quit stops the motors at once.
 """
 
 from __future__ import annotations
 
 import asyncio
-import logging
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, TypeAlias
+import time
+from typing import TYPE_CHECKING, Any
 
 from swarmctl.commands import Quit
-from swarmctl.errors import IllegalTransition, SwarmctlError
-from swarmctl.flight import states as ev
+from swarmctl.core import (
+    Finish,
+    Note,
+    OperatorCommand,
+    PoseFrame,
+    PublishSnapshot,
+    RaiseAlert,
+    SendSetpoints,
+    SnapshotDue,
+    SwarmCore,
+    Tick,
+    WriteRecord,
+)
+from swarmctl.errors import SwarmctlError
+from swarmctl.flight.states import FlightState
 from swarmctl.model import LoopTiming, SwarmSnapshot
+from swarmctl.radio.link import LinkState
 from swarmctl.recording.csv_sink import run_sink
-from swarmctl.recording.records import EventKind
-from swarmctl.station.control_loop import ControlLoop
-from swarmctl.station.operator import Operator, QuitMode
-from swarmctl.station.safety_stop import stop_and_record
+from swarmctl.recording.records import EventRecord
+from swarmctl.station.backends import Backends, StationResult, UiRunner
+from swarmctl.station.handle import StationHandle
+from swarmctl.station.inputs import new_telemetry, poll, problems, watch_recording
+from swarmctl.station.safety_stop import stop_and_record, vehicles_at_stop
 from swarmctl.station.vehicles import VehicleRuntime
 
 if TYPE_CHECKING:
-    from collections.abc import Callable, Coroutine, Mapping, Sequence
-    from contextlib import AbstractAsyncContextManager
+    from collections.abc import Callable, Coroutine, Sequence
 
     from swarmctl.commands import Command
     from swarmctl.config.schema import StationConfig
+    from swarmctl.core import Event, ScriptStep
     from swarmctl.mocap.client import VrpnClient
-    from swarmctl.model import Alert
-    from swarmctl.radio.scheduler import RadioScheduler, StopReport
+    from swarmctl.radio.scheduler import StopReport
     from swarmctl.recording.csv_sink import CsvSink
     from swarmctl.recording.records import Record
     from swarmctl.station.stop_plan import SafetyStopReport
     from swarmctl.vehicle.toc_cache import TocCache
 
-__all__ = ["MIN_TICK_SPACING", "Backends", "Station", "StationResult", "UiRunner", "next_tick"]
+__all__ = ["Backends", "Station", "StationResult", "UiRunner"]
 
-_log = logging.getLogger("swarmctl.station")
-
-SNAPSHOT_PERIOD_S = 0.1
-#: A mocap frame triggers a tick only this many control periods after the previous one. Half a
-#: period still keeps a 240 Hz mocap from ticking at 240 Hz, and lets the frame that follows a
-#: late one (network or mocap-PC jitter: 3 ms late, the next one on time) tick at once; at 0.8
-#: that frame was skipped and its pose used 8 ms old by the fallback tick.
-MIN_TICK_SPACING = 0.5
-_SETTLED = frozenset({ev.FlightState.GROUNDED, ev.FlightState.EMERGENCY})
-
-#: ``ui(snapshots, commands, done)``: the terminal UI, the headless logger, or a test's driver.
-UiRunner: TypeAlias = (
-    "Callable[[Callable[[], SwarmSnapshot | None], asyncio.Queue[Command], asyncio.Event], "
-    "Coroutine[Any, Any, None]]"
-)
-
-
-@dataclass(frozen=True, slots=True)
-class Backends:
-    """How the station reaches the outside world (real or simulated)."""
-
-    open_mocap: Callable[[], AbstractAsyncContextManager[VrpnClient]]
-    open_radios: Callable[[], AbstractAsyncContextManager[Mapping[int, RadioScheduler]]]
-
-
-@dataclass(frozen=True, slots=True)
-class StationResult:
-    """How a flight ended."""
-
-    duration_s: float
-    final_states: Mapping[str, str]
-    stop_reports: tuple[StopReport, ...]
-    """Each dongle's report of the stop setpoints."""
-    alerts: tuple[Alert, ...]
-    timing: LoopTiming
-    safety_stop: SafetyStopReport | None = None
-    """What the safety stop confirmed (None when the radios never opened)."""
+_SETTLED = frozenset({FlightState.GROUNDED, FlightState.EMERGENCY})
 
 
 class _Finished(Exception):  # noqa: N818 - a control-flow signal, not an error
@@ -107,29 +85,35 @@ class Station:
         sink: CsvSink | None = None,
         duration_s: float | None = None,
         ui: UiRunner | None = None,
-        extras: Sequence[Callable[[Station], Coroutine[Any, Any, None]]] = (),
+        extras: Sequence[Callable[[StationHandle], Coroutine[Any, Any, None]]] = (),
     ) -> None:
-        self.config = config
-        self.backends = backends
-        self.toc_cache = toc_cache
-        self.sink = sink
-        self.duration_s = duration_s
-        self.ui = ui
-        self.extras = tuple(extras)
+        self.config, self.backends, self.toc_cache, self.sink = config, backends, toc_cache, sink
+        self.duration_s, self.ui, self.extras = duration_s, ui, tuple(extras)
         self.commands: asyncio.Queue[Command] = asyncio.Queue(maxsize=256)
+        self.steps: asyncio.Queue[ScriptStep] = asyncio.Queue(maxsize=256)
         self.done = asyncio.Event()
-        self.operator = Operator([v.name for v in config.vehicles])
-        self.control: ControlLoop | None = None
+        self.core: SwarmCore | None = None
+        self._ready = asyncio.Event()
+        self._wake = asyncio.Event()
+        self._fallback: asyncio.TimerHandle | None = None
+        self._vehicles: list[VehicleRuntime] = []
+        self._records: asyncio.Queue[Record | None] = asyncio.Queue()
         self._snapshot: SwarmSnapshot | None = None
-        self._flew: set[int] = set()
         self._quit_deadline: asyncio.TimerHandle | None = None
         self._stop_report: SafetyStopReport | None = None
+        self.handle = StationHandle(
+            self.commands,
+            self.steps,
+            self._ready,
+            self.done,
+            self._note,
+            self.snapshot,
+            self._link_stats,
+        )
 
     def snapshot(self) -> SwarmSnapshot | None:
         """The newest snapshot (None until the first one): what the UI renders."""
         return self._snapshot
-
-    # -- the flight -------------------------------------------------------------------------
 
     async def run(self) -> StationResult:
         """Fly until quit; always end with the safety stop.
@@ -140,148 +124,179 @@ class Station:
         """
         loop = asyncio.get_running_loop()
         started = loop.time()
-        records: asyncio.Queue[Record | None] = asyncio.Queue()
         reports: list[StopReport] = []
         try:
             async with asyncio.TaskGroup() as outer:
-                outer.create_task(self._consume(records))
+                outer.create_task(self._consume())
                 try:
-                    await self._fly(records, reports)
+                    await self._fly(reports)
                 finally:
-                    records.put_nowait(None)
+                    self._records.put_nowait(None)
         except* SwarmctlError as group:
             raise _first(group) from None
-        control = self.control
+        core = self.core
         return StationResult(
             duration_s=loop.time() - started,
-            final_states={}
-            if control is None or control.last_tick is None
-            else {
-                v.name: control.pilot.machines[i].state.name for i, v in enumerate(control.vehicles)
-            },
+            final_states={} if core is None else core.flight_states(),
             stop_reports=tuple(reports),
-            alerts=() if control is None else tuple(control.alerts),
-            timing=control.timer.snapshot() if control is not None else LoopTiming(),
+            alerts=() if core is None else tuple(core.alerts),
+            timing=LoopTiming() if core is None else core.timing(),
             safety_stop=self._stop_report,
         )
 
-    async def _consume(self, records: asyncio.Queue[Record | None]) -> None:
+    async def _consume(self) -> None:
         if self.sink is not None:
-            await run_sink(self.sink, records, asyncio.get_running_loop().time)
+            await run_sink(self.sink, self._records, asyncio.get_running_loop().time)
             return
-        while await records.get() is not None:
+        while await self._records.get() is not None:
             pass
 
-    async def _fly(self, records: asyncio.Queue[Record | None], reports: list[StopReport]) -> None:
+    async def _fly(self, reports: list[StopReport]) -> None:
+        loop = asyncio.get_running_loop()
         async with self.backends.open_mocap() as mocap, self.backends.open_radios() as radios:
             links = {link.name: link for sched in radios.values() for link in sched.links}
             vehicles = [
                 VehicleRuntime(i, v, links[v.name]) for i, v in enumerate(self.config.vehicles)
             ]
-            control = ControlLoop(self.config, vehicles, mocap, records)
-            self.control = control
-            control.event(asyncio.get_running_loop().time(), EventKind.NOTE, "station started")
+            self._vehicles = vehicles
+            self.core = core = SwarmCore(self.config, loop.time(), time.perf_counter)
+            self._feed(Note("station started"))
             try:
                 async with asyncio.TaskGroup() as group:
-                    frames = asyncio.Event()
                     for vehicle in vehicles:
                         group.create_task(vehicle.run(self.toc_cache))
-                        group.create_task(self._problems(control, vehicle))
-                    group.create_task(_watch_frames(mocap, frames))
-                    group.create_task(self._control_task(control, frames))
-                    group.create_task(self._command_task(control))
-                    group.create_task(self._snapshot_task(control))
+                        group.create_task(problems(vehicle, self._feed))
+                    group.create_task(self._frames(mocap))
+                    group.create_task(self._timer())
+                    group.create_task(self._pump(self.commands, OperatorCommand))
+                    group.create_task(self._pump(self.steps, lambda step: step))
+                    group.create_task(poll(self.config, vehicles, mocap, core, self._feed))
                     if self.duration_s is not None:
                         group.create_task(self._end_after(self.duration_s))
                     if self.ui is not None:
                         group.create_task(self.ui(self.snapshot, self.commands, self.done))
                     for extra in self.extras:
-                        group.create_task(extra(self))
+                        group.create_task(extra(self.handle))
                     group.create_task(self._finish_when_done())
-                    group.create_task(self._alert_when_recording_fails(control))
+                    group.create_task(watch_recording(self.sink, self._feed))
             except* _Finished:
                 pass
             finally:
-                if self._quit_deadline is not None:
-                    self._quit_deadline.cancel()
-                report = await stop_and_record(control, radios, self._flew)
+                for timer in (self._fallback, self._quit_deadline):
+                    if timer is not None:
+                        timer.cancel()
+                at_stop = vehicles_at_stop([v.link for v in vehicles], core.at_stop())
+                report = await stop_and_record(at_stop, radios, lambda text: self._feed(Note(text)))
                 self._stop_report = report
                 reports.extend(report.dongles)
-                control.flush_alerts(asyncio.get_running_loop().time())
-                self._publish(control)
+                self._feed(SnapshotDue(mocap.snapshot(loop.time()), final=True))
                 self.done.set()
                 if report.interruptions:
                     raise asyncio.CancelledError  # held off until the stop had finished
+
+    # -- events in, outputs out -------------------------------------------------------------
+
+    def _feed(self, event: Event) -> None:
+        """Hand one event to the core and send each output where it goes."""
+        core = self.core
+        assert core is not None
+        loop = asyncio.get_running_loop()
+        for output in core.handle(event, loop.time()):
+            if isinstance(output, SendSetpoints):
+                lost = LinkState.LOST
+                for vehicle, packet in zip(self._vehicles, output.packets, strict=True):
+                    link = vehicle.link
+                    if link.state is not lost:
+                        link.set_setpoint(packet)
+            elif isinstance(output, WriteRecord):
+                self._records.put_nowait(output.record)
+            elif isinstance(output, RaiseAlert):
+                self._records.put_nowait(EventRecord.from_alert(output.alert))
+            elif isinstance(output, PublishSnapshot):
+                self._snapshot = output.snapshot
+            elif isinstance(output, Finish):
+                self.done.set()
+        deadline = core.next_deadline()
+        if deadline is not None and (self._fallback is None or self._fallback.when() != deadline):
+            if self._fallback is not None:
+                self._fallback.cancel()
+            self._fallback = loop.call_at(deadline, self._wake.set)
+        if core.ready is not self._ready.is_set():
+            (self._ready.set if core.ready else self._ready.clear)()
+        if self._quit_deadline is None and core.quitting:
+            self._arm_quit_deadline(core)
 
     # -- quitting ---------------------------------------------------------------------------
 
     def request_quit(self, *, immediate: bool, reason: str) -> bool:
         """Quit from outside the station's tasks (a signal handler); False before it flies.
 
-        Not ``immediate``: land every airborne vehicle, then exit (bounded by
-        ``flight.quit_timeout_s``). ``immediate``: stop the motors now. Once the station has
-        begun to stop, a request only adds a note. Before the control loop exists (connecting)
-        nothing has flown and the caller may simply cancel.
+        Not ``immediate``: a quit as ``q`` gives it (land every airborne vehicle, then exit,
+        bounded by ``flight.quit_timeout_s``; a quit already under way turns into a stop now).
+        ``immediate``: stop the motors now. Once the station has begun to stop, a request only
+        adds a note. Before the core exists (connecting) nothing has flown and the caller may
+        simply cancel.
         """
-        control = self.control
-        if control is None:
+        if self.core is None:
             return False
-        now = asyncio.get_running_loop().time()
         if self.done.is_set():
-            control.event(now, EventKind.NOTE, f"{reason}: already stopping")
+            self._feed(Note(f"{reason}: already stopping"))
             return True
         if not immediate:
-            try:
-                self.commands.put_nowait(Quit())
-            except asyncio.QueueFull:
-                immediate = True
-            else:
-                limit = self.config.flight.quit_timeout_s
-                control.event(now, EventKind.NOTE, f"{reason}: landing (at most {limit:g} s)")
-                return True
-        control.event(now, EventKind.NOTE, f"{reason}: stopping the motors now")
-        self.operator.quit = QuitMode.NOW
+            limit = self.config.flight.quit_timeout_s
+            self._feed(Note(f"{reason}: landing (at most {limit:g} s)"))
+            self._feed(OperatorCommand(Quit()))
+            return True
+        self._feed(Note(f"{reason}: stopping the motors now"))
+        self._feed(OperatorCommand(Quit(immediate=True)))
         self.done.set()
         return True
 
-    def _arm_quit_deadline(self, control: ControlLoop) -> None:
+    def _arm_quit_deadline(self, core: SwarmCore) -> None:
         """The landing of a graceful quit ends after ``flight.quit_timeout_s`` at the latest."""
-        if self._quit_deadline is not None:
-            return
+        loop = asyncio.get_running_loop()
         limit = self.config.flight.quit_timeout_s
 
         def expired() -> None:
-            now = asyncio.get_running_loop().time()
+            if self.done.is_set():
+                return
             airborne = [
-                f"{v.name} {control.pilot.machines[i].state.name}"
-                for i, v in enumerate(control.vehicles)
-                if control.pilot.machines[i].state not in _SETTLED
+                f"{vehicle.name} {state.name}"
+                for vehicle, (state, _flew) in zip(self._vehicles, core.at_stop(), strict=True)
+                if state not in _SETTLED
             ]
-            control.event(
-                now,
-                EventKind.NOTE,
-                f"quit: not landed after {limit:g} s ({', '.join(airborne) or 'none'}): "
-                "stopping the motors now",
+            self._feed(
+                Note(
+                    f"quit: not landed after {limit:g} s ({', '.join(airborne) or 'none'}): "
+                    "stopping the motors now"
+                )
             )
-            self.operator.quit = QuitMode.NOW
             self.done.set()
 
-        self._quit_deadline = asyncio.get_running_loop().call_later(limit, expired)
+        self._quit_deadline = loop.call_later(limit, expired)
 
-    async def _alert_when_recording_fails(self, control: ControlLoop) -> None:
-        """One alert when the flight log stops being written; the flight itself goes on."""
-        if self.sink is None:
-            return
-        failed = asyncio.Event()
-        self.sink.on_error = lambda _error: failed.set()
-        if self.sink.statistics().error is None:
-            await failed.wait()
-        error = self.sink.statistics().error
-        control.alert(
-            asyncio.get_running_loop().time(),
-            "error",
-            f"{error}: recording stopped, flying on; the events go to stderr at exit",
-        )
+    def _note(self, text: str) -> None:
+        if self.core is not None:
+            self._feed(Note(f"script: {text}"))
+
+    def _link_stats(self) -> dict[str, Any]:
+        return {v.name: v.link.statistics() for v in self._vehicles}
+
+    async def _frames(self, mocap: VrpnClient) -> None:
+        async for frame in mocap.frames():
+            new_telemetry(self._vehicles, self._feed)
+            self._feed(PoseFrame(frame.poses))
+
+    async def _timer(self) -> None:
+        while True:
+            await self._wake.wait()
+            self._wake.clear()
+            new_telemetry(self._vehicles, self._feed)
+            self._feed(Tick())
+
+    async def _pump(self, queue: asyncio.Queue[Any], event: Callable[[Any], Event]) -> None:
+        while True:
+            self._feed(event(await queue.get()))
 
     async def _finish_when_done(self) -> None:
         await self.done.wait()
@@ -289,147 +304,7 @@ class Station:
 
     async def _end_after(self, duration_s: float) -> None:
         await asyncio.sleep(duration_s)
-        await self.commands.put(Quit())
-
-    async def _problems(self, control: ControlLoop, vehicle: VehicleRuntime) -> None:
-        loop = asyncio.get_running_loop()
-        while True:
-            problem = await vehicle.problems.get()
-            control.alert(loop.time(), "warning", problem, vehicle.name)
-
-    # -- the 100 Hz tick --------------------------------------------------------------------
-
-    async def _control_task(self, control: ControlLoop, frames: asyncio.Event) -> None:
-        loop = asyncio.get_running_loop()
-        period = 1.0 / self.config.mocap.rate_hz
-        last = loop.time()
-        while True:
-            now = await next_tick(frames, last, period)
-            result = control.tick(now, deadline=last + period)
-            last = now
-            for event in control.take_gesture_events():
-                self._swarm_event(control, event, now)
-            for index, state in enumerate(result.states):
-                if state is not ev.FlightState.GROUNDED:
-                    self._flew.add(index)
-            quit_mode = self.operator.quit
-            settled = all(state in _SETTLED for state in result.states)
-            if quit_mode is QuitMode.NOW or (quit_mode is QuitMode.LANDING and settled):
-                self.done.set()
-
-    # -- operator commands ------------------------------------------------------------------
-
-    async def _command_task(self, control: ControlLoop) -> None:
-        loop = asyncio.get_running_loop()
-        while True:
-            command = await self.commands.get()
-            now = loop.time()
-            control.event(now, EventKind.COMMAND, type(command).__name__)
-            decision = self.operator.apply(command, control.leader())
-            for note in decision.notes:
-                control.alert(now, "info", note)
-            if decision.broadcast is not None:
-                self._swarm_event(control, decision.broadcast, now)
-            for index, event in decision.events:
-                self._give(control, index, event, now, quiet=False)
-            if self.operator.quit is QuitMode.LANDING:
-                self._arm_quit_deadline(control)
-            if self.operator.quit is QuitMode.NOW:
-                self.done.set()
-
-    def _swarm_event(self, control: ControlLoop, event: ev.FlightEvent, now: float) -> None:
-        """An event for every vehicle that can take it (a swarm-wide key or a gesture).
-
-        Take-off goes vehicle by vehicle through the readiness rule; follow on/off also sets
-        the operator's follow state, so ``f`` afterwards toggles from what is really flying.
-        """
-        quitting = self.operator.quit is not QuitMode.RUNNING
-        if quitting and isinstance(event, ev.Takeoff | ev.FollowOn | ev.GoTo):
-            return  # a take-off gesture during a quit's landing must not fly anyone up again
-        if isinstance(event, ev.FollowOn | ev.FollowOff):
-            self.operator.follow = isinstance(event, ev.FollowOn)
-        if isinstance(event, ev.Takeoff):
-            for index in range(len(control.vehicles)):
-                self._give(control, index, event, now, quiet=True)
-            return
-        for index, actions in control.pilot.broadcast(event, now).items():
-            control.carry_out(now, index, actions)
-
-    def _give(
-        self, control: ControlLoop, index: int, event: ev.FlightEvent, now: float, quiet: bool
-    ) -> None:
-        vehicle = control.vehicles[index]
-        if isinstance(event, ev.Takeoff):
-            reason = vehicle.not_ready_reason(control.mocap_fresh(index, now))
-            if reason is not None:
-                control.alert(now, "warning", f"not ready to fly: {reason}", vehicle.name)
-                return
-        machine = control.pilot.machines[index]
-        # A swarm-wide key skips the vehicles it does not concern (take off: those already in
-        # the air) without an alert each; a grounded vehicle that refuses says why.
-        concerned = machine.state is ev.FlightState.GROUNDED or not isinstance(event, ev.Takeoff)
-        if quiet and not concerned:
-            return
-        try:
-            control.carry_out(now, index, control.pilot.handle(index, event, now))
-        except IllegalTransition as exc:
-            text = str(exc).removeprefix(f"{vehicle.name}: ")
-            control.alert(now, "warning", text, vehicle.name)
-
-    # -- snapshots --------------------------------------------------------------------------
-
-    async def _snapshot_task(self, control: ControlLoop) -> None:
-        links = [v.link_state for v in control.vehicles]
-        while True:
-            control.refresh_link_statistics()
-            now = asyncio.get_running_loop().time()
-            for i, vehicle in enumerate(control.vehicles):
-                if vehicle.link_state != links[i]:
-                    links[i] = vehicle.link_state
-                    control.event(now, EventKind.LINK, links[i], vehicle.name)
-            self._publish(control)
-            await asyncio.sleep(SNAPSHOT_PERIOD_S)
-
-    def _publish(self, control: ControlLoop) -> None:
-        now = asyncio.get_running_loop().time()
-        self._snapshot = SwarmSnapshot(
-            t_s=now,
-            vehicles=control.vehicle_snapshots(now),
-            alerts=tuple(control.alerts)[-8:],
-            timing=control.timer.snapshot(),
-            selected=self.operator.selected_name,
-            follow=self.operator.follow,
-            quitting=self.operator.quit is not QuitMode.RUNNING or self.done.is_set(),
-        )
-
-
-async def next_tick(frames: asyncio.Event, last: float, period: float) -> float:
-    """Wait until the control tick after the one at ``last`` is due; return the loop time.
-
-    Tick as soon as a frame arrives, so the pose used is as fresh as it gets. A frame that comes
-    much sooner than the control period (a 240 Hz mocap, or the first frame after start-up) is
-    skipped rather than waited out: waiting would lock the tick into a phase several
-    milliseconds behind every later frame. Without frames the fallback timer wakes the same
-    wait 1.5 periods after the last tick, so a silent mocap cannot stall the loop (a timer
-    handle per tick costs less than an ``asyncio.timeout`` context every 10 ms).
-    """
-    loop = asyncio.get_running_loop()
-    fallback = loop.call_at(last + 1.5 * period, frames.set)
-    try:
-        while True:
-            await frames.wait()
-            frames.clear()
-            now = loop.time()
-            if now - last >= MIN_TICK_SPACING * period:
-                return now
-    finally:
-        fallback.cancel()
-
-
-async def _watch_frames(mocap: VrpnClient, frames: asyncio.Event) -> None:
-    """Signal the control task whenever a new mocap frame arrives (newest wins)."""
-    async for _frame in mocap.frames():
-        frames.set()
+        await self.commands.put(Quit())  # the landing is bounded by quit_timeout_s
 
 
 def _first(group: BaseExceptionGroup[SwarmctlError]) -> SwarmctlError:

@@ -4,20 +4,17 @@ It is an :class:`~swarmctl.sim.air.AirPeer` holding a lane of the shared
 :class:`~swarmctl.sim.swarm.SimSwarm`. Every packet first advances the shared
 :class:`~swarmctl.sim.firmware.timeline.FirmwareTimeline` to its arrival time (which fires due
 log blocks, planner ticks and delayed echoes at their own times), then goes through the nRF
-(``firmware_nrf``: safelink, side channel) and, if it reaches the STM32, to the service on its
+(``firmware.nrf``: safelink, side channel) and, if it reaches the STM32, to the service on its
 port. Replies join the STM32's bounded CRTP TX queue (overflow is counted); for every radio
 packet the nRF forwards — null pings included — the STM32 hands **one** queued packet to the
 nRF ("one up, one down", crtp.md §2.4), and the nRF sends it in the ack of a later packet.
 So a reply comes back two packets after its request, as on the real link.
 
-Services (crtp.md §2-§9): link (echo after ``crtpsrv.echoDelay``, source, sink), platform
-(version 12, firmware string, device type; commands echoed), memory (no memories), console
-(a boot banner once the radio is up), params (``firmware_params``), log (``firmware_log``),
-commander (``firmware_commander``), localization, high-level commander, supervisor. The 1 s
-radio-activity rule: a log block that fires when no packet arrived for over 1 s resets the
-log system and flushes the TX queue. Param writes act where the name says so
-(``firmware_effects``): gains retune the onboard PIDs, ``stabilizer.stop`` e-stops,
-``kalman.resetEstimation`` resets the estimator.
+Services (crtp.md §2-§9): link, platform, memory (``firmware.memory``), console, params,
+log, commander, localization, high-level commander, supervisor; sensors, memories and decks
+live in ``firmware.peripherals``. The 1 s radio-activity rule: a log block that fires when no
+packet arrived for over 1 s resets the log system and flushes the TX queue. Param writes act
+where the name says so (``firmware.effects``).
 
 Pure: no clock, no IO; ``now`` is an argument and the caller serialises calls.
 """
@@ -34,16 +31,17 @@ from swarmctl.protocol import (
     NULL_HEADER,
     CrtpPacket,
     Port,
-    SupervisorFlag,
 )
 from swarmctl.sim.firmware.commander import Commander
 from swarmctl.sim.firmware.effects import apply_param_effects
 from swarmctl.sim.firmware.hl import HighLevelCommander
 from swarmctl.sim.firmware.localization import Localization
 from swarmctl.sim.firmware.log import LogService
+from swarmctl.sim.firmware.log_values import FirmwareLogSources, read_firmware_log
 from swarmctl.sim.firmware.nrf import RSSI_SAMPLE, NrfAction, NrfRadio, SideChannel
 from swarmctl.sim.firmware.param_table import FirmwareBuild, param_specs
 from swarmctl.sim.firmware.params import ParamService, ParamStore
+from swarmctl.sim.firmware.peripherals import Peripherals
 from swarmctl.sim.firmware.platform import PlatformServices, boot_banner, console_packets
 from swarmctl.sim.firmware.stats import (
     FirmwareCounters,
@@ -99,10 +97,29 @@ class SimCrazyflie:
         self._hl: HighLevelCommander | None = None
         if self._build.high_level_commander:
             self._hl = HighLevelCommander(
-                swarm, index, self._commander, self.parameter, self._set_group_mask
+                swarm,
+                index,
+                self._commander,
+                self.parameter,
+                self._set_group_mask,
+                lambda: self._devices.memory.trajectory,
             )
         self._supervisor = Supervisor(swarm, index, self._hl)
-        self._localization = Localization(swarm, index, pipe.address)
+        self._devices = Peripherals(
+            swarm, index, self._build.decks, pipe.address, self._float_param, self._timeline.now
+        )
+        kalman = self._devices.kalman
+        self._localization = Localization(swarm, index, pipe.address, kalman)
+        self._sources = FirmwareLogSources(
+            swarm,
+            index,
+            self._float_param,
+            self._localization,
+            self._supervisor,
+            kalman,
+            self._radio,
+            self._devices.read,
+        )
         self._services = PlatformServices(self._build, self._supervisor, self.parameter)
         self._tx: deque[bytes] = deque()
         self._counters = FirmwareCounters()
@@ -176,6 +193,9 @@ class SimCrazyflie:
         """
         return self._params.store.get(complete_name)
 
+    def _float_param(self, complete_name: str) -> float:
+        return float(self._params.store.get(complete_name))
+
     def statistics(self) -> FirmwareStatistics:
         """What this firmware did with its packets so far."""
         return self._counters.snapshot()
@@ -214,6 +234,7 @@ class SimCrazyflie:
         if self._hl is not None:
             self._hl.reset()
         self._localization.reset()
+        self._devices.reboot(now)
         self._tx.clear()
         self._services.reset()
         self._rx_unicast = self._rx_broadcast = 0
@@ -282,6 +303,9 @@ class SimCrazyflie:
             tick = self._hl.next_deadline()
             if tick is not None and (earliest is None or tick < earliest):
                 earliest = tick
+        deck = self._devices.next_deadline()
+        if deck is not None and (earliest is None or deck < earliest):
+            earliest = deck
         echo = self._services.next_deadline()
         if echo is not None and (earliest is None or echo < earliest):
             earliest = echo
@@ -302,6 +326,7 @@ class SimCrazyflie:
             tick = self._hl.next_deadline()
             if tick is not None and tick <= t:
                 self._hl.tick(t)
+        self._devices.on_deadline(t)
         for echo in self._services.due(t):
             self._queue(echo)
 
@@ -354,27 +379,13 @@ class SimCrazyflie:
 
     def _read(self, name: str) -> float:
         """The value of log variable ``name`` now."""
-        group, _, item = name.partition(".")
-        if group == "radio":
-            counts = {"numRxUc": self._rx_unicast, "numRxBc": self._rx_broadcast}
-            if item in counts:
-                return float(counts[item] & 0xFFFF)
-            return _RSSI if item == "rssi" else float(self.connected(self._timeline.now))
-        if group == "locSrv":
-            loc = self._localization
-            pose = dict(zip(("x", "y", "z"), loc.position, strict=True))
-            pose |= dict(zip(("qx", "qy", "qz", "qw"), loc.quaternion, strict=True))
-            return pose[item]
-        if name == "supervisor.info":
-            return float(self._supervisor.bitfield())
-        if group == "sys":
-            flags = {
-                "canfly": SupervisorFlag.CAN_FLY,
-                "isFlying": SupervisorFlag.IS_FLYING,
-                "isTumbled": SupervisorFlag.IS_TUMBLED,
-            }
-            return float(bool(self._supervisor.bitfield() & flags[item]))
-        return self._swarm.log_value(self._index, name)
+        return read_firmware_log(self._sources, name, self._timeline.now)
+
+    def _radio(self, item: str) -> float:
+        counts = {"numRxUc": self._rx_unicast, "numRxBc": self._rx_broadcast}
+        if item in counts:
+            return float(counts[item] & 0xFFFF)
+        return _RSSI if item == "rssi" else float(self.connected(self._timeline.now))
 
     def _set_group_mask(self, mask: int) -> None:
         self._params.store.set("hlCommander.groupmask", mask & 0xFF)
@@ -439,11 +450,12 @@ class SimCrazyflie:
         if port is Port.PLATFORM:
             return self._services.platform(channel, data, now)
         if port is Port.MEMORY:
-            return self._services.memory(channel, data)
+            return self._devices.memory.handle(channel, data)
         return Outcome.ignore(IgnoreReason.UNKNOWN_PORT)
 
     def _apply_params(self, changed: tuple[int, ...]) -> None:
         """Make written parameters act where their names say so (``firmware_effects``)."""
+        self._devices.written(self._params.store, changed, self._timeline.now)
         effects = apply_param_effects(
             self._params.store, changed, self._swarm, self._index, self._supervisor.bitfield()
         )
