@@ -100,6 +100,7 @@ class Station:
         self._records: asyncio.Queue[Record | None] = asyncio.Queue()
         self._snapshot: SwarmSnapshot | None = None
         self._quit_deadline: asyncio.TimerHandle | None = None
+        self._stopping = False
         self._stop_report: SafetyStopReport | None = None
         self.handle = StationHandle(
             self.commands,
@@ -182,6 +183,7 @@ class Station:
             except* _Finished:
                 pass
             finally:
+                self._stopping = True
                 for timer in (self._fallback, self._quit_deadline):
                     if timer is not None:
                         timer.cancel()
@@ -216,6 +218,8 @@ class Station:
                 self._snapshot = output.snapshot
             elif isinstance(output, Finish):
                 self.done.set()
+        if self._stopping:
+            return  # the flight's tasks are gone: no fallback tick, no quit timer
         deadline = core.next_deadline()
         if deadline is not None and (self._fallback is None or self._fallback.when() != deadline):
             if self._fallback is not None:
@@ -239,7 +243,7 @@ class Station:
         """
         if self.core is None:
             return False
-        if self.done.is_set():
+        if self.done.is_set() or self._stopping:
             self._feed(Note(f"{reason}: already stopping"))
             return True
         if not immediate:
@@ -258,7 +262,7 @@ class Station:
         limit = self.config.flight.quit_timeout_s
 
         def expired() -> None:
-            if self.done.is_set():
+            if self.done.is_set() or self._stopping:
                 return
             airborne = [
                 f"{vehicle.name} {state.name}"
