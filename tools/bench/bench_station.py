@@ -275,8 +275,11 @@ async def _fly(config: StationConfig, *, lockstep: bool, hover_s: float, log: Se
 
         backends = Backends(lambda: open_vrpn(world.mocap, bodies=bodies), radios)
         sink = CsvSink(ticks_csv, io.StringIO(), flush_period_s=0.5)
-        cache = TocCache(tempfile.mkdtemp(prefix="swarmctl-bench-toc-"))
-        result = await Station(config, backends, toc_cache=cache, sink=sink, extras=[script]).run()
+        with tempfile.TemporaryDirectory(prefix="swarmctl-bench-toc-") as cache_dir:
+            station = Station(
+                config, backends, toc_cache=TocCache(cache_dir), sink=sink, extras=[script]
+            )
+            result = await station.run()
         return result.duration_s
 
 
