@@ -121,17 +121,9 @@ def test_a_four_vehicle_swarm_sequence(tmp_path: Path) -> None:
 def test_a_ten_vehicle_test_rig_logs_attitude_and_passes_the_memory_tester(
     tmp_path: Path,
 ) -> None:
-    """Bitcraze's rig layout: channel 42 at 2M, addresses E7E7E74201 … E7E7E7420A."""
+    """The shipped rig (configs/rig10.yaml): channel 42 at 2M, addresses E7E7E74201 … 0A."""
+    config = _config(tmp_path, "rig10.yaml", _free_port())
     addresses = [f"E7E7E742{n:02X}" for n in range(1, 11)]
-    lines = ["radios:", "  - index: 0", "mocap:", "  server: tcp://127.0.0.1:3883", "vehicles:"]
-    for n, address in enumerate(addresses):
-        lines += [
-            f"  - name: cf{n + 1}",
-            f"    uri: radio://0/42/2M/{address}",
-            f"    start: [{(n % 5) * 0.5}, {(n // 5) * 0.5}, 0.0]",
-        ]
-    config = tmp_path / "rig.yaml"
-    config.write_text("\n".join(lines) + "\n", encoding="utf-8")
     cache = tmp_path / "cache"
     cache.mkdir()
     uris = [f"radio://0/42/2M/{address}" for address in addresses]
