@@ -4,8 +4,15 @@ from __future__ import annotations
 
 import pytest
 
-from swarmctl.config import FAULT_KINDS, MocapConfig
+from swarmctl.config import (
+    FAULT_KINDS,
+    BroadcastPayload,
+    ControlMode,
+    ControlModeConfig,
+    MocapConfig,
+)
 from swarmctl.config._sim import FAULT_SPECS
+from swarmctl.errors import ConfigError
 from tests.config.build import build, load_data
 
 
@@ -188,3 +195,23 @@ def test_flight_settings() -> None:
     assert (flight.takeoff_height_m, flight.link_lost_after) == (0.8, 5)
     assert (flight.geofence.min, flight.geofence.max) == ((-1.0, -1.0, 0.0), (1.5, 1.5, 2.0))
     assert flight.landing_speed_mps == 0.3, "keys left out keep their defaults"
+
+
+def test_control_mode_defaults_to_offboard_positions() -> None:
+    config = load_data(build({}))
+    assert config.control == ControlModeConfig(ControlMode.OFFBOARD, BroadcastPayload.POSITIONS)
+    assert not config.onboard
+
+
+def test_control_mode_onboard_with_full_poses() -> None:
+    config = load_data(build({"control.mode": "onboard", "control.broadcast": "poses"}))
+    assert config.control == ControlModeConfig(ControlMode.ONBOARD, BroadcastPayload.POSES)
+    assert config.onboard
+
+
+@pytest.mark.parametrize(
+    ("key", "value"), [("control.mode", "onbord"), ("control.broadcast", "quaternions")]
+)
+def test_control_mode_refuses_unknown_spellings(key: str, value: str) -> None:
+    with pytest.raises(ConfigError, match=rf"{key}: '{value}' is not one of"):
+        load_data(build({key: value}))

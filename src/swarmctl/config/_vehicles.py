@@ -22,6 +22,9 @@ from swarmctl.config.profiles import (
     derive_profile,
 )
 from swarmctl.config.schema import (
+    BroadcastPayload,
+    ControlMode,
+    ControlModeConfig,
     FlightConfig,
     GainProfile,
     MocapConfig,
@@ -36,9 +39,9 @@ if TYPE_CHECKING:
     from swarmctl.config._sections import ReadRadio
     from swarmctl.errors import ConfigError
 
-__all__ = ["Profiles", "check_bodies", "read_profiles", "read_vehicles"]
+__all__ = ["Profiles", "check_bodies", "read_control_mode", "read_profiles", "read_vehicles"]
 
-_CONTROL_KEYS = ("profile", "profiles")
+_CONTROL_KEYS = ("profile", "profiles", "mode", "broadcast")
 _PROFILE_KEYS = ("base", *LOOP_NAMES, "hover_thrust")
 _GAINS_KEYS = ("profile", *LOOP_NAMES, "hover_thrust")
 _VEHICLE_KEYS = ("name", "uri", "body", "start", "yaw_deg", "gains")
@@ -59,6 +62,15 @@ class Profiles:
 
     by_name: Mapping[str, GainProfile]
     default_name: str
+
+
+def read_control_mode(top: Table) -> ControlModeConfig:
+    """``control.mode`` (offboard or onboard) and ``control.broadcast`` (positions or poses)."""
+    control = top.table("control", _CONTROL_KEYS)
+    mode = control.choice("mode", [m.value for m in ControlMode], ControlMode.OFFBOARD.value)
+    payloads = [p.value for p in BroadcastPayload]
+    broadcast = control.choice("broadcast", payloads, BroadcastPayload.POSITIONS.value)
+    return ControlModeConfig(mode=ControlMode(mode), broadcast=BroadcastPayload(broadcast))
 
 
 def _unknown_profile(name: str, known: Collection[str], where: Where) -> ConfigError:

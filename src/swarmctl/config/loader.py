@@ -20,7 +20,12 @@ import yaml
 from swarmctl.config._node import Table, Where, describe
 from swarmctl.config._sections import read_flight, read_logging, read_mocap, read_radios
 from swarmctl.config._sim import read_decks, read_faults, read_sim
-from swarmctl.config._vehicles import check_bodies, read_profiles, read_vehicles
+from swarmctl.config._vehicles import (
+    check_bodies,
+    read_control_mode,
+    read_profiles,
+    read_vehicles,
+)
 from swarmctl.config.files import read_small_text
 from swarmctl.config.schema import StationConfig
 from swarmctl.errors import ConfigError
@@ -157,6 +162,7 @@ def loads(text: str, source: str = "<string>") -> StationConfig:
         flight=flight,
         logging=logging,
         sim=dataclasses.replace(sim, faults=faults, decks=decks),
+        control=read_control_mode(top),
     )
 
 

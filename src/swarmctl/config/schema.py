@@ -6,6 +6,7 @@ Units are in the field names (``_m``, ``_s``, ``_hz``, ``_deg``, ``_v``) whereve
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Literal
@@ -18,6 +19,9 @@ if TYPE_CHECKING:
 __all__ = [
     "FAULT_KINDS",
     "Box",
+    "BroadcastPayload",
+    "ControlMode",
+    "ControlModeConfig",
     "FaultConfig",
     "FlightConfig",
     "GainProfile",
@@ -253,6 +257,32 @@ class SimConfig:
         return self.dongle_models.get(radio_index, self.dongle_model)
 
 
+class ControlMode(enum.StrEnum):
+    """Where the position controller runs (``control.mode``)."""
+
+    OFFBOARD = "offboard"
+    """On the ground: the station sends each vehicle its attitude setpoint every mocap frame."""
+    ONBOARD = "onboard"
+    """On the vehicle: the station broadcasts mocap poses and sends high-level commands."""
+
+
+class BroadcastPayload(enum.StrEnum):
+    """What an onboard-mode mocap broadcast carries per vehicle (``control.broadcast``)."""
+
+    POSITIONS = "positions"
+    """Position only, four vehicles per packet (crtp.md §5, packed external position)."""
+    POSES = "poses"
+    """Position and compressed quaternion, two vehicles per packet (packed external pose)."""
+
+
+@dataclass(frozen=True, slots=True)
+class ControlModeConfig:
+    """The ``control.mode`` and ``control.broadcast`` keys."""
+
+    mode: ControlMode = ControlMode.OFFBOARD
+    broadcast: BroadcastPayload = BroadcastPayload.POSITIONS
+
+
 @dataclass(frozen=True, slots=True)
 class StationConfig:
     """A whole validated configuration file."""
@@ -266,6 +296,12 @@ class StationConfig:
     flight: FlightConfig = FlightConfig()
     logging: LoggingConfig = LoggingConfig()
     sim: SimConfig = SimConfig()
+    control: ControlModeConfig = ControlModeConfig()
+
+    @property
+    def onboard(self) -> bool:
+        """True when the vehicles fly their own position controller (``control.mode: onboard``)."""
+        return self.control.mode is ControlMode.ONBOARD
 
     def radio(self, index: int) -> RadioConfig:
         """The radio with this index.
