@@ -27,6 +27,7 @@ __all__ = ["add_common_options", "build_parser", "main", "run_command"]
 #: Subcommand modules, in the order ``--help`` lists them.
 SUBCOMMAND_MODULES: tuple[str, ...] = (
     "swarmctl.cli.fly_cmd",
+    "swarmctl.cli.campaign_cmd",
     "swarmctl.cli.config_cmd",
     "swarmctl.cli.mocap_cmd",
     "swarmctl.cli.sim_cmd",

@@ -73,6 +73,7 @@ FAULT_SPECS: Mapping[str, FaultSpec] = MappingProxyType(
         "reboot": FaultSpec("vehicle", True, ()),
         "weak_battery": FaultSpec("vehicle", True, ("voltage_v",)),
         "wind": FaultSpec("vehicle", False, ("force_n",)),
+        "gust": FaultSpec("vehicle", False, ("force_n", "duration_s")),
         "motor_failure": FaultSpec("vehicle", True, ("motor",)),
         "mocap_dropout": FaultSpec("body", True, ("duration_s",)),
         "mocap_server_stop": FaultSpec(None, False, ("duration_s",)),

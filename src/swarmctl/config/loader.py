@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
-from collections.abc import Hashable
+from collections.abc import Hashable, Sequence
 from types import MappingProxyType
 from typing import Any
 
@@ -129,13 +129,55 @@ def _record_lines(node: yaml.Node, path: str, lines: dict[str, int]) -> None:
                 lines.setdefault(key, line)
 
 
-def loads(text: str, source: str = "<string>") -> StationConfig:
+def _override(data: object, setting: str, source: str) -> object:
+    """``data`` with one ``KEY.PATH=VALUE`` (``vehicles[0].gains.profile=tuned``) written in.
+
+    The value is read as YAML (``3``, ``true``, ``[1, 2]``, ``{base: default}``); mappings on
+    the way are made when missing. The result is validated like the file itself.
+
+    Raises:
+        ConfigError: for a setting without ``=`` or a path that does not fit the data.
+    """
+    key, sep, raw = setting.partition("=")
+    if not sep or not key.strip():
+        raise ConfigError(f"--set {setting!r}: expected KEY.PATH=VALUE, e.g. control.profile=tuned")
+    try:
+        value = yaml.safe_load(raw)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"--set {key}: the value is not valid YAML: {raw!r}") from exc
+    parts = [p for part in key.strip().split(".") for p in part.replace("]", "").split("[")]
+    root = {} if data is None else data
+    node = root
+    for depth, part in enumerate(parts):
+        last = depth == len(parts) - 1
+        if isinstance(node, list) and part.isdigit() and int(part) < len(node):
+            index: int | str = int(part)
+        elif isinstance(node, dict) and part and not part.isdigit():
+            index = part
+            if not last and not isinstance(node.get(part), dict | list):
+                node[part] = {}
+        else:
+            where = ".".join(parts[:depth]) or "the top level"
+            raise ConfigError(f"{source}: --set {key}: {part!r} does not fit {where}")
+        if last:
+            node[index] = value  # type: ignore[index]
+        else:
+            node = node[index]  # type: ignore[index]
+    return root
+
+
+def loads(text: str, source: str = "<string>", overrides: Sequence[str] = ()) -> StationConfig:
     """Parse and validate configuration text; ``source`` names it in error messages.
+
+    ``overrides`` are ``KEY.PATH=VALUE`` settings applied to the text's data before it is
+    validated (``swarmctl campaign --set``); an error they cause names the key path as usual.
 
     Raises:
         ConfigError: one line, ``<source>: <key.path>: <problem>``.
     """
     data, lines = _parse(text, source)
+    for setting in overrides:
+        data = _override(data, setting, source)
     root = Where(source, lines=MappingProxyType(lines))
     if data is None:
         raise root.error("the file is empty; expected a mapping with radios, mocap and vehicles")
@@ -166,7 +208,7 @@ def loads(text: str, source: str = "<string>") -> StationConfig:
     )
 
 
-def load(path: str | os.PathLike[str]) -> StationConfig:
+def load(path: str | os.PathLike[str], overrides: Sequence[str] = ()) -> StationConfig:
     """Read, parse and validate a configuration file.
 
     Raises:
@@ -175,4 +217,4 @@ def load(path: str | os.PathLike[str]) -> StationConfig:
             line:column) or any invalid value (with its key path).
     """
     source = os.fspath(path)
-    return loads(read_small_text(source, "configuration file"), source)
+    return loads(read_small_text(source, "configuration file"), source, overrides)

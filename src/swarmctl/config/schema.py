@@ -191,6 +191,7 @@ FAULT_KINDS: Mapping[str, str] = MappingProxyType(
         "reboot": "vehicle reboots at at_s (vehicle)",
         "weak_battery": "battery starts at voltage_v (vehicle)",
         "wind": "constant force force_n [x, y, z] (vehicle, or all when omitted)",
+        "gust": "force force_n [x, y, z] for duration_s on top of any wind (vehicle, or all)",
         "motor_failure": "motor (1-4) stops at at_s (vehicle)",
         "mocap_dropout": "body disappears for duration_s at at_s (body)",
         "mocap_server_stop": "VRPN server stops for duration_s at at_s",

@@ -25,6 +25,7 @@ from swarmctl.config.schema import FaultConfig
 from swarmctl.errors import ScriptError
 from swarmctl.flight.states import FlightState
 from swarmctl.scripts._keys import one_of, unknown
+from swarmctl.scripts.randomize import check_targets, parse_randomize
 from swarmctl.scripts.schema import (
     EXPECTATION_KINDS,
     CommandStep,
@@ -44,7 +45,7 @@ if TYPE_CHECKING:
 
 __all__ = ["bind_script", "load_script", "loads_script"]
 
-_TOP_KEYS = ("description", "config", "duration_s", "seed", "steps", "expect")
+_TOP_KEYS = ("description", "config", "duration_s", "seed", "steps", "expect", "randomize")
 _ACTIONS = (
     "takeoff",
     "land",
@@ -63,7 +64,7 @@ _STEP_OPTIONS = {
     "goto": ("vehicle", "yaw_deg"),
     "mocap_dropout": ("duration_s",),
     "radio_loss": ("percent",),
-    "wind": ("vehicle",),
+    "wind": ("vehicle", "duration_s"),
 }
 _WAYPOINT_KEYS = ("after", "position", "tilt_toward_deg", "tilt_side_deg")
 _EXPECT_OPTIONS = ("vehicle", "vehicles", "after", "from", "until", "band_m")
@@ -200,9 +201,12 @@ def _fault(action: str, value: object, table: Mapping[str, Any], where: _Where) 
         if isinstance(value, bool) or not isinstance(value, int) or value < 0:
             raise here.error(f"expected a radio index, got {value!r}")
         return FaultConfig("unplug", radio=value)
-    force = _vec3(value, here)
     vehicle = _name(table.get("vehicle"), where.at("vehicle"))
-    return FaultConfig("wind", vehicle=vehicle, params=MappingProxyType({"force_n": force}))
+    params = {"force_n": _vec3(value, here)}
+    if "duration_s" in table:  # a gust: the force for that long, then the wind as before
+        params["duration_s"] = _number(table["duration_s"], where.at("duration_s"), positive=True)
+    kind = "gust" if "duration_s" in table else "wind"
+    return FaultConfig(kind, vehicle=vehicle, params=MappingProxyType(params))
 
 
 def _parse_hand(raw: object, at: float, where: _Where) -> list[HandWaypoint]:
@@ -331,6 +335,7 @@ def loads_script(text: str, path: str = "<script>") -> Script:
         steps=tuple(sorted(steps, key=lambda s: s.at)),
         hand=tuple(sorted(hand, key=lambda p: p.at)),
         expectations=expectations,
+        randomize=parse_randomize(table.get("randomize"), top.at("randomize")),
         lines=lines,
     )
 
@@ -380,6 +385,13 @@ def bind_script(script: Script, config: StationConfig, origin: float = 0.0) -> S
     for expectation in script.expectations:
         for name in expectation.vehicles:
             _check_vehicle(name, config, top.at(f"expect[{expectation.index}]"))
+    check_targets(
+        script.randomize,
+        vehicles=[v.name for v in config.vehicles],
+        bodies=sorted(bodies),
+        radios=sorted(radios),
+        where=top.at("randomize"),
+    )
     if script.hand and config.flight.gesture is None:
         raise top.error("the script moves the hand but the configuration has no flight.gesture")
     sim = dataclasses.replace(

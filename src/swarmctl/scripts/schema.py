@@ -17,6 +17,7 @@ if TYPE_CHECKING:
     from swarmctl.commands import Command
     from swarmctl.config.schema import FaultConfig
     from swarmctl.model import Vec3
+    from swarmctl.scripts.randomize import FaultGenerator
 
 __all__ = [
     "EXPECTATION_KINDS",
@@ -143,5 +144,7 @@ class Script:
     steps: tuple[Step, ...]
     hand: tuple[HandWaypoint, ...] = ()
     expectations: tuple[Expectation, ...] = ()
+    randomize: tuple[FaultGenerator, ...] = ()
+    """Faults drawn anew for every run of a campaign (scripts/randomize.py)."""
     lines: Mapping[str, int] = field(default_factory=_no_lines, compare=False, repr=False)
     """Key path → line in the file (``steps[2]`` → 9), for the messages of ``bind_script``."""

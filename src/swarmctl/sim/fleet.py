@@ -13,6 +13,8 @@ The vehicle-level faults of ``sim.faults`` are scheduled on the timeline and hap
 - ``reboot``: the firmware restarts (log blocks, safelink, thrust lock all start over);
 - ``weak_battery``: a battery with open-circuit voltage ``voltage_v`` is swapped in;
 - ``wind``: a constant force ``force_n`` on one vehicle, or on all when none is named;
+- ``gust``: ``force_n`` added to that wind for ``duration_s``, then taken off again (gusts
+  that overlap add up);
 - ``motor_failure``: motor ``motor`` (1-4) gives no thrust from then on;
 - ``same_address``: the vehicle's radio is reconfigured onto ``other``'s pipe, so two
   Crazyflies answer there (their acks collide in the simulated radio) and its own goes quiet.
@@ -51,7 +53,7 @@ __all__ = ["VEHICLE_FAULT_KINDS", "BodyPose", "SimFleet"]
 
 #: The fault kinds this module carries out (the rest belong to the dongle or the VRPN server).
 VEHICLE_FAULT_KINDS = frozenset(
-    {"silent", "reboot", "weak_battery", "wind", "motor_failure", "same_address"}
+    {"silent", "reboot", "weak_battery", "wind", "gust", "motor_failure", "same_address"}
 )
 
 #: (body name, world position in m, quaternion x, y, z, w), as the VRPN server consumes them.
@@ -62,6 +64,8 @@ BodyPose = tuple[str, "Vec3", tuple[float, float, float, float]]
 class _Scheduled:
     at_s: float
     fault: FaultConfig
+    ends: bool = False
+    """The end of a ``gust`` (its force is taken off again), not the start of a fault."""
 
 
 class SimFleet:
@@ -107,8 +111,16 @@ class SimFleet:
             unknown = [n for n in named if isinstance(n, str) and n not in self._lanes]
             if fault.kind in VEHICLE_FAULT_KINDS and unknown:
                 raise ConfigError(f"sim.faults: {fault.kind} names unknown vehicle {unknown[0]!r}")
-        pending = [f for f in faults if f.kind in VEHICLE_FAULT_KINDS]
-        self._pending = sorted((_Scheduled(f.at_s, f) for f in pending), key=lambda s: s.at_s)
+        pending = [_Scheduled(f.at_s, f) for f in faults if f.kind in VEHICLE_FAULT_KINDS]
+        pending += [
+            _Scheduled(f.at_s + _scalar(f.params["duration_s"]), f, ends=True)
+            for f in faults
+            if f.kind == "gust"
+        ]
+        self._pending = sorted(pending, key=lambda s: s.at_s)
+        self._wind = np.zeros((len(self.names), 3))
+        """The constant ``wind`` force on each lane (N); the gusts come on top."""
+        self._gusts = np.zeros((len(self.names), 3))
         self.applied: list[FaultConfig] = []
         """Faults carried out so far, in order."""
         self.on_deadline(timeline.now)
@@ -202,17 +214,17 @@ class SimFleet:
     def on_deadline(self, t: float) -> None:
         """Carry out every fault due at ``t``."""
         while self._pending and self._pending[0].at_s <= t:
-            fault = self._pending.pop(0).fault
-            self._apply(fault, t)
-            self.applied.append(fault)
+            due = self._pending.pop(0)
+            if due.ends:
+                self._blow(due.fault, -1.0)
+                continue
+            self._apply(due.fault, t)
+            self.applied.append(due.fault)
 
     def _apply(self, fault: FaultConfig, t: float) -> None:
         swarm, params = self.swarm, fault.params
-        if fault.kind == "wind":
-            force = tuple(float(v) for v in _vector(params.get("force_n", (0.0, 0.0, 0.0))))
-            lanes = range(swarm.n) if fault.vehicle is None else [self._lanes[fault.vehicle]]
-            for lane in lanes:
-                swarm.set_wind(lane, force)
+        if fault.kind in ("wind", "gust"):
+            self._blow(fault, 1.0)
             return
         if fault.vehicle is None:
             return
@@ -229,6 +241,17 @@ class SimFleet:
         elif fault.kind == "same_address":
             other = self.vehicles[self._lanes[str(params["other"])]]
             vehicle.reconfigure_radio(other.pipe)
+
+    def _blow(self, fault: FaultConfig, sign: float) -> None:
+        """Set a ``wind``, or add (``sign`` 1) or take off (−1) a ``gust``, on its lanes."""
+        force = np.array([float(v) for v in _vector(fault.params.get("force_n", (0.0,) * 3))])
+        lanes = range(self.swarm.n) if fault.vehicle is None else [self._lanes[fault.vehicle]]
+        for lane in lanes:
+            if fault.kind == "wind":
+                self._wind[lane] = force
+            else:
+                self._gusts[lane] += sign * force
+            self.swarm.set_wind(lane, self._wind[lane] + self._gusts[lane])
 
 
 def _scalar(value: float | tuple[float, ...] | str) -> float:
