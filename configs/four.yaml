@@ -44,6 +44,10 @@ mocap:
 #     stiff: {base: default, z: {kp: 12000}, hover_thrust: 40000}
 control:
   profile: default
+  profiles:
+    # The gains of configs/one-tuned.yaml (docs/seed-gains.md); fly them with
+    # `swarmctl campaign configs/campaigns/faults-4.yaml --set control.profile=tuned`.
+    tuned: {base: default, xy: {kp: 6.0, kd: 35.0, ki: 1.3, i_limit: 3.8}}
 
 # --- Vehicles -------------------------------------------------------------------------------
 # uri: radio://<radio index or serial>/<channel 0-125>/<250K|1M|2M>/<address, 10 hex digits>.

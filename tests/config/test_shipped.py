@@ -53,7 +53,8 @@ def test_four_is_the_gesture_demo() -> None:
     assert config.flight.geofence.max == (2.0, 2.0, 2.0)
     assert (config.sim.seed, config.sim.dongle_model, config.sim.faults) == (1, "PA", ())
     assert config.logging.directory == "logs"
-    assert set(config.profiles) == {"seed", "default"}
+    assert set(config.profiles) == {"seed", "default", "tuned"}
+    assert {v.gains.name for v in config.vehicles} == {"default"}
 
 
 def test_one_is_the_step_test() -> None:

@@ -129,6 +129,24 @@ def _worst(results: Sequence[RunResult], field: str) -> dict[str, Any] | None:
     return {"value": round(value, 4), "vehicle": name, "run": result.index, "seed": result.seed}
 
 
+def _run_json(result: RunResult) -> dict[str, Any]:
+    """One run in the JSON summary: its seed, faults, verdict and its own worst values."""
+    worst: dict[str, float | None] = {}
+    for field, _label, _unit in _WORST:
+        values = [getattr(v, field) for v in result.vehicles if getattr(v, field) is not None]
+        worst[field] = round(max(values), 4) if values else None
+    return {
+        "run": result.index,
+        "seed": result.seed,
+        "passed": result.passed,
+        "faults": list(result.faults),
+        "problems": list(result.problems()),
+        **worst,
+        "simulated_s": round(result.sim_s, 2),
+        "wall_s": round(result.wall_s, 2),
+    }
+
+
 def summary_json(
     results: Sequence[RunResult],
     *,
@@ -169,6 +187,7 @@ def summary_json(
             for r in ordered
             if not r.passed
         ],
+        "results": [_run_json(r) for r in ordered],
         "wall_s": round(wall_s, 2),
         "simulated_s": round(sim_s, 1),
         "lockstep_factor_per_worker": round(sim_s / max(sum(r.wall_s for r in ordered), 1e-9), 2),
