@@ -88,15 +88,18 @@ def test_runs_one_with_its_seed_replays_a_run_exactly(
     assert again == original
 
 
-def _children(pid: int) -> list[int]:
+def _workers(pid: int) -> list[int]:
+    """The worker processes of ``pid`` (multiprocessing's resource tracker, which ends when
+    its parent's pipe closes, is not one of them)."""
     found = []
     for entry in Path("/proc").iterdir():
         if entry.name.isdigit():
             try:
                 fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+                command = (entry / "cmdline").read_bytes()
             except OSError:
                 continue
-            if int(fields[1]) == pid:
+            if int(fields[1]) == pid and b"spawn_main" in command:
                 found.append(int(entry.name))
     return found
 
@@ -132,7 +135,7 @@ def test_ctrl_c_stops_with_a_partial_summary_and_reaps_every_worker(tmp_path: Pa
                 break
         else:
             pytest.fail(f"no run finished: {''.join(lines)}")
-        workers = _children(process.pid)
+        workers = _workers(process.pid)
         assert workers, "the campaign runs its flights in worker processes"
         os.kill(process.pid, signal.SIGINT)
         out, rest = process.communicate(timeout=CHILD_BOUND_S)

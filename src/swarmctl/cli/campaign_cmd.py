@@ -21,6 +21,7 @@ import signal
 import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from swarmctl.cli import EXIT_ERROR, EXIT_INTERRUPTED, EXIT_OK, add_common_options
@@ -57,26 +58,37 @@ def _seed(text: str) -> int:
     return value
 
 
-def _check(args: argparse.Namespace) -> int:
-    """Load the script and its configuration once here, so a bad file is one line before any
-    worker starts; return the campaign's first seed.
+@dataclass(frozen=True, slots=True)
+class _Files:
+    """The script and configuration as read once at the start, and the first run's seed."""
+
+    script_text: str
+    config_path: str
+    config_text: str
+    first_seed: int
+
+
+def _check(args: argparse.Namespace) -> _Files:
+    """Read and check the script and its configuration once, so a bad file is one line before
+    any worker starts (the workers get this text, not the paths).
 
     Raises:
         SwarmctlError: for a script or configuration that does not load, or names in
             ``randomize`` that the configuration does not have.
     """
-    from swarmctl.config import load
+    from swarmctl.config import loads
+    from swarmctl.config.files import read_small_text
     from swarmctl.errors import ScriptError
-    from swarmctl.scripts import bind_script, load_script
+    from swarmctl.scripts import bind_script, loads_script
 
-    script = load_script(args.script)
+    script_text = read_small_text(args.script, "flight script", ScriptError)
+    script = loads_script(script_text, args.script)
     if script.config is None:
         raise ScriptError(f"{args.script}: a campaign script must name its config (config: …)")
-    bind_script(script, load(script.config, args.settings))
-    if args.seed is not None:
-        seed: int = args.seed
-        return seed
-    return 1 if script.seed is None else script.seed
+    config_text = read_small_text(script.config, "configuration file")
+    bind_script(script, loads(config_text, script.config, args.settings))
+    seed: int = args.seed if args.seed is not None else 1 if script.seed is None else script.seed
+    return _Files(script_text, script.config, config_text, seed)
 
 
 class _TerminatedError(Exception):
@@ -87,13 +99,22 @@ def _raise_interrupt(_signum: int, _frame: object) -> None:
     raise _TerminatedError
 
 
-def _fly_all(args: argparse.Namespace, first_seed: int) -> tuple[list[RunResult], bool]:
+def _fly_all(args: argparse.Namespace, files: _Files) -> tuple[list[RunResult], bool]:
     """Fly every run on the worker pool; returns the results and whether it was interrupted."""
     from swarmctl.cli.campaign_run import RunJob, fly_run, prepare_worker
     from swarmctl.scripts.campaign import run_seed
 
     jobs = [
-        RunJob(args.script, tuple(args.settings), i, run_seed(first_seed, i), args.log_dir)
+        RunJob(
+            args.script,
+            files.script_text,
+            files.config_path,
+            files.config_text,
+            tuple(args.settings),
+            i,
+            run_seed(files.first_seed, i),
+            args.log_dir,
+        )
         for i in range(args.runs)
     ]
     workers = min(args.jobs, len(jobs))
@@ -149,9 +170,9 @@ def run_campaign(args: argparse.Namespace) -> int:
     """
     from swarmctl.scripts.campaign import summary_json, summary_lines
 
-    first_seed = _check(args)
+    files = _check(args)
     started = time.perf_counter()
-    results, interrupted = _fly_all(args, first_seed)
+    results, interrupted = _fly_all(args, files)
     summary: dict[str, Any] = summary_json(
         results,
         script=args.script,
@@ -161,7 +182,7 @@ def run_campaign(args: argparse.Namespace) -> int:
         wall_s=time.perf_counter() - started,
     )
     summary["jobs"] = min(args.jobs, args.runs)
-    summary["first_seed"] = first_seed
+    summary["first_seed"] = files.first_seed
     if args.json:
         json.dump(summary, sys.stdout, indent=2)
         sys.stdout.write("\n")

@@ -47,9 +47,16 @@ _SETTLE_S = 0.5
 
 @dataclass(frozen=True, slots=True)
 class RunJob:
-    """What a worker needs to fly one run (picklable)."""
+    """What a worker needs to fly one run (picklable).
+
+    The script and configuration travel as the text the campaign read at its start, so every
+    run flies the same files even if they are edited while the campaign runs.
+    """
 
     script: str
+    script_text: str
+    config_path: str
+    config_text: str
     settings: tuple[str, ...]
     index: int
     seed: int
@@ -205,11 +212,11 @@ def drawn_script(
 
 def fly_run(job: RunJob) -> RunResult:
     """Fly one run and judge it (module docstring); errors become the result's ``error``."""
-    from swarmctl.config import load
+    from swarmctl.config import loads
     from swarmctl.report import load_flight_log
     from swarmctl.report.analysis import tracking_errors
     from swarmctl.runtime import run_lockstep
-    from swarmctl.scripts import check_expectations, load_script
+    from swarmctl.scripts import check_expectations, loads_script
 
     started = time.perf_counter()
     faults: tuple[str, ...] = ()
@@ -218,10 +225,8 @@ def fly_run(job: RunJob) -> RunResult:
         Path(tempfile.mkdtemp()) if job.log_dir is None else Path(job.log_dir, f"seed-{job.seed}")
     )
     try:
-        script = load_script(job.script)
-        if script.config is None:
-            raise SwarmctlError(f"{job.script}: a campaign script must name its config")
-        config = load(script.config, job.settings)
+        script = loads_script(job.script_text, job.script)
+        config = loads(job.config_text, job.config_path, job.settings)
         script, faults = drawn_script(script, config, job.seed)
         gc.collect()
         gc.freeze()  # built once per run: keep the simulator out of the collector's full passes
