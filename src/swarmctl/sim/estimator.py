@@ -93,14 +93,32 @@ def _track_axis(
     update: Lanes,
     gain: Lanes,
     known: Lanes,
+    acceleration: Lanes,
 ) -> None:
     residual = s[ext, ix] - s[est, ix]
     x = select(
         first, s[ext, ix], select(update, s[est, ix] + p[kp.EXT_ALPHA, ix] * residual, s[est, ix])
     )
     v = select(first, 0.0, select(update, s[vel, ix] + gain * residual, s[vel, ix]))
+    dt = p[kp.DT, ix]
+    v = select(known, v + acceleration * dt, v)
     s[vel, ix] = v
-    s[est, ix] = select(known, x + v * p[kp.DT, ix], x)
+    s[est, ix] = select(known, x + v * dt, x)
+
+
+@jitable
+def _world_acceleration(p: FloatArray, s: FloatArray, ix: Lanes) -> tuple[Lanes, Lanes, Lanes]:
+    """The filtered accelerometer (body, g) rotated to the world, gravity removed (m/s²)."""
+    qx, qy, qz, qw = s[QX, ix], s[QY, ix], s[QZ, ix], s[QW, ix]
+    bx, by, bz = s[AX, ix], s[AY, ix], s[AZ, ix]
+    g = p[kp.GRAVITY, ix]
+    ax = (1.0 - 2.0 * (qy * qy + qz * qz)) * bx + 2.0 * (qx * qy - qz * qw) * by
+    ax = ax + 2.0 * (qx * qz + qy * qw) * bz
+    ay = 2.0 * (qx * qy + qz * qw) * bx + (1.0 - 2.0 * (qx * qx + qz * qz)) * by
+    ay = ay + 2.0 * (qy * qz - qx * qw) * bz
+    az = 2.0 * (qx * qz - qy * qw) * bx + 2.0 * (qy * qz + qx * qw) * by
+    az = az + (1.0 - 2.0 * (qx * qx + qy * qy)) * bz
+    return ax * g, ay * g, (az - 1.0) * g
 
 
 @jitable
@@ -109,15 +127,19 @@ def estimate_position(p: FloatArray, s: FloatArray, ix: Lanes) -> None:
 
     An α-β tracker stands in for the Kalman filter [inference]: the first sample snaps the
     estimate, later ones correct it by α·r and the velocity by β·r/T (T = sample interval).
+    The prediction integrates the accelerometer (rotated to the world, gravity removed) as the
+    Kalman filter's does, so without samples the estimate dead-reckons on the IMU instead of
+    coasting at its last velocity.
     """
     pending, known = s[EXT_PENDING, ix] != 0.0, s[HAS_POSITION, ix] != 0.0
     first = pending & np.logical_not(known)
     update = pending & known
     gain = p[kp.EXT_BETA, ix] / clamp(s[EXT_TIME, ix] - s[EXT_PREV_TIME, ix], 1e-3, 0.1)
     known = known | pending
-    _track_axis(p, s, ix, EST_X, EST_VX, EXT_X, first, update, gain, known)
-    _track_axis(p, s, ix, EST_Y, EST_VY, EXT_Y, first, update, gain, known)
-    _track_axis(p, s, ix, EST_Z, EST_VZ, EXT_Z, first, update, gain, known)
+    ax, ay, az = _world_acceleration(p, s, ix)
+    _track_axis(p, s, ix, EST_X, EST_VX, EXT_X, first, update, gain, known, ax)
+    _track_axis(p, s, ix, EST_Y, EST_VY, EXT_Y, first, update, gain, known, ay)
+    _track_axis(p, s, ix, EST_Z, EST_VZ, EXT_Z, first, update, gain, known, az)
     s[EXT_PREV_TIME, ix] = select(pending, s[EXT_TIME, ix], s[EXT_PREV_TIME, ix])
     s[EXT_PENDING, ix] = 0.0
     s[HAS_POSITION, ix] = select(known, 1.0, 0.0)

@@ -53,6 +53,7 @@ __all__ = ["SimSwarm"]
 
 #: Ticks per compiled call; bounds the noise buffer (ticks × N × 11 floats).
 _CHUNK_TICKS = 2000
+_REPEAT_WINDOW_S = 0.005  # copies of one broadcast arrive well within this
 #: Standard-normal draws per vehicle and tick: attitude (3), gyro (3), accelerometer (3) …
 NOISE_CHANNELS = 11  # … and the barometer's drift and noise (2)
 _SIGMA_ROWS = (st.ATT_SIGMA, st.GYRO_SIGMA, st.ACC_SIGMA)
@@ -217,9 +218,18 @@ class SimSwarm:
         self._setpoint(i, MODE_STOP, now)
 
     def external_position(self, i: int, x: float, y: float, z: float, now: float) -> None:
-        """An extpos sample (world frame, m) for the onboard position estimate."""
+        """An extpos sample (world frame, m) for the onboard position estimate.
+
+        A copy of the sample just taken (a broadcast is sent several times, as nothing acks it)
+        carries no news about the motion and is dropped, so the tracker's velocity gain, which
+        divides by the sample interval, never sees a sub-millisecond interval.
+        """
         self._check(i)
         s = self._s
+        known = s[st.HAS_POSITION, i] != 0.0 or s[st.EXT_PENDING, i] != 0.0
+        same = (s[st.EXT_X, i], s[st.EXT_Y, i], s[st.EXT_Z, i]) == (x, y, z)
+        if known and same and now - s[st.EXT_TIME, i] < _REPEAT_WINDOW_S:
+            return
         s[st.EXT_X, i], s[st.EXT_Y, i], s[st.EXT_Z, i], s[st.EXT_TIME, i] = x, y, z, now
         s[st.EXT_PENDING, i] = 1.0
 
