@@ -118,7 +118,10 @@ def test_a_packed_broadcast_reaches_every_vehicle_and_each_takes_its_own_item() 
     async def body(rig: Rig) -> None:
         assert rig.ids() == [1, 2, 3, 4]
         # Reversed order and an id nobody has: a vehicle picks its item, wherever it sits.
-        items = [p.PackedPositionItem.from_host(i, at) for i, at in zip((4, 3, 2, 1), places)]
+        items = [
+            p.PackedPositionItem.from_host(i, at)
+            for i, at in zip((4, 3, 2, 1), places, strict=True)
+        ]
         stranger = p.PackedPositionItem.from_host(9, (5.0, 5.0, 5.0))
         packets = p.pack_external_positions([*items, stranger])
         assert len(packets) == 2  # four items fill the first packet
@@ -130,7 +133,9 @@ def test_a_packed_broadcast_reaches_every_vehicle_and_each_takes_its_own_item() 
         for k in range(4):
             assert estimates[k] == pytest.approx(places[3 - k], abs=0.002)
         assert rig.read("locSrv.x") == pytest.approx([places[3 - k][0] for k in range(4)])
-        received = [after - was for after, was in zip(rig.read("radio.numRxBc"), before)]
+        received = [
+            after - was for after, was in zip(rig.read("radio.numRxBc"), before, strict=True)
+        ]
         assert received == [6.0] * 4  # two packets, each sent three times: no ack to wait for
         assert all(v.statistics().broadcast_packets == 6 for v in rig.vehicles)
 
@@ -198,7 +203,9 @@ def test_packed_poses_set_the_estimators_attitude_from_the_compressed_quaternion
             logged = [rig.read(f"locSrv.q{c}")[k] for c in "xyzw"]
             assert logged == pytest.approx(wire, abs=1e-6)
             assert logged != pytest.approx(_yaw_quaternion(heading), abs=1e-6)
-        assert all(v < was / 10 for v, was in zip(rig.read("kalman.varD2"), attitude_at_boot))
+        assert all(
+            v < was / 10 for v, was in zip(rig.read("kalman.varD2"), attitude_at_boot, strict=True)
+        )
         assert rig.swarm.position_estimate == pytest.approx(rig.swarm.position, abs=0.002)
 
     _run(2, body)
@@ -223,7 +230,9 @@ def test_a_starved_estop_watchdog_stops_the_motors_within_a_second_and_stays_loc
             assert np.all(rig.swarm.motor_pwm > 0.0)
             await rig.to_all(keepalive)
             last_kick = loop.time()
-            while np.any(rig.swarm.motor_pwm > 0.0) and loop.time() - last_kick < 3.0:
+            for _ in range(300):  # 3 s at most, in 10 ms steps
+                if np.all(rig.swarm.motor_pwm == 0.0):
+                    break
                 await asyncio.sleep(0.01)
             stopped_after = loop.time() - last_kick
             # 1000 ms, seen by the 25 Hz supervisor, plus the packet's own trip
@@ -262,7 +271,9 @@ def test_when_the_broadcast_stops_the_estimate_dead_reckons_and_its_variances_gr
             assert np.abs(rig.swarm.position - hover).max() < 0.1
         # ... while the filter's uncertainty grows without measurements.
         for name in names:
-            assert all(now > 10 * was for now, was in zip(rig.read(name), fed[name])), name
+            assert all(
+                now > 10 * was for now, was in zip(rig.read(name), fed[name], strict=True)
+            ), name
         bits = [p.SupervisorInfo.from_bitfield(int(b)) for b in rig.read("supervisor.info")]
         assert all(b.is_flying for b in bits)  # the firmware keeps flying on its estimate
 
