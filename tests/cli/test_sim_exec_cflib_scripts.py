@@ -78,11 +78,11 @@ def test_motion_commander_flies_the_flow_deck(tmp_path: Path) -> None:
     x0, y0, _ = seen["start"]
     assert seen["flying"][2] == pytest.approx(0.4, abs=0.12)
     dx, dy = seen["moved"][0] - x0, seen["moved"][1] - y0
-    # The vehicle really went forward: MotionCommander asks 0.2 m/s for 2.5 s of wall time,
-    # and the velocity loop's lag plus a busy machine's clock take some of it (in-process
-    # runs measure 0.44 m, runs under sim exec on a loaded 2-core machine 0.28-0.31 m).
-    assert 0.2 < dx < 0.7
-    assert abs(dy) < 0.15
+    # MotionCommander asks 0.2 m/s for 2.5 s of wall time: 0.5 m less what the firmware's
+    # velocity loop leaves against drag (lockstep: 0.46 m, tests/sim/test_flow_motion.py;
+    # under sim exec on a loaded 2-core machine 0.44-0.45 m), with room for the wall clock.
+    assert 0.38 < dx < 0.6
+    assert abs(dy) < 0.1
     assert seen["landed"][2] < 0.1
 
 

@@ -6,10 +6,11 @@ Every 10 ms (the deck driver's rate) the deck measures, from the true motion of 
   model of the VL53L1x (zranger2.c: σ = 2.5 mm · (1 + e^(k·(r − 2.5 m))), k so that σ is
   0.2 m at 4 m); beyond 4 m there is no measurement (``range.zrange`` reads the limit);
 - the flow, the body-frame velocity over the height in pixels per frame (35 pixels over a
-  0.717 rad field of view, as flowdeck_v1v2.c converts it) with the body rates' part, whose
-  noise grows as the surface gets poorer: ``flow_surface_quality`` (0..1) scales the
-  ``motion.squal`` the sensor reports, and below 8 cm, above 3 m or on a surface of quality 0
-  the sensor gives no flow.
+  0.717 rad field of view, the Kalman filter's flow model in kalman_core's flow update) with
+  the body rates' part. The sensor counts ten per such pixel (the filter scales
+  ``motion.deltaX/Y`` by its FLOW_RESOLUTION of 0.1), and its noise grows as the surface gets
+  poorer: ``flow_surface_quality`` (0..1) scales the ``motion.squal`` the sensor reports, and
+  below 8 cm, above 3 m or on a surface of quality 0 the sensor gives no flow.
 
 The estimate the Kalman filter makes from these is what this deck feeds the vehicle: x and y
 dead-reckoned from the measured velocity (so they drift and start at ``kalman.initialX/Y``,
@@ -37,9 +38,11 @@ FLOW_PERIOD_S = 0.01
 RANGE_LIMIT_M = 4.0
 FLOW_MIN_M, FLOW_MAX_M = 0.08, 3.0
 PIXELS, FIELD_OF_VIEW = 35.0, 0.71674
-#: σ of one flow sample on a perfect surface, in pixels [inference: a fraction of the 2 px the
-#: firmware's Kalman filter assumes, which covers quantisation and poor surfaces].
-FLOW_SIGMA_PX = 0.25
+#: Sensor counts per model pixel: the filter multiplies ``motion.deltaX/Y`` by 0.1.
+COUNTS_PER_PIXEL = 10.0
+#: σ of one flow sample on a perfect surface, in sensor counts [inference: a quarter of the 2 counts
+#: (0.2 model pixels) the firmware's Kalman filter assumes, about the rounding to whole counts].
+FLOW_SIGMA_COUNTS = 0.5
 _K = math.log(0.2 / 0.0025) / (4.0 - 2.5)
 
 
@@ -110,7 +113,7 @@ class FlowDeck:
             self.delta, self.squal = (0.0, 0.0), 0.0 if quality == 0.0 else self.squal
         else:
             scale = FLOW_PERIOD_S * PIXELS / FIELD_OF_VIEW
-            sigma = FLOW_SIGMA_PX / quality
+            sigma = FLOW_SIGMA_COUNTS / COUNTS_PER_PIXEL / quality
             dx = (
                 scale * (body[0] * cos_tilt / height - rates[1])
                 + sigma * self._rng.standard_normal()
@@ -119,11 +122,12 @@ class FlowDeck:
                 scale * (body[1] * cos_tilt / height + rates[0])
                 + sigma * self._rng.standard_normal()
             )
-            self.delta = (float(round(dx)), float(round(dy)))
-            # The filter's view of the velocity: the flow with the rotation taken out, in the
+            counts = (float(round(dx * COUNTS_PER_PIXEL)), float(round(dy * COUNTS_PER_PIXEL)))
+            self.delta = counts
+            # The filter's view of the velocity: the counts with the rotation taken out, in the
             # heading frame (yaw from the estimate), integrated into x and y.
-            vx = (dx / scale + rates[1]) * height / cos_tilt
-            vy = (dy / scale - rates[0]) * height / cos_tilt
+            vx = (counts[0] / COUNTS_PER_PIXEL / scale + rates[1]) * height / cos_tilt
+            vy = (counts[1] / COUNTS_PER_PIXEL / scale - rates[0]) * height / cos_tilt
             yaw = math.radians(float(swarm.euler_deg()[i][2]))
             c, s = math.cos(yaw), math.sin(yaw)
             x, y = self._xy
