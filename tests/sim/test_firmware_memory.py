@@ -6,11 +6,13 @@ import struct
 from typing import TYPE_CHECKING
 
 import pytest
+from cflib.crazyflie.mem import Memory, MemoryElement
 
 from swarmctl import protocol as p
 from swarmctl.sim.firmware.memory import one_wire_image
 from swarmctl.sim.firmware.param_table import FirmwareBuild
 from tests.sim._firmware_host import HostLink, make_vehicle, packet
+from tests.sim.test_firmware_cflib import CflibOverSim
 
 if TYPE_CHECKING:
     from swarmctl.sim.swarm import SimSwarm
@@ -40,9 +42,9 @@ def test_memories_are_listed_read_and_written() -> None:
     _, vehicle = make_vehicle(build=FirmwareBuild(decks=("bcFlow2",)))
     link = HostLink(vehicle)
     count = link.request(p.MemoryCountRequest(), port=p.Port.MEMORY, channel=0)
-    assert p.MemoryCountReply.decode(count.data).count == 4
-    kinds = [(_details(link, i).memory_type, _details(link, i).size) for i in range(4)]
-    assert kinds == [(0x01, 112), (0x10, 24), (0x12, 4096), (0x15, 4096)]
+    assert p.MemoryCountReply.decode(count.data).count == 5
+    kinds = [(_details(link, i).memory_type, _details(link, i).size) for i in range(5)]
+    assert kinds == [(0x01, 112), (0x10, 24), (0x12, 4096), (0x15, 4096), (0x19, 0x5000_0000)]
     image = b"".join(_read(link, 0, a, 16) for a in range(0, 112, 16))
     assert image == one_wire_image(0xBC, 0x0F, "bcFlow2", "B")
     assert image[0] == 0xEB
@@ -128,3 +130,31 @@ def test_a_compressed_trajectory_flies_forwards_at_time_scale_one() -> None:
     assert reply.data[3] == 0
     _fly(link, swarm, 3.5)
     assert swarm.position[0] == pytest.approx((0.4, 0.0, 0.5), abs=0.08)
+
+
+def test_the_deck_memory_lists_one_empty_record_pair_per_deck_without_a_memory() -> None:
+    _, vehicle = make_vehicle(build=FirmwareBuild(decks=("bcFlow2", "bcLedRing")))
+    link = HostLink(vehicle)
+    deck_memory = 5  # two 1-wire memories, LED ring, trajectory, tester, then this one
+    assert _details(link, deck_memory).memory_type == 0x19
+    info = b"".join(_read(link, deck_memory, a, 24) for a in range(0, 1 + 2 * 64 + 7, 24))
+    assert info[0] == 3  # the info-section version cflib supports
+    assert info[1:] == bytes(len(info) - 1)  # neither deck has a memory definition
+    assert _read(link, deck_memory, 0x1000_0000, 8) == bytes((5,))  # a deck section: EIO
+    assert _write(link, deck_memory, 0x1000, b"\x01") == 0  # the command area takes it
+
+
+def test_cflib_finds_the_deck_memory_and_reads_the_deck_names_from_1_wire() -> None:
+    _, vehicle = make_vehicle(build=FirmwareBuild(decks=("bcFlow2",)))
+    memory = Memory(CflibOverSim(vehicle))
+    refreshed: list[bool] = []
+    memory.refresh(lambda: refreshed.append(True))
+    assert refreshed == [True]
+    (manager,) = memory.get_mems(MemoryElement.TYPE_DECK_MEMORY)
+    found: list[object] = []
+    manager.query_decks(found.append, found.append)
+    assert found == [{}]  # a Flow deck v2 has no deck memory, on hardware too
+    (one_wire,) = memory.get_mems(MemoryElement.TYPE_1W)
+    elements: list[dict[str, str]] = []
+    one_wire.update(lambda element: elements.append(dict(element.elements)))
+    assert elements == [{"Board name": "bcFlow2", "Board revision": "B"}]  # "Decks found"

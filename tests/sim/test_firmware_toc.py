@@ -58,7 +58,7 @@ def test_connect_sequence_and_full_toc_download_with_safelink() -> None:
     assert p.LogControlReply.decode(reset.data).errno == p.Errno.OK
     log_crc, log_items = _download(link, p.Port.LOG, log=True)
     memories = link.request(p.MemoryCountRequest(), port=p.Port.MEMORY, channel=0)
-    assert p.MemoryCountReply.decode(memories.data).count == 3  # LED ring, trajectory, tester
+    assert p.MemoryCountReply.decode(memories.data).count == 4  # LED, trajectory, tester, decks
     param_crc, param_items = _download(link, p.Port.PARAM, log=False)
     assert log_crc != param_crc
     assert link.console, "the boot banner arrives once the radio is up"

@@ -13,7 +13,14 @@ memories, in id order:
 - the trajectory memory (type 0x12, 4096 bytes) the high-level commander reads trajectories
   from (``firmware.trajectory``);
 - the memory tester (type 0x15, 4096 bytes): byte ``a`` reads ``a & 0xFF``; a written byte
-  that differs counts as an error in ``memTst.errCntW`` until ``memTst.resetW`` clears it.
+  that differs counts as an error in ``memTst.errCntW`` until ``memTst.resetW`` clears it;
+- the deck memory (type 0x19, deck_memory.c), always there: 0x10000000 bytes per section, five
+  sections (the info section, two per deck slot). The info section reads version 3, then two
+  32-byte records per detected deck, zero (not valid) for a deck whose driver has no memory
+  definition — the Flow deck v2 and the LED ring have none, so cflib's ``query_decks`` finds
+  nothing on them, as on hardware — and zeros past the last deck. Writes to the info section
+  (its command area) succeed and do nothing; the deck sections answer EIO, as a deck without
+  a memory does.
 
 Pure.
 """
@@ -37,6 +44,11 @@ from swarmctl.sim.firmware.stats import IgnoreReason, Outcome
 __all__ = ["DECK_IDENTITIES", "MemoryService", "one_wire_image"]
 
 TYPE_ONE_WIRE, TYPE_LED, TYPE_TRAJECTORY, TYPE_TESTER = 0x01, 0x10, 0x12, 0x15
+TYPE_DECK_MEMORY = 0x19
+DECK_SECTION_SIZE = 0x1000_0000
+DECK_SLOTS = 4
+DECK_INFO_VERSION = 3
+DECK_INFO_RECORD = 0x20
 TRAJECTORY_SIZE = 4096
 TESTER_SIZE = 4096
 LED_SIZE = 12 * 2
@@ -78,6 +90,11 @@ class _Memory:
     read_only: bool = False
     write_errors: list[int] = field(default_factory=lambda: [0])
 
+    @property
+    def size(self) -> int:
+        """The size the memory's details announce."""
+        return len(self.data)
+
     def read(self, address: int, length: int) -> bytes | None:
         if address < 0 or length > MAX_READ or address + length > len(self.data):
             return None
@@ -96,11 +113,30 @@ class _Memory:
         return True
 
 
+@dataclass(frozen=True, slots=True)
+class _DeckMemory:
+    """The deck memory of ``decks`` detected decks, none with a memory definition."""
+
+    decks: int
+    kind: int = TYPE_DECK_MEMORY
+    serial: bytes = b"\x00" * 8
+    size: int = DECK_SECTION_SIZE * (DECK_SLOTS + 1)
+
+    def read(self, address: int, length: int) -> bytes | None:
+        if address < 0 or length > MAX_READ or address + length > DECK_SECTION_SIZE:
+            return None  # a deck section: no memory definition behind it
+        info = bytes((DECK_INFO_VERSION,)) + bytes(2 * DECK_INFO_RECORD * self.decks)
+        return info[address : address + length].ljust(length, b"\x00")
+
+    def write(self, address: int, payload: bytes) -> bool:
+        return address >= 0 and address + len(payload) <= DECK_SECTION_SIZE
+
+
 class MemoryService:
     """Port 4 of one simulated firmware (module docstring); ``decks`` are the fitted decks."""
 
     def __init__(self, decks: tuple[str, ...], chip_id: int) -> None:
-        self._memories: list[_Memory] = []
+        self._memories: list[_Memory | _DeckMemory] = []
         for n, deck in enumerate(decks):
             identity = DECK_IDENTITIES.get(deck)
             if identity is not None:
@@ -110,7 +146,7 @@ class MemoryService:
         self._led = _Memory(TYPE_LED, bytearray(LED_SIZE))
         self._trajectory = _Memory(TYPE_TRAJECTORY, bytearray(TRAJECTORY_SIZE))
         self._tester = _Memory(TYPE_TESTER, bytearray(TESTER_SIZE), tester=True)
-        self._memories += [self._led, self._trajectory, self._tester]
+        self._memories += [self._led, self._trajectory, self._tester, _DeckMemory(len(decks))]
 
     @property
     def trajectory(self) -> bytes:
@@ -150,9 +186,7 @@ class MemoryService:
             if request.memory_id >= len(self._memories):
                 return Outcome.ignore(IgnoreReason.MALFORMED)
             memory = self._memories[request.memory_id]
-            reply = MemoryDetailsReply(
-                request.memory_id, memory.kind, len(memory.data), memory.serial
-            )
+            reply = MemoryDetailsReply(request.memory_id, memory.kind, memory.size, memory.serial)
             return Outcome.answer(reply)
         if channel not in (1, 2) or len(data) < _ACCESS.size + (channel == 1):
             return Outcome.ignore(IgnoreReason.MALFORMED)
