@@ -150,3 +150,24 @@ def test_no_alert_while_nothing_is_superseded() -> None:
         if k % 2 == 0:
             counters.setpoint_sent(k / 100)
     assert watch.check(2.995, 299, 0) == []
+
+
+def _connecting(counters: LinkCounters, start: float, end: float, requests_hz: float) -> None:
+    """Acked request transactions (a TOC download's requests and polls) at ``requests_hz``."""
+    for k in range(round((end - start) * requests_hz)):
+        counters.transaction(start + k / requests_hz, 0.0005, acked=True, retries=0)
+
+
+def test_setpoints_superseded_while_a_vehicle_connects_are_no_saturation() -> None:
+    counters = LinkCounters()
+    watch = SaturationWatch([WatchedLink("radio 3", "cf16", counters)])
+    watch.check(0.0, 0, 0)
+    feed(counters, 0.0, 3.0, sent_hz=40, busy_s=0.0005)  # 40 of 100 delivered...
+    _connecting(counters, 0.0, 3.0, requests_hz=150)  # ...beside its TOC download
+    assert counters.setpoints_sent >= 100  # past the warm-up
+    assert watch.check(2.995, 299, 0) == []
+    # Connected, the same shortfall on a link carrying only setpoints is an alert.
+    feed(counters, 3.0, 5.0, sent_hz=40, busy_s=0.0005)
+    ((dongle, text),) = watch.check(4.995, 499, 0)
+    assert dongle == "radio 3"
+    assert text.startswith("radio 3 saturated: cf16 gets 40 of 100 setpoints/s")

@@ -17,6 +17,14 @@ retries and setpoint rates (``radio.link.stats``) and the budget. A dongle over 
 full whatever else happens; otherwise late ticks win, because air times measured on a starved
 loop are no evidence against the dongle.
 
+Start-up is no saturation: while a vehicle connects, its link carries the TOC download and the
+parameter and log-block requests (each a request and the polls that fetch its answer) besides
+the idle setpoints the station already streams, so some of those setpoints are superseded by
+design. A link is only judged in a check where its acked transactions other than setpoints
+stay below ``REQUEST_TRAFFIC`` of its delivered setpoints; in flight they are almost none
+(log data rides on the setpoints' acks). Without that, every cold start of a large swarm (no
+TOC cache yet) warned for the seconds its TOCs took, and a warm start did not.
+
 Pure: counters and ``now`` in, alert texts out.
 """
 
@@ -33,6 +41,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "CHECK_EVERY_S",
+    "REQUEST_TRAFFIC",
     "SaturationWatch",
     "WatchedLink",
     "airtime_fraction",
@@ -52,6 +61,9 @@ FULL_AIRTIME = 0.9
 RETRYING = 0.5
 #: Setpoints delivered before a shortfall counts (start-up is no saturation).
 _WARM_UP_SETPOINTS = 100
+#: Acked non-setpoint transactions per delivered setpoint from which a link is still busy with
+#: requests (connecting), not saturated (module docstring).
+REQUEST_TRAFFIC = 0.25
 
 
 @dataclass(frozen=True, slots=True)
@@ -158,7 +170,7 @@ class SaturationWatch:
             counters, dongle = link.counters, link.dongle
             airtime[dongle] = airtime.get(dongle, 0.0) + airtime_fraction(counters, now)
             totals = _totals(counters)
-            superseded, acks, retried = (
+            superseded, acks, retried, sent = (
                 a - b for a, b in zip(totals, self._totals[i], strict=True)
             )
             self._totals[i] = totals
@@ -167,6 +179,8 @@ class SaturationWatch:
             counts[1] += retried
             if window == 0.0 or superseded <= 0 or counters.setpoints_sent < _WARM_UP_SETPOINTS:
                 continue
+            if acks - sent > REQUEST_TRAFFIC * sent:
+                continue  # still connecting: requests, not the setpoint stream, fill the link
             delivered, submitted = counters.setpoint_rates(now)
             if submitted > 0 and delivered < SHORTFALL * submitted:
                 share = delivered / submitted
@@ -188,9 +202,11 @@ class SaturationWatch:
         return texts
 
 
-def _totals(counters: LinkCounters) -> tuple[int, int, int]:
-    """The run totals a check takes differences of: superseded setpoints, acks, retries."""
-    return counters.setpoints_superseded, counters.acks, counters.radio_retries
+def _totals(counters: LinkCounters) -> tuple[int, int, int, int]:
+    """The run totals a check takes differences of: superseded setpoints, acks, retries and
+    delivered setpoints."""
+    c = counters
+    return c.setpoints_superseded, c.acks, c.radio_retries, c.setpoints_sent
 
 
 def watch_dongles(
