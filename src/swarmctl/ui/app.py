@@ -1,7 +1,8 @@
 """The terminal UI: the one owner of the terminal (design.md lesson 13).
 
 A full-screen prompt_toolkit ``Application`` shows the live view (rich renderables from
-``ui.views``, rendered to ANSI text) with the newest log lines under it, redraws about
+``ui.views``, fitted to the terminal by ``ui.live_screen`` and handed over as prompt_toolkit
+fragments by ``ui.fragments``) with the newest log lines under it, redraws about
 ``refresh_hz`` times a second from the newest snapshot (newest wins: a slow terminal skips
 snapshots, it never queues them), and turns single key presses into ``Command`` objects on a
 queue through the pure ``commands.parse_key``. It never calls the station: the CLI hands it a
@@ -17,6 +18,7 @@ stale fragments of earlier frames on screen.)
 
 from __future__ import annotations
 
+import asyncio
 import io
 import logging
 import sys
@@ -26,27 +28,26 @@ from typing import TYPE_CHECKING
 
 from prompt_toolkit.application import Application, get_app
 from prompt_toolkit.application.current import create_app_session
-from prompt_toolkit.formatted_text import ANSI
 from prompt_toolkit.key_binding import KeyBindings
 from prompt_toolkit.layout import Layout, Window
 from prompt_toolkit.layout.controls import FormattedTextControl
-from rich.console import Console
 
 from swarmctl.commands import parse_key
+from swarmctl.ui.live_screen import LiveView
 from swarmctl.ui.log_limit import RepeatFilter
-from swarmctl.ui.views import ViewThresholds, swarm_view, waiting_view
+from swarmctl.ui.pager import PAGE_KEYS
 
 if TYPE_CHECKING:
-    import asyncio
     from collections.abc import Callable, Iterator
 
+    from prompt_toolkit.formatted_text import StyleAndTextTuples
     from prompt_toolkit.input import Input
     from prompt_toolkit.key_binding import KeyPressEvent
     from prompt_toolkit.output import Output
 
     from swarmctl.commands import Command
-    from swarmctl.model import SwarmSnapshot
-    from swarmctl.ui.views import SnapshotSource
+    from swarmctl.ui.swarm_summary import SwarmLayout
+    from swarmctl.ui.views import SnapshotSource, ViewThresholds
 
 __all__ = ["KEY_BINDINGS", "LiveView", "run_ui"]
 
@@ -67,49 +68,6 @@ KEY_BINDINGS: tuple[tuple[str, str], ...] = (
     ("pagedown", "pagedown"),
     ("c-c", "q"),
 )
-
-#: Narrowest width the view is rendered at (the table is cropped to the terminal; panels and
-#: the key map would be unreadable below this).
-_MIN_WIDTH = 40
-
-
-class LiveView:
-    """Renders the newest snapshot to ANSI text, again only when it or the width changed."""
-
-    def __init__(self, snapshots: SnapshotSource, thresholds: ViewThresholds | None = None) -> None:
-        self._snapshots = snapshots
-        self._thresholds = thresholds or ViewThresholds()
-        self._rendered_for: tuple[SwarmSnapshot | None, int] | None = None
-        self._text = ""
-        self._console = Console(
-            file=io.StringIO(),
-            width=100,
-            color_system="standard",
-            force_terminal=True,
-            legacy_windows=False,
-            highlight=False,
-        )
-        self.renders = 0
-        """How many times the view was rendered (a redraw with nothing new costs nothing)."""
-
-    def text(self, width: int) -> str:
-        """The view of the newest snapshot as ANSI text, ``width`` columns wide."""
-        snapshot = self._snapshots()
-        width = max(width, _MIN_WIDTH)
-        cached = self._rendered_for
-        if cached is None or cached[0] is not snapshot or cached[1] != width:
-            self._text = self._render(snapshot, width)
-            self._rendered_for = (snapshot, width)
-            self.renders += 1
-        return self._text
-
-    def _render(self, snapshot: SwarmSnapshot | None, width: int) -> str:
-        # One console for all renders: building a Console costs about a third of a render.
-        self._console.width = width
-        view = waiting_view() if snapshot is None else swarm_view(snapshot, self._thresholds)
-        with self._console.capture() as capture:
-            self._console.print(view)
-        return capture.get().rstrip("\n")
 
 
 class _CommandForwarder:
@@ -134,9 +92,17 @@ class _CommandForwarder:
 
 
 def _key_bindings(
-    forwarder: _CommandForwarder, on_interrupt: Callable[[], None] | None
+    forwarder: _CommandForwarder, on_interrupt: Callable[[], None] | None, view: LiveView
 ) -> KeyBindings:
     bindings = KeyBindings()
+    for key, step in PAGE_KEYS.items():
+        # A view key: it turns the page here and never reaches the station.
+
+        def turn(event: KeyPressEvent, step: int = step) -> None:
+            view.turn(step)
+            event.app.invalidate()
+
+        bindings.add(key)(turn)
     for key, name in KEY_BINDINGS:
 
         def handler(event: KeyPressEvent, key: str = key, name: str = name) -> None:
@@ -157,6 +123,27 @@ async def _exit_when_done(app: Application[None], done: asyncio.Event) -> None:
         app.exit()
 
 
+async def _redraw_when_new(
+    app: Application[None], view: LiveView, pane: _LogPane, period_s: float
+) -> None:
+    """Redraw when there is something new to show: a snapshot, a log line.
+
+    The view is rendered here, then the screen is drawn from it in a later turn of the event
+    loop, so a control tick that falls due meanwhile runs between the two halves instead of
+    after both (each takes a few ms at 49 vehicles; ``tools/bench/bench_ui.py``).
+    """
+    logged = pane.added
+    while True:
+        await asyncio.sleep(period_s)
+        size = app.output.get_size()
+        renders = view.renders
+        view.fragments(size.columns, size.rows)
+        if view.renders != renders or pane.added != logged:
+            logged = pane.added
+            await asyncio.sleep(0)
+            app.invalidate()
+
+
 #: Log lines kept for the pane (the newest that fit are shown).
 _LOG_LINES = 200
 #: Log lines printed after the UI closes, under the final view.
@@ -169,6 +156,8 @@ class _LogPane(logging.Handler):
     def __init__(self) -> None:
         super().__init__()
         self.lines: deque[str] = deque(maxlen=_LOG_LINES)
+        self.added = 0
+        """Lines added so far: the redraw task redraws when this moved."""
         self.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
         self.addFilter(RepeatFilter())  # a repeated line once, then a count: no flood
 
@@ -176,7 +165,9 @@ class _LogPane(logging.Handler):
         self.add(self.format(record))
 
     def add(self, text: str) -> None:
-        self.lines.extend(line for line in text.splitlines() if line.strip())
+        lines = [line for line in text.splitlines() if line.strip()]
+        self.lines.extend(lines)
+        self.added += len(lines)
 
     def tail(self, count: int) -> list[str]:
         """The newest ``count`` lines, oldest first."""
@@ -236,12 +227,16 @@ def _logs_in_the_pane(pane: _LogPane) -> Iterator[None]:
             root.addHandler(handler)
 
 
-def _screen_text(view: LiveView, pane: _LogPane, columns: int, rows: int) -> str:
-    """The view, then as many of the newest log lines as fit under it."""
-    text = view.text(columns)
-    room = rows - (text.count("\n") + 1) - 1
+def _screen_fragments(
+    view: LiveView, pane: _LogPane, columns: int, rows: int
+) -> StyleAndTextTuples:
+    """The view fitted to the screen, then as many of the newest log lines as fit under it."""
+    fragments = view.fragments(columns, rows)
+    room = rows - (sum(text.count("\n") for _, text, *_ in fragments) + 1) - 1
     lines = [line[:columns] for line in pane.tail(room)]
-    return text + ("\n\n" + "\n".join(lines) if lines else "")
+    if not lines:
+        return fragments
+    return [*fragments, ("", "\n\n" + "\n".join(lines))]
 
 
 async def run_ui(
@@ -254,6 +249,7 @@ async def run_ui(
     refresh_hz: float = 10.0,
     thresholds: ViewThresholds | None = None,
     on_interrupt: Callable[[], None] | None = None,
+    layout: SwarmLayout | None = None,
 ) -> None:
     """Show the live view and forward keys as commands until ``done`` is set or cancelled.
 
@@ -266,33 +262,36 @@ async def run_ui(
         terminal_input: prompt_toolkit input (tests pass a pipe input); default the terminal.
         terminal_output: prompt_toolkit output (tests pass ``DummyOutput``); default the
             terminal.
-        refresh_hz: redraw rate.
+        refresh_hz: how often to look for a new snapshot or log line to show (the screen is
+            redrawn only when there is one, or on a key press or a resize).
         thresholds: when values turn red or yellow.
         on_interrupt: what Ctrl-C does (``fly`` passes its signal rule: the same as a SIGINT);
             without it, Ctrl-C quits like ``q``.
+        layout: which dongle serves which vehicle, for the per-dongle summary lines of a big
+            swarm (``SwarmLayout.from_config``); without it they sum up the whole swarm.
 
     The terminal is restored on every exit path, cancellation included; the last view stays
     on screen above the shell prompt.
     """
-    view = LiveView(snapshots, thresholds)
+    view = LiveView(snapshots, thresholds, layout)
     pane = _LogPane()
     forwarder = _CommandForwarder(commands)
 
-    def screen() -> ANSI:
+    def screen() -> StyleAndTextTuples:
         size = get_app().output.get_size()
-        return ANSI(_screen_text(view, pane, size.columns, size.rows))
+        return _screen_fragments(view, pane, size.columns, size.rows)
 
     control = FormattedTextControl(screen, show_cursor=False)
     with create_app_session(input=terminal_input, output=terminal_output) as session:
         app: Application[None] = Application(
             layout=Layout(Window(control, wrap_lines=False)),
-            key_bindings=_key_bindings(forwarder, on_interrupt),
+            key_bindings=_key_bindings(forwarder, on_interrupt, view),
             full_screen=True,
-            refresh_interval=1.0 / refresh_hz,
         )
 
         def watch_done() -> None:
             # Started from pre_run, when the app is running and app.exit() is allowed.
+            app.create_background_task(_redraw_when_new(app, view, pane, 1.0 / refresh_hz))
             if done is not None:
                 app.create_background_task(_exit_when_done(app, done))
 

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 from rich import box
 from rich.console import Group
 from rich.panel import Panel
-from rich.text import Text
+from rich.text import Span, Text
 
 from swarmctl.commands import KEY_HELP
 from swarmctl.model import SwarmSnapshot
@@ -186,18 +186,55 @@ def _fit(text: str, width: int, right: bool, last: bool) -> str:
     return text if last else text.ljust(width)
 
 
-def _append_row(table: Text, cells: Sequence[_Cell], style: str = "") -> None:
+#: One table line: its text and its styled spans (start, end, style) within it.
+_Line = tuple[str, tuple[tuple[int, int, str], ...]]
+
+
+def _row_line(cells: Sequence[_Cell], style: str = "") -> _Line:
+    """The cells fitted to their columns, as one string and the spans of their styles.
+
+    Strings and spans rather than ``Text.append`` per cell: appending costs a few µs per call,
+    and a 49-row table had over a thousand of them per frame.
+    """
+    parts: list[str] = []
+    spans: list[tuple[int, int, str]] = []
+    at = 0
+    last = len(cells) - 1
     for position, ((_, width, right), (text, cell_style)) in enumerate(
         zip(_COLUMNS, cells, strict=False)
     ):
         if position:
-            table.append(" ")
-        last = position == len(cells) - 1
-        table.append(_fit(text, width, right, last), style=cell_style or style)
-    table.append("\n")
+            parts.append(" ")
+            at += 1
+        fitted = _fit(text, width, right, position == last)
+        if cell_style or style:
+            spans.append((at, at + len(fitted), cell_style or style))
+        parts.append(fitted)
+        at += len(fitted)
+    return "".join(parts), tuple(spans)
 
 
-def vehicle_table(snapshot: SwarmSnapshot, thresholds: ViewThresholds | None = None) -> Text:
+_HEADER = _row_line([(header, "") for header, _, _ in _COLUMNS], style="bold")
+_RULE: _Line = ("─" * _TABLE_WIDTH, ((0, _TABLE_WIDTH, "dim"),))
+
+
+def _join_lines(lines: Sequence[_Line]) -> Text:
+    """The lines as one no-wrap ``Text``, built at once from their strings and spans."""
+    spans: list[Span] = []
+    at = 0
+    for line, line_spans in lines:
+        spans.extend(Span(at + start, at + end, style) for start, end, style in line_spans)
+        at += len(line) + 1
+    return Text("\n".join(line for line, _ in lines), no_wrap=True, overflow="crop", spans=spans)
+
+
+def vehicle_table(
+    snapshot: SwarmSnapshot,
+    thresholds: ViewThresholds | None = None,
+    *,
+    rows: Sequence[int] | None = None,
+    pinned: int | None = None,
+) -> Text:
     """One row per vehicle: state, position, setpoint, error, thrust, battery and link health.
 
     ``#`` is the number key that selects the vehicle and ``>`` marks the vehicles the keys act
@@ -209,22 +246,29 @@ def vehicle_table(snapshot: SwarmSnapshot, thresholds: ViewThresholds | None = N
     The columns have fixed widths and the table is one ``Text``, not a rich ``Table``: laying
     out a ``Table`` costs milliseconds per frame, and the view is drawn ten times a second in
     the same event loop as the 100 Hz control ticks.
+
+    ``rows`` (indices into ``snapshot.vehicles``) shows only those vehicles, so a paged view
+    builds only the rows on screen (``ui.pager``); ``pinned`` is shown first, above them.
     """
     thresholds = thresholds or ViewThresholds()
-    table = Text(no_wrap=True, overflow="crop")
-    _append_row(table, [(header, "") for header, _, _ in _COLUMNS], style="bold")
-    table.append("─" * _TABLE_WIDTH + "\n", style="dim")
-    for index, vehicle in enumerate(snapshot.vehicles, start=1):
+    lines = [_HEADER, _RULE]
+    vehicles = snapshot.vehicles
+    shown = range(len(vehicles)) if rows is None else rows
+    for index in shown if pinned is None else (pinned, *shown):
+        vehicle = vehicles[index]
         selected = snapshot.selected is None or snapshot.selected == vehicle.name
-        _append_row(table, _vehicle_row(index, vehicle, selected, thresholds))
-    table.rstrip()
-    return table
+        lines.append(_row_line(_vehicle_row(index + 1, vehicle, selected, thresholds)))
+    return _join_lines(lines)
 
 
-def alerts_panel(alerts: Sequence[Alert], *, limit: int = ALERT_LIMIT) -> Panel:
-    """The newest ``limit`` alerts, newest first, coloured by level."""
+def alerts_panel(alerts: Sequence[Alert], *, limit: int = ALERT_LIMIT, wrap: bool = True) -> Panel:
+    """The newest ``limit`` alerts, newest first, coloured by level.
+
+    ``wrap=False`` cuts a long alert at the panel's edge instead of wrapping it, so the panel
+    is exactly ``limit`` + 2 lines high (the paged view counts its lines).
+    """
     newest = sorted(alerts, key=lambda alert: alert.t_s, reverse=True)
-    lines = Text()
+    lines = Text() if wrap else Text(no_wrap=True, overflow="ellipsis")
     for alert in newest[:limit]:
         if lines:
             lines.append("\n")
