@@ -224,3 +224,39 @@ def test_live_view_newest_wins() -> None:
     text = view.text(100)
     assert "QUITTING" in text
     assert view.renders == 1
+
+
+def big_swarm() -> SwarmSnapshot:
+    from dataclasses import replace
+
+    from tests.ui.snapshots import HOVERING
+
+    vehicles = tuple(replace(HOVERING, name=f"cf{i + 1}") for i in range(49))
+    return replace(BUSY, vehicles=vehicles, selected=None)
+
+
+async def test_page_keys_send_no_command(pipe: PipeInput) -> None:
+    # "]" twice, then a flight key: only that one reaches the queue (type_keys checks no more
+    # came).
+    assert await type_keys(pipe, "][t", 1, snapshot=big_swarm()) == [Takeoff()]
+
+
+def test_page_keys_turn_the_live_view() -> None:
+    from types import SimpleNamespace
+
+    from swarmctl.ui.app import _CommandForwarder, _key_bindings
+
+    swarm = big_swarm()
+    view = LiveView(lambda: swarm)
+    view.text(100, 40)
+    assert view.page is not None
+    assert view.page.number == 0
+    bindings = _key_bindings(_CommandForwarder(asyncio.Queue()), None, view)
+    redraws: list[int] = []
+    event = SimpleNamespace(app=SimpleNamespace(invalidate=lambda: redraws.append(1)))
+    for key, expected in (("]", 1), ("]", 1), ("[", 0)):
+        (binding,) = bindings.get_bindings_for_keys((key,))
+        binding.handler(event)  # type: ignore[arg-type]
+        view.text(100, 40)
+        assert view.page.number == expected
+    assert len(redraws) == 3

@@ -191,7 +191,7 @@ def _ui(args: argparse.Namespace, config: StationConfig, exits: SignalExits) -> 
 
     Log lines still take keys when stdin is a terminal in the foreground (``… | tee log``).
     """
-    from swarmctl.ui import ViewThresholds, run_headless, run_ui
+    from swarmctl.ui import SwarmLayout, ViewThresholds, run_headless, run_ui
 
     thresholds = ViewThresholds.from_config(config)
     if args.headless or args.lockstep or not sys.stdout.isatty():
@@ -216,6 +216,7 @@ def _ui(args: argparse.Namespace, config: StationConfig, exits: SignalExits) -> 
         done=done,
         thresholds=thresholds,
         on_interrupt=lambda: exits.handle(signal.SIGINT),
+        layout=SwarmLayout.from_config(config),
     )
 
 

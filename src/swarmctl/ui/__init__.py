@@ -15,6 +15,7 @@ from swarmctl.ui.report_view import (
     report_table,
 )
 from swarmctl.ui.scan_view import DongleRow, FoundRow, ScanProgressBar, print_scan, scan_view
+from swarmctl.ui.swarm_summary import SwarmLayout
 from swarmctl.ui.views import SnapshotSource, ViewThresholds, swarm_view, vehicle_table
 
 __all__ = [
@@ -28,6 +29,7 @@ __all__ = [
     "PoseRow",
     "ScanProgressBar",
     "SnapshotSource",
+    "SwarmLayout",
     "ViewThresholds",
     "config_summary",
     "expectation_table",
