@@ -171,3 +171,14 @@ def test_connecting_vehicles_count_as_connecting_not_as_a_state() -> None:
     lines = plain(LiveView(lambda: snapshot, layout=layout(12)).text(120, 40))
     assert "4 connecting" in " ".join(lines)
     assert "attention: none" in " ".join(lines)
+
+
+def test_at_80_columns_the_paged_table_keeps_link_and_mocap_and_drops_setpoint() -> None:
+    snapshot = swarm(49)
+    lines = plain(LiveView(lambda: snapshot, layout=layout(49)).text(80, 24))
+    header = next(line for line in lines if line.startswith("#  vehicle"))
+    assert " ".join(header.split()) == "# vehicle state position m err m V ack p95ms mocap"
+    row = next(line for line in lines if line.startswith(">1 cf1 "))
+    assert row.endswith("72%   3.5 STALE 250ms")
+    wide = plain(LiveView(lambda: snapshot, layout=layout(49)).text(120, 40))
+    assert any("setpoint m" in line for line in wide)

@@ -26,6 +26,7 @@ from swarmctl.ui.fragments import StyleCache, fragments_of_lines
 from swarmctl.ui.pager import Page, page_holding, page_rows, turn_page
 from swarmctl.ui.swarm_summary import SwarmLayout, attention_text, dongle_summaries, summary_lines
 from swarmctl.ui.views import (
+    TABLE_WIDTH,
     ViewThresholds,
     alerts_panel,
     key_footer,
@@ -89,7 +90,12 @@ def _page_line(snapshot: SwarmSnapshot, page: Page, thresholds: ViewThresholds) 
 
 
 def _frame_parts(
-    snapshot: SwarmSnapshot, page: Page, layout: SwarmLayout, thresholds: ViewThresholds
+    snapshot: SwarmSnapshot,
+    page: Page,
+    layout: SwarmLayout,
+    thresholds: ViewThresholds,
+    *,
+    narrow: bool = False,
 ) -> list[RenderableType]:
     """What changes from one snapshot to the next: status, summaries, rows, timing."""
     # One line each, whatever the width: the page's row count depends on it.
@@ -101,7 +107,7 @@ def _frame_parts(
         status,
         summary_lines(summaries, thresholds),
         _page_line(snapshot, page, thresholds),
-        vehicle_table(snapshot, thresholds, rows=page.rows, pinned=page.pinned),
+        vehicle_table(snapshot, thresholds, rows=page.rows, pinned=page.pinned, narrow=narrow),
         timing,
     ]
 
@@ -117,11 +123,16 @@ def paged_view(
     *,
     layout: SwarmLayout | None = None,
     thresholds: ViewThresholds | None = None,
+    narrow: bool = False,
 ) -> Group:
-    """The screen for a swarm that does not fit: summaries, one page of rows, three alerts."""
+    """The screen for a swarm that does not fit: summaries, one page of rows, three alerts.
+
+    ``narrow``: the table without setpoint and thrust (``views.NARROW_LEAVES_OUT``), for a
+    terminal narrower than the whole table.
+    """
     thresholds = thresholds or ViewThresholds()
     footer = key_footer((*KEY_HELP, *PAGE_HELP))
-    frame = _frame_parts(snapshot, page, layout or SwarmLayout(), thresholds)
+    frame = _frame_parts(snapshot, page, layout or SwarmLayout(), thresholds, narrow=narrow)
     return Group(*frame, *_steady_parts(snapshot, footer))
 
 
@@ -227,9 +238,9 @@ class LiveView:
                 self.page = None
                 return lines
         page = self._page_for(snapshot, width, height)
-        frame = self._render_lines(
-            Group(*_frame_parts(snapshot, page, self._layout, self._thresholds)), width
-        )
+        narrow = width < TABLE_WIDTH
+        parts = _frame_parts(snapshot, page, self._layout, self._thresholds, narrow=narrow)
+        frame = self._render_lines(Group(*parts), width)
         return frame + self._steady_lines(snapshot, width)
 
     def _steady_lines(self, snapshot: SwarmSnapshot, width: int) -> list[list[Segment]]:

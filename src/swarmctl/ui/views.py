@@ -30,7 +30,10 @@ if TYPE_CHECKING:
 
 __all__ = [
     "ALERT_LIMIT",
+    "NARROW_LEAVES_OUT",
+    "NARROW_WIDTH",
     "READY",
+    "TABLE_WIDTH",
     "SnapshotSource",
     "ViewThresholds",
     "alerts_panel",
@@ -175,7 +178,16 @@ _COLUMNS: tuple[tuple[str, int, bool], ...] = (
     ("p95ms", 5, True),
     ("mocap", 11, False),
 )
-_TABLE_WIDTH = sum(width for _, width, _ in _COLUMNS) + len(_COLUMNS) - 1
+_Columns = tuple[tuple[str, int, bool], ...]
+TABLE_WIDTH = sum(width for _, width, _ in _COLUMNS) + len(_COLUMNS) - 1
+"""Columns of the whole table, separators included (99)."""
+#: What a narrow table leaves out (``narrow=True``): the setpoint and the thrust, which the
+#: position and the error stand for, so that the link and mocap columns fit 80 columns.
+NARROW_LEAVES_OUT = ("setpoint m", "thrust")
+_NARROW_KEPT = tuple(i for i, (name, _, _) in enumerate(_COLUMNS) if name not in NARROW_LEAVES_OUT)
+_NARROW_COLUMNS: _Columns = tuple(_COLUMNS[i] for i in _NARROW_KEPT)
+#: Columns of the narrow table, separators included (74).
+NARROW_WIDTH = sum(width for _, width, _ in _NARROW_COLUMNS) + len(_NARROW_COLUMNS) - 1
 
 
 def _fit(text: str, width: int, right: bool, last: bool) -> str:
@@ -190,7 +202,7 @@ def _fit(text: str, width: int, right: bool, last: bool) -> str:
 _Line = tuple[str, tuple[tuple[int, int, str], ...]]
 
 
-def _row_line(cells: Sequence[_Cell], style: str = "") -> _Line:
+def _row_line(cells: Sequence[_Cell], columns: _Columns = _COLUMNS, style: str = "") -> _Line:
     """The cells fitted to their columns, as one string and the spans of their styles.
 
     Strings and spans rather than ``Text.append`` per cell: appending costs a few µs per call,
@@ -201,7 +213,7 @@ def _row_line(cells: Sequence[_Cell], style: str = "") -> _Line:
     at = 0
     last = len(cells) - 1
     for position, ((_, width, right), (text, cell_style)) in enumerate(
-        zip(_COLUMNS, cells, strict=False)
+        zip(columns, cells, strict=False)
     ):
         if position:
             parts.append(" ")
@@ -214,8 +226,14 @@ def _row_line(cells: Sequence[_Cell], style: str = "") -> _Line:
     return "".join(parts), tuple(spans)
 
 
-_HEADER = _row_line([(header, "") for header, _, _ in _COLUMNS], style="bold")
-_RULE: _Line = ("─" * _TABLE_WIDTH, ((0, _TABLE_WIDTH, "dim"),))
+def _head(columns: _Columns, width: int) -> tuple[_Line, _Line]:
+    """The header line and the rule under it."""
+    header = _row_line([(name, "") for name, _, _ in columns], columns, style="bold")
+    return header, ("─" * width, ((0, width, "dim"),))
+
+
+_HEAD = _head(_COLUMNS, TABLE_WIDTH)
+_NARROW_HEAD = _head(_NARROW_COLUMNS, NARROW_WIDTH)
 
 
 def _join_lines(lines: Sequence[_Line]) -> Text:
@@ -234,6 +252,7 @@ def vehicle_table(
     *,
     rows: Sequence[int] | None = None,
     pinned: int | None = None,
+    narrow: bool = False,
 ) -> Text:
     """One row per vehicle: state, position, setpoint, error, thrust, battery and link health.
 
@@ -249,15 +268,20 @@ def vehicle_table(
 
     ``rows`` (indices into ``snapshot.vehicles``) shows only those vehicles, so a paged view
     builds only the rows on screen (``ui.pager``); ``pinned`` is shown first, above them.
+    ``narrow`` leaves out ``NARROW_LEAVES_OUT`` (the paged view on an 80-column terminal).
     """
     thresholds = thresholds or ViewThresholds()
-    lines = [_HEADER, _RULE]
+    columns = _NARROW_COLUMNS if narrow else _COLUMNS
+    lines = list(_NARROW_HEAD if narrow else _HEAD)
     vehicles = snapshot.vehicles
     shown = range(len(vehicles)) if rows is None else rows
     for index in shown if pinned is None else (pinned, *shown):
         vehicle = vehicles[index]
         selected = snapshot.selected is None or snapshot.selected == vehicle.name
-        lines.append(_row_line(_vehicle_row(index + 1, vehicle, selected, thresholds)))
+        cells = _vehicle_row(index + 1, vehicle, selected, thresholds)
+        if narrow:
+            cells = tuple(cells[i] for i in _NARROW_KEPT if i < len(cells))
+        lines.append(_row_line(cells, columns))
     return _join_lines(lines)
 
 
