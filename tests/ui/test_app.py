@@ -260,3 +260,11 @@ def test_page_keys_turn_the_live_view() -> None:
         view.text(100, 40)
         assert view.page.number == expected
     assert len(redraws) == 3
+
+
+def test_redraws_slow_down_when_a_render_costs_more_than_its_share() -> None:
+    from swarmctl.ui.app import redraw_wait
+
+    assert redraw_wait(0.1, 0.0) == 0.1
+    assert redraw_wait(0.1, 0.002) == 0.1  # 4 ms a redraw at 10 Hz: 4 % of the loop
+    assert redraw_wait(0.1, 0.010) == pytest.approx(0.4)  # a loaded machine: 2.5 Hz

@@ -393,12 +393,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("parts", nargs="*", choices=["frame", "flight", []],
                         help="which measurements (default: both)")  # fmt: skip
     parser.add_argument("--quick", action="store_true", help="fewer frames, shorter flights")
+    parser.add_argument("--repeat", type=int, default=2, help="hovers of each kind (in turn)")
     args = parser.parse_args(argv)
     parts = args.parts or ["frame", "flight"]
     if "frame" in parts:
         report_frames(40 if args.quick else 200)
     if "flight" in parts:
-        report_flights(3.0 if args.quick else 10.0, 1 if args.quick else 2)
+        report_flights(3.0 if args.quick else 10.0, 1 if args.quick else max(1, args.repeat))
     return 0
 
 

@@ -49,7 +49,7 @@ if TYPE_CHECKING:
     from swarmctl.ui.swarm_summary import SwarmLayout
     from swarmctl.ui.views import SnapshotSource, ViewThresholds
 
-__all__ = ["KEY_BINDINGS", "LiveView", "run_ui"]
+__all__ = ["KEY_BINDINGS", "LiveView", "redraw_wait", "run_ui"]
 
 #: prompt_toolkit key → the key name ``parse_key`` understands. Letters in both cases (caps
 #: lock must not disable the keys). Ctrl-C is a key press in raw mode: it goes to
@@ -123,21 +123,39 @@ async def _exit_when_done(app: Application[None], done: asyncio.Event) -> None:
         app.exit()
 
 
+#: Most of the event loop's time the live view may take: it shares the loop with the control
+#: ticks, so when a redraw costs more (a big swarm, a loaded machine) it is redrawn less often.
+_UI_SHARE = 0.05
+#: Drawing the screen from a rendered view costs about as much again as rendering it
+#: (``tools/bench/bench_ui.py``: 4.6 ms a redraw at 49 vehicles on 120×40, 2.4 ms of it the view).
+_DRAW_FACTOR = 2.0
+
+
+def redraw_wait(period_s: float, render_s: float) -> float:
+    """Seconds to wait before looking for news again, after a view render of ``render_s``:
+    ``period_s``, or longer so that drawing stays under ``_UI_SHARE`` of the loop's time."""
+    return max(period_s, render_s * _DRAW_FACTOR / _UI_SHARE)
+
+
 async def _redraw_when_new(
     app: Application[None], view: LiveView, pane: _LogPane, period_s: float
 ) -> None:
-    """Redraw when there is something new to show: a snapshot, a log line.
+    """Redraw when there is something new to show (a snapshot, a log line), and not too often.
 
     The view is rendered here, then the screen is drawn from it in a later turn of the event
     loop, so a control tick that falls due meanwhile runs between the two halves instead of
-    after both (each takes a few ms at 49 vehicles; ``tools/bench/bench_ui.py``).
+    after both. The wait before the next look grows with the render's cost (``redraw_wait``).
     """
+    loop = asyncio.get_running_loop()
     logged = pane.added
+    wait = period_s
     while True:
-        await asyncio.sleep(period_s)
+        await asyncio.sleep(wait)
         size = app.output.get_size()
         renders = view.renders
+        started = loop.time()
         view.fragments(size.columns, size.rows)
+        wait = redraw_wait(period_s, loop.time() - started)
         if view.renders != renders or pane.added != logged:
             logged = pane.added
             await asyncio.sleep(0)
@@ -263,7 +281,8 @@ async def run_ui(
         terminal_output: prompt_toolkit output (tests pass ``DummyOutput``); default the
             terminal.
         refresh_hz: how often to look for a new snapshot or log line to show (the screen is
-            redrawn only when there is one, or on a key press or a resize).
+            redrawn only when there is one, or on a key press or a resize); less often while a
+            redraw would take more than 5 % of the event loop's time (``redraw_wait``).
         thresholds: when values turn red or yellow.
         on_interrupt: what Ctrl-C does (``fly`` passes its signal rule: the same as a SIGINT);
             without it, Ctrl-C quits like ``q``.
