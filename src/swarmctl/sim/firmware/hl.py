@@ -1,10 +1,11 @@
 """The simulated firmware's high-level commander, port 8: takeoff, land, go to, stop (§6).
 
-The planner mirrors crtp_commander_high_level.c's states: **disabled** at boot (no setpoints),
+The planner is ``swarmctl.flight.hl_planner.HlPlanner``, the code the station replays the same
+commands through to log what the vehicle commands: **disabled** at boot (no setpoints),
 **flying** a segment, **stopped** (it wants the motors off and sends null setpoints). A segment
-is a minimum-jerk move (10τ³ − 15τ⁴ + 6τ⁵) from the planner's last setpoint — or the state
-estimate when it was not flying — to the target, held once reached; a landing segment stops
-the planner when it ends. :meth:`HighLevelCommander.tick` runs at 100 Hz (RATE_HL_COMMANDER)
+is the firmware's degree-7 piece from the planner's current setpoint — or the state estimate
+when it was not flying — to the target, held once reached; a landing segment stops the planner
+when it ends. :meth:`HighLevelCommander.tick` runs at 100 Hz (RATE_HL_COMMANDER)
 and hands position setpoints to the swarm at the high-level priority, so a streamed CRTP
 setpoint overrides it and stops the planner, and notify-setpoint-stop hands control back.
 
@@ -12,22 +13,24 @@ Replies are the firmware's: ``[cmd, byte1, byte2, errno]`` for every command —
 the supervisor is locked or crashed, ENOEXEC for a command the firmware does not know. A
 command whose group mask excludes this vehicle (``hlCommander.groupmask``) is answered 0 and
 ignored. ``define_trajectory`` (ids below 10) names a trajectory in the trajectory memory;
-``start_trajectory`` (v1 and v2) flies a poly4d one (``firmware.trajectory``: relative,
-reversed, time scale) or a compressed one (relative; time scale 1 and forwards only, as the
-firmware). Not simulated, answered ENOEXEC and documented in docs/sim.md: ``spiral``.
+``start_trajectory`` (v1 and v2) flies a poly4d one (``flight.trajectory.Playback``: relative,
+reversed, time scale) or a compressed one (relative position only; time scale 1 and forwards
+only, as the firmware). The estimate a segment starts from when not flying is the extpos-fed
+position and the reported yaw, at rest (the firmware also takes the estimated velocity; a
+vehicle on the floor or just stopped has none to speak of). ``go_to``'s ``linear`` flag is not
+read. Not simulated, answered ENOEXEC and documented in docs/sim.md: ``spiral``.
 ``commander.enHighLevel`` is answered but, as in the firmware since the push-based HL
 commander (2021), not read. Pure.
 """
 
 from __future__ import annotations
 
-import enum
 import math
 import struct
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from swarmctl.errors import DecodeError
+from swarmctl.flight.hl_planner import Estimate, HlPlanner, PlannerState
 from swarmctl.protocol import (
     ALL_GROUPS,
     Errno,
@@ -43,7 +46,7 @@ from swarmctl.protocol import (
 )
 from swarmctl.sim.firmware.commander import PRIORITY_HIGH_LEVEL
 from swarmctl.sim.firmware.stats import IgnoreReason, Outcome
-from swarmctl.sim.firmware.trajectory import TrajectoryRun, parse_compressed, parse_poly4d
+from swarmctl.sim.firmware.trajectory import parse_compressed, parse_poly4d
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -79,34 +82,6 @@ _MOTION = frozenset(
 )
 
 
-class PlannerState(enum.Enum):
-    """The planner's state (FW planner.h ``trajectory_state``)."""
-
-    DISABLED = "disabled"
-    STOPPED = "stopped"
-    FLYING = "flying"
-
-
-@dataclass(frozen=True, slots=True)
-class _Segment:
-    start: tuple[float, float, float]
-    goal: tuple[float, float, float]
-    start_yaw_deg: float
-    goal_yaw_deg: float
-    t0: float
-    duration: float
-    landing: bool
-
-    def at(self, t: float) -> tuple[tuple[float, float, float], float, bool]:
-        """Position, yaw (deg) and whether the segment is over, at time ``t``."""
-        tau = 1.0 if self.duration <= 0.0 else min(max((t - self.t0) / self.duration, 0.0), 1.0)
-        s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau)
-        position = tuple(a + s * (b - a) for a, b in zip(self.start, self.goal, strict=True))
-        turn = (self.goal_yaw_deg - self.start_yaw_deg + 180.0) % 360.0 - 180.0
-        x, y, z = position
-        return (x, y, z), self.start_yaw_deg + s * turn, tau >= 1.0
-
-
 class HighLevelCommander:
     """Port 8 of one simulated firmware (see the module docstring)."""
 
@@ -126,21 +101,24 @@ class HighLevelCommander:
         self._commander = commander
         self._param = param
         self._set_group_mask = set_group_mask
-        self.state = PlannerState.DISABLED
-        self._segment: _Segment | TrajectoryRun | None = None
+        self._planner = HlPlanner()
         self._next_tick: float | None = None
 
     def reset(self) -> None:
         """Boot: planner disabled, no trajectories defined."""
-        self.state = PlannerState.DISABLED
+        self._planner.reset()
         self._definitions.clear()
-        self._segment = None
         self._next_tick = None
+
+    @property
+    def state(self) -> PlannerState:
+        """The planner's state (the supervisor reports it)."""
+        return self._planner.state
 
     @property
     def finished(self) -> bool:
         """True once the current segment reached its goal (supervisor bit 9)."""
-        return self._segment is not None and self._segment.at(self._swarm.t)[2]
+        return self._planner.finished(self._swarm.t)
 
     def next_deadline(self) -> float | None:
         """When the planner next produces a setpoint; None while it has nothing to say."""
@@ -196,7 +174,15 @@ class HighLevelCommander:
         if command is HighLevelCommand.GO_TO:
             _, mask, relative, x, y, z, yaw, duration = _unpack(_GO_TO_V1, data, "HL go to v1")
             if self._in_group(int(mask)):
-                self._go_to((x, y, z), yaw, duration, bool(relative), now)
+                target = (float(x), float(y), float(z))
+                self._planner.go_to(
+                    target,
+                    float(yaw),
+                    float(duration),
+                    now,
+                    self._estimate(),
+                    relative=bool(relative),
+                )
             return Errno.OK
         message = decode_high_level_command(data)
         if isinstance(message, HlDefineTrajectory):
@@ -207,7 +193,8 @@ class HighLevelCommander:
         if not self._in_group(message.group_mask):
             return Errno.OK
         if isinstance(message, HlStop):
-            self._stop(now)
+            self._planner.stop()
+            self.tick(now)
         elif isinstance(message, HlTakeoff | HlLand):
             landing = isinstance(message, HlLand)
             goal_yaw = None if message.use_current_yaw else message.yaw
@@ -216,7 +203,11 @@ class HighLevelCommander:
             return self._start_trajectory(message, now)
         elif isinstance(message, HlGoTo):
             target = (message.x, message.y, message.z)
-            self._go_to(target, message.yaw, message.duration, message.relative, now)
+            estimate = self._estimate()
+            if self._planner.go_to(
+                target, message.yaw, message.duration, now, estimate, relative=message.relative
+            ):
+                self.tick(now)
         return Errno.OK
 
     def _in_group(self, mask: int) -> bool:
@@ -227,7 +218,7 @@ class HighLevelCommander:
         _, mask, height, relative, yaw, current_yaw, velocity = _unpack(_WITH_VELOCITY, data, what)
         if not self._in_group(int(mask)):
             return Errno.OK
-        (_, _, z), _ = self._origin()
+        (_, _, z) = self._planner.origin(now, self._estimate()).position
         if relative:
             height = z - height if landing else z + height
         if not velocity > 0.0:
@@ -238,106 +229,68 @@ class HighLevelCommander:
 
     # ---------------------------------------------------------------- planning
 
-    def _origin(self) -> tuple[tuple[float, float, float], float]:
-        """Where a new segment starts: the last setpoint while flying, else the estimate."""
-        if self.state is PlannerState.FLYING and self._segment is not None:
-            position, yaw, _ = self._segment.at(self._swarm.t)
-            return position, yaw
+    def _estimate(self) -> Estimate:
+        """Where the vehicle believes it is: the segment's origin while the planner is idle."""
         x, y, z = (float(v) for v in self._swarm.position_estimate[self._index])
-        return (x, y, z), float(self._swarm.euler_deg()[self._index][2])
-
-    def _plan(
-        self,
-        goal: tuple[float, float, float],
-        yaw_deg: float,
-        duration: float,
-        landing: bool,
-        now: float,
-    ) -> None:
-        start, start_yaw = self._origin()
-        if not all(math.isfinite(v) for v in (*goal, yaw_deg, duration)):
-            return
-        self._segment = _Segment(start, goal, start_yaw, yaw_deg, now, max(duration, 0.0), landing)
-        self.state = PlannerState.FLYING
-        self.tick(now)
+        return Estimate((x, y, z), math.radians(float(self._swarm.euler_deg()[self._index][2])))
 
     def _vertical(
         self, height: float, yaw_rad: float | None, duration: float, landing: bool, now: float
     ) -> None:
-        (x, y, _), yaw = self._origin()
-        goal_yaw = yaw if yaw_rad is None else math.degrees(yaw_rad)
-        self._plan((x, y, height), goal_yaw, duration, landing, now)
-
-    def _go_to(
-        self,
-        target: tuple[float, float, float],
-        yaw_rad: float,
-        duration: float,
-        relative: bool,
-        now: float,
-    ) -> None:
-        (x, y, z), yaw = self._origin()
-        if relative:
-            goal = (x + target[0], y + target[1], z + target[2])
-            self._plan(goal, yaw + math.degrees(yaw_rad), duration, False, now)
+        planner, estimate = self._planner, self._estimate()
+        if landing:
+            planned = planner.land(height, duration, now, estimate, yaw_rad)
         else:
-            self._plan(target, math.degrees(yaw_rad), duration, False, now)
+            planned = planner.takeoff(height, duration, now, estimate, yaw_rad)
+        if planned:
+            self.tick(now)
 
     def _start_trajectory(self, request: HlStartTrajectory, now: float) -> int:
-        """Fly a defined poly4d trajectory from the trajectory memory (``firmware.trajectory``)."""
+        """Fly a defined trajectory from the trajectory memory (``firmware.trajectory``)."""
         definition = self._definitions.get(request.trajectory_id)
         if definition is None or definition.trajectory_type not in (0, 1):
             return Errno.ENOEXEC
-        if definition.trajectory_type == 1:  # compressed: time scale 1 and forwards only
+        compressed = definition.trajectory_type == 1
+        if compressed:  # time scale 1 and forwards only; the yaw is never shifted
             if request.time_scale != 1.0 or request.reversed:
                 return Errno.ENOEXEC
-            pieces = parse_compressed(self._memory(), definition.offset)
+            trajectory = parse_compressed(self._memory(), definition.offset)
         else:
-            pieces = parse_poly4d(self._memory(), definition.offset, definition.n_pieces)
-        if pieces is None or not request.time_scale > 0.0:
-            return Errno.ENOEXEC
-        origin = None
-        if request.relative_position:
-            (x, y, z), yaw = self._origin()
-            origin = (x, y, z, math.radians(yaw))
-        self._segment = TrajectoryRun.start(
-            pieces,
+            trajectory = parse_poly4d(self._memory(), definition.offset, definition.n_pieces)
+        if trajectory is None or not self._planner.start_trajectory(
+            trajectory,
             now,
-            request.time_scale,
+            self._estimate(),
+            time_scale=request.time_scale,
             reversed_=request.reversed,
-            origin=origin,
-            relative_yaw=request.relative_yaw,
-        )
-        self.state = PlannerState.FLYING
+            relative_position=request.relative_position,
+            relative_yaw=request.relative_yaw and not compressed,
+        ):
+            return Errno.ENOEXEC
         self.tick(now)
         return Errno.OK
-
-    def _stop(self, now: float) -> None:
-        self.state = PlannerState.STOPPED
-        self._segment = None
-        self.tick(now)
 
     # -------------------------------------------------------------------- tick
 
     def tick(self, t: float) -> None:
         """One 100 Hz planner step at ``t``: hand the current setpoint to the swarm."""
-        self._next_tick = None if self.state is PlannerState.DISABLED else t + 1.0 / HL_RATE_HZ
-        if self.state is PlannerState.DISABLED:
+        planner = self._planner
+        disabled = planner.state is PlannerState.DISABLED
+        self._next_tick = None if disabled else t + 1.0 / HL_RATE_HZ
+        if disabled:
             return
         if self._commander.priority > PRIORITY_HIGH_LEVEL:
             # A streamed setpoint took over: the firmware stops the planner (commander.c).
-            self.state, self._segment = PlannerState.STOPPED, None
+            planner.stop()
             return
         if not self._commander.accept(PRIORITY_HIGH_LEVEL):
             return
-        i, swarm = self._index, self._swarm
-        if self.state is PlannerState.STOPPED or self._segment is None:
-            swarm.set_stop(i, t)
+        point = planner.setpoint(t)
+        if point is None:
+            self._swarm.set_stop(self._index, t)
             return
-        (x, y, z), yaw, done = self._segment.at(t)
-        swarm.set_position_setpoint(i, x, y, z, yaw, t)
-        if done and self._segment.landing:
-            self.state, self._segment = PlannerState.STOPPED, None
+        x, y, z = point.position
+        self._swarm.set_position_setpoint(self._index, x, y, z, point.yaw_deg, t)
 
 
 def _unpack(layout: struct.Struct, data: bytes, what: str) -> tuple[int | float, ...]:
