@@ -56,7 +56,8 @@ def encode_poly4d(trajectory: Trajectory) -> bytes:
     """The trajectory-memory image of ``trajectory`` (132 bytes a piece).
 
     Raises:
-        ConfigError: for a coefficient or duration that is not finite as a float32.
+        ConfigError: for a coefficient or duration that is not finite as a float32, or a
+            negative duration.
     """
     raw = bytearray()
     for number, piece in enumerate(trajectory.pieces, start=1):
@@ -67,6 +68,8 @@ def encode_poly4d(trajectory: Trajectory) -> bytes:
             raise ConfigError(f"trajectory piece {number}: does not fit float32: {exc}") from exc
         if not all(math.isfinite(v) for v in _PIECE.unpack_from(raw, len(raw) - PIECE_BYTES)):
             raise ConfigError(f"trajectory piece {number}: a value is not finite")
+        if piece.duration_s < 0.0:
+            raise ConfigError(f"trajectory piece {number}: duration {piece.duration_s} < 0")
     return bytes(raw)
 
 
@@ -76,15 +79,22 @@ def decode_poly4d(memory: bytes, offset: int, n_pieces: int) -> Trajectory | Non
     end = offset + n_pieces * PIECE_BYTES
     if n_pieces <= 0 or offset < 0 or end > len(memory):
         return None
+    pieces = _pieces(memory, offset, n_pieces)
+    for piece in pieces:
+        values = (piece.duration_s, *(c for axis in piece.axes for c in axis))
+        if not all(math.isfinite(v) for v in values) or piece.duration_s < 0.0:
+            return None
+    return Trajectory(pieces)
+
+
+def _pieces(memory: bytes, offset: int, n_pieces: int) -> tuple[PolyPiece, ...]:
     pieces = []
+    size = DEGREE + 1
     for k in range(n_pieces):
         *coefficients, duration = _PIECE.unpack_from(memory, offset + k * PIECE_BYTES)
-        if not all(math.isfinite(v) for v in (*coefficients, duration)) or duration < 0.0:
-            return None
-        size = DEGREE + 1
         axes = [tuple(coefficients[size * a : size * (a + 1)]) for a in range(4)]
         pieces.append(PolyPiece(duration, *axes))
-    return Trajectory(tuple(pieces))
+    return tuple(pieces)
 
 
 @dataclass(frozen=True, slots=True)
@@ -112,6 +122,12 @@ class TrajectoryUpload:
     """The bytes written, from ``define.offset`` on."""
     writes: tuple[MemoryWrite, ...]
     define: HlDefineTrajectory
+
+    @property
+    def flown(self) -> Trajectory:
+        """The trajectory as the vehicle stores and flies it (float32 coefficients): give this
+        to a ground :class:`~swarmctl.flight.hl_planner.HlPlanner` to replay it exactly."""
+        return Trajectory(_pieces(self.image, 0, self.define.n_pieces))
 
 
 def plan_upload(
