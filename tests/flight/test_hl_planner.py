@@ -45,7 +45,9 @@ def test_takeoff_climbs_from_the_estimate_to_rest_at_the_height() -> None:
     assert planner.takeoff(0.75, 2.0, 10.0, FLOOR)
     assert planner.state is PlannerState.FLYING
     start, middle, end = (planner.setpoint(t) for t in (10.0, 11.0, 12.0))
-    assert start is not None and middle is not None and end is not None
+    assert start is not None
+    assert middle is not None
+    assert end is not None
     assert start.position == (0.5, -0.25, 0.0)
     assert middle.position == pytest.approx((0.5, -0.25, 0.375))  # symmetric piece
     assert end.position == pytest.approx((0.5, -0.25, 0.75))
@@ -53,7 +55,8 @@ def test_takeoff_climbs_from_the_estimate_to_rest_at_the_height() -> None:
     assert not planner.finished(11.99)
     assert planner.finished(12.0)
     held = planner.setpoint(30.0)
-    assert held is not None and held.position == pytest.approx((0.5, -0.25, 0.75))
+    assert held is not None
+    assert held.position == pytest.approx((0.5, -0.25, 0.75))
     assert planner.state is PlannerState.FLYING  # a take-off holds its end
 
 
@@ -61,9 +64,11 @@ def test_landing_stops_the_planner_after_its_last_setpoint() -> None:
     planner = HlPlanner()
     planner.takeoff(0.5, 1.0, 0.0, FLOOR)
     planner.land(0.0, 1.5, 2.0, FLOOR)
-    assert planner.run is not None and planner.run.landing
+    assert planner.run is not None
+    assert planner.run.landing
     point = planner.setpoint(3.5)
-    assert point is not None and point.position == pytest.approx((0.5, -0.25, 0.0))
+    assert point is not None
+    assert point.position == pytest.approx((0.5, -0.25, 0.0))
     assert planner.state is PlannerState.STOPPED
     assert planner.setpoint(3.51) is None
     assert not planner.finished(4.0)
@@ -78,7 +83,8 @@ def test_the_yaw_turns_the_shortest_way() -> None:
     # the current yaw (the setpoint's, while flying) wrapped into [-pi, pi), as the firmware
     planner.takeoff(0.5, 1.0, 2.0, Estimate((0.0, 0.0, 0.0), 1.0))
     held = planner.setpoint(3.0)
-    assert held is not None and held.yaw_rad == pytest.approx(-3.0)
+    assert held is not None
+    assert held.yaw_rad == pytest.approx(-3.0)
 
 
 def test_go_to_while_flying_starts_from_the_setpoint_and_keeps_its_velocity() -> None:
@@ -86,7 +92,8 @@ def test_go_to_while_flying_starts_from_the_setpoint_and_keeps_its_velocity() ->
     planner.takeoff(0.5, 1.0, 0.0, FLOOR)
     planner.go_to((1.0, 0.0, 0.5), 0.0, 2.0, 2.0, FLOOR)
     before = planner.setpoint(3.0)
-    assert before is not None and before.velocity[0] > 0.3
+    assert before is not None
+    assert before.velocity[0] > 0.3
     planner.go_to((0.0, 0.5, 0.25), 0.5, 1.0, 3.0, FLOOR, relative=True)
     after = planner.setpoint(3.0)
     assert after is not None
@@ -105,7 +112,8 @@ def test_go_to_from_rest_starts_from_the_estimate_and_its_velocity() -> None:
     moving = Estimate((0.0, 0.0, 0.5), 0.0, velocity=(0.2, 0.0, 0.0))
     planner.go_to((1.0, 0.0, 0.5), 0.0, 2.0, 0.0, moving)
     start = planner.setpoint(0.0)
-    assert start is not None and start.velocity == (0.2, 0.0, 0.0)
+    assert start is not None
+    assert start.velocity == (0.2, 0.0, 0.0)
 
 
 def test_start_trajectory_relative_from_the_hover_point_then_stop() -> None:
@@ -115,7 +123,8 @@ def test_start_trajectory_relative_from_the_hover_point_then_stop() -> None:
     assert not planner.start_trajectory(line, 2.0, FLOOR, time_scale=0.0)
     assert planner.start_trajectory(line, 2.0, FLOOR, relative_position=True, time_scale=2.0)
     end = planner.setpoint(6.0)
-    assert end is not None and end.position == pytest.approx((1.5, -0.25, 0.5))
+    assert end is not None
+    assert end.position == pytest.approx((1.5, -0.25, 0.5))
     planner.stop()
     assert planner.state is PlannerState.STOPPED
     assert planner.setpoint(6.0) is None

@@ -101,7 +101,7 @@ def test_values_a_float32_cannot_hold_are_refused() -> None:
     with pytest.raises(ConfigError, match="piece 1: does not fit float32"):
         encode_poly4d(Trajectory((huge,)))
     backwards = PolyPiece(-1.0, (0.0,) * 8, (0.0,) * 8, (0.0,) * 8, (0.0,) * 8)
-    with pytest.raises(ConfigError, match="piece 2: duration -1.0 < 0"):
+    with pytest.raises(ConfigError, match=re.escape("piece 2: duration -1.0 < 0")):
         encode_poly4d(Trajectory((_ONE, backwards)))
 
 
