@@ -2,10 +2,12 @@
 
 Per vehicle: rise time, settling time (``--band``, default 5 cm), overshoot and steady-state
 error of every setpoint step (the seed's Fig. 6.3 figures, seed.md), RMS tracking error, tick
-period mean/p99, ack rate and mocap age. ``--plot FILE.png`` also draws position against
-setpoint per axis (Fig. 6.3 / 5.1) and the tick-period histogram. ``--compare OTHER.csv``
-(repeatable) reports further logs too and draws them on the same plot, e.g. the same scripted
-step flown with two gain profiles (docs/seed-gains.md).
+period mean/p99, ack rate and mocap age; for a log with a trajectory run (onboard mode), the
+tracking error during it per vehicle and for the formation (``report.tracking``).
+``--plot FILE.png`` also draws position against setpoint per axis (Fig. 6.3 / 5.1) and the
+tick-period histogram. ``--compare OTHER.csv`` (repeatable) reports further logs too and draws
+them on the same plot, e.g. the same scripted step flown with two gain profiles
+(docs/seed-gains.md).
 
 Several logs may be given (``swarmctl report logs/flight-*.csv``): each is reported, and the
 plot draws them together. That glob also matches the ``.events.csv`` files, which are read with
@@ -35,8 +37,8 @@ def run_report(args: argparse.Namespace) -> int:
         ConfigError: for a log that cannot be read or a band that is not positive.
     """
     from swarmctl.errors import ConfigError
-    from swarmctl.report import analyze_vehicle, load_flight_log
-    from swarmctl.ui import print_report
+    from swarmctl.report import analyze_vehicle, formation_tracking, load_flight_log
+    from swarmctl.ui import print_report, print_tracking
 
     logs = []
     for path in _tick_logs([*args.logs, *args.compare]):
@@ -51,6 +53,9 @@ def run_report(args: argparse.Namespace) -> int:
             print(log.path)
         reports = [analyze_vehicle(v, log.ticks_of(v), band_m=args.band) for v in log.vehicles]
         print_report(reports, args.band, sys.stdout)
+        tracking = formation_tracking(log)
+        if tracking is not None:
+            print_tracking(tracking, sys.stdout)
     if args.plot:
         from swarmctl.report.plots import plot_flight
 

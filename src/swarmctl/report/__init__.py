@@ -25,19 +25,34 @@ from swarmctl.report.metrics import (
     step_response,
     summarize,
 )
+from swarmctl.report.tracking import (
+    TRAJECTORY_FINISHED,
+    TRAJECTORY_STARTED,
+    TRAJECTORY_STATE,
+    FormationTracking,
+    TrackingFigures,
+    formation_tracking,
+    trajectory_windows,
+)
 
 __all__ = [
     "AXES",
     "TRACKING_STATES",
+    "TRAJECTORY_FINISHED",
+    "TRAJECTORY_STARTED",
+    "TRAJECTORY_STATE",
     "FlightLog",
+    "FormationTracking",
     "SetpointStep",
     "StepReport",
     "StepResponse",
     "Summary",
+    "TrackingFigures",
     "VehicleReport",
     "analyze_vehicle",
     "event_path_for",
     "find_steps",
+    "formation_tracking",
     "is_event_path",
     "load_flight_log",
     "percentile",
@@ -47,4 +62,5 @@ __all__ = [
     "step_response",
     "summarize",
     "tracking_errors",
+    "trajectory_windows",
 ]

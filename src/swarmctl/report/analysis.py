@@ -38,8 +38,9 @@ __all__ = [
     "tracking_errors",
 ]
 
-#: States in which the vehicle is meant to hold or track its setpoint.
-TRACKING_STATES = frozenset({"HOVER", "GOTO", "FOLLOW"})
+#: States in which the vehicle is meant to hold or track its setpoint (``TRAJECTORY``: flying an
+#: uploaded trajectory onboard, when the station's states name it; ``report.tracking``).
+TRACKING_STATES = frozenset({"HOVER", "GOTO", "FOLLOW", "TRAJECTORY"})
 
 
 @dataclass(frozen=True, slots=True)

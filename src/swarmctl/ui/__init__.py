@@ -12,7 +12,9 @@ from swarmctl.ui.report_view import (
     expectation_table,
     print_expectations,
     print_report,
+    print_tracking,
     report_table,
+    tracking_table,
 )
 from swarmctl.ui.scan_view import DongleRow, FoundRow, ScanProgressBar, print_scan, scan_view
 from swarmctl.ui.views import SnapshotSource, ViewThresholds, swarm_view, vehicle_table
@@ -38,10 +40,12 @@ __all__ = [
     "print_mocap_table",
     "print_report",
     "print_scan",
+    "print_tracking",
     "report_table",
     "run_headless",
     "run_ui",
     "scan_view",
     "swarm_view",
+    "tracking_table",
     "vehicle_table",
 ]

@@ -18,9 +18,17 @@ if TYPE_CHECKING:
     from typing import TextIO
 
     from swarmctl.report.analysis import StepReport, VehicleReport
+    from swarmctl.report.tracking import FormationTracking
     from swarmctl.scripts.expectations import ExpectationResult
 
-__all__ = ["expectation_table", "print_expectations", "print_report", "report_table"]
+__all__ = [
+    "expectation_table",
+    "print_expectations",
+    "print_report",
+    "print_tracking",
+    "report_table",
+    "tracking_table",
+]
 
 
 def _fmt(value: float | None, scale: float = 1.0, digits: int = 3) -> str:
@@ -74,6 +82,23 @@ def report_table(reports: Sequence[VehicleReport], band_m: float) -> Table:
     return table
 
 
+def tracking_table(tracking: FormationTracking) -> Table:
+    """Position-to-setpoint distance during trajectory flight: each vehicle, then all pooled."""
+    window = "trajectory events" if tracking.source == "events" else "TRAJECTORY rows"
+    table = Table(title=f"trajectory tracking ({window})")
+    for header in ("vehicle", "samples", "rms cm", "p95 cm", "max cm"):
+        table.add_column(header, justify="left" if header == "vehicle" else "right")
+    for figures in (*tracking.vehicles, tracking.formation):
+        table.add_row(
+            figures.name,
+            str(figures.samples),
+            _fmt(figures.rms_m, 100.0, 2),
+            _fmt(figures.p95_m, 100.0, 2),
+            _fmt(figures.max_m, 100.0, 2),
+        )
+    return table
+
+
 def expectation_table(results: Sequence[ExpectationResult]) -> Table:
     """Pass/fail and the measured value of every expectation of a scripted flight."""
     passed = sum(result.passed for result in results)
@@ -95,6 +120,13 @@ def print_report(
     if width is None and not stream.isatty():
         width = 160
     Console(file=stream, width=width, highlight=False).print(report_table(reports, band_m))
+
+
+def print_tracking(tracking: FormationTracking, stream: TextIO, width: int | None = None) -> None:
+    """Render the trajectory tracking table to ``stream`` (160 columns when not a terminal)."""
+    if width is None and not stream.isatty():
+        width = 160
+    Console(file=stream, width=width, highlight=False).print(tracking_table(tracking))
 
 
 def print_expectations(
