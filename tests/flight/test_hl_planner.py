@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import math
+import struct
 
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from swarmctl import protocol as p
 from swarmctl.flight.hl_planner import Estimate, HlPlanner, PlannerState, poly7_no_jerk
 from swarmctl.flight.trajectory import PolyPiece, Trajectory
 
@@ -135,3 +137,23 @@ def test_commands_that_are_not_finite_change_nothing() -> None:
     assert not planner.takeoff(math.nan, 1.0, 0.0, FLOOR)
     assert not planner.go_to((0.0, math.inf, 0.0), 0.0, 1.0, 0.0, FLOOR)
     assert planner.state is PlannerState.DISABLED
+
+
+def test_apply_replays_a_wire_command_with_the_values_the_vehicle_reads() -> None:
+    planner = HlPlanner()
+    assert planner.apply(p.HlTakeoff(0.3, 1.0, use_current_yaw=True), 0.0, FLOOR)
+    end = planner.setpoint(1.0)
+    assert end is not None
+    assert end.position[2] == struct.unpack("<f", struct.pack("<f", 0.3))[0] != 0.3
+    line = Trajectory((PolyPiece(2.0, (0, 0.5, 0, 0, 0, 0, 0, 0), *([(0.0,) * 8] * 3)),))
+    assert not planner.apply(p.HlStartTrajectory(2), 2.0, FLOOR, {1: line})  # not defined
+    assert not planner.apply(p.HlDefineTrajectory(1, 0, 1), 2.0, FLOOR)
+    assert planner.apply(p.HlStartTrajectory(1, relative_position=True), 2.0, FLOOR, {1: line})
+    assert planner.run is not None
+    assert planner.run.shift == pytest.approx(end.position)
+    assert planner.apply(p.HlGoTo(0.5, 0.0, 0.0, 0.0, 1.0, relative=True), 3.0, FLOOR)
+    assert planner.apply(p.HlLand(0.0, 1.0), 5.0, FLOOR)
+    assert planner.run is not None
+    assert planner.run.landing
+    assert planner.apply(p.HlStop(), 5.5, FLOOR)
+    assert planner.state is PlannerState.STOPPED

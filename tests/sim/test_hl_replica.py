@@ -109,35 +109,26 @@ def test_the_ground_replica_commands_what_the_firmware_planner_commands() -> Non
         )
         assert write.reply_ok(memory_id, bytes(reply.data))
     command(upload.define, lambda t: None)
-    flown = upload.flown
 
     floor = Estimate(tuple(float(v) for v in swarm.position_estimate[0]), 0.0)  # type: ignore[arg-type]
+    defined = {4: upload.flown}
+
+    def same(record: p.RoutedRecord) -> None:
+        """Send ``record`` and replay it on the ground, as the station does."""
+        command(record, lambda t: ground.apply(record, t, floor, defined))  # type: ignore[arg-type]
+
     command(p.HlTakeoff(0.5, 1.5, yaw=0.25), lambda t: ground.takeoff(0.5, 1.5, t, floor, 0.25))
     fly(2.0)
-    command(
-        p.HlGoTo(0.75, 0.25, 0.5, 0.5, 2.0),
-        lambda t: ground.go_to((0.75, 0.25, 0.5), 0.5, 2.0, t, floor),
-    )
+    same(p.HlGoTo(0.75, 0.3, 0.5, 0.5, 2.0))  # 0.3 is not a float32: apply rounds it
     fly(1.0)  # mid-move: the next go-to starts with the planner's velocity and acceleration
     command(
         p.HlGoTo(0.0, -0.25, 0.25, -0.25, 1.5, relative=True),
         lambda t: ground.go_to((0.0, -0.25, 0.25), -0.25, 1.5, t, floor, relative=True),
     )
     fly(2.0)
-    command(
-        p.HlStartTrajectory(4, 1.5, relative_position=True, relative_yaw=True, reversed=True),
-        lambda t: ground.start_trajectory(
-            flown,
-            t,
-            floor,
-            time_scale=1.5,
-            reversed_=True,
-            relative_position=True,
-            relative_yaw=True,
-        ),
-    )
+    same(p.HlStartTrajectory(4, 1.5, relative_position=True, relative_yaw=True, reversed=True))
     fly(4.5)
-    command(p.HlLand(0.0, 2.0, use_current_yaw=True), lambda t: ground.land(0.0, 2.0, t, floor))
+    same(p.HlLand(0.0, 2.0, use_current_yaw=True))
     fly(2.5)
 
     # Replay: each command at its time, then every output of the firmware's planner.

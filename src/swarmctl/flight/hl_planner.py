@@ -41,9 +41,20 @@ from swarmctl.flight.trajectory import (
     shortest_angle_rad,
     wrap_pi,
 )
+from swarmctl.protocol import (
+    HlGoTo,
+    HlLand,
+    HlStartTrajectory,
+    HlStop,
+    HlTakeoff,
+    decode_high_level_command,
+)
 
 if TYPE_CHECKING:
+    from collections.abc import Mapping
+
     from swarmctl.model import Vec3
+    from swarmctl.protocol import HighLevelMessage
 
 __all__ = ["Estimate", "HlPlanner", "PlannerState", "plan_segment", "poly7_no_jerk"]
 
@@ -230,6 +241,50 @@ class HlPlanner:
         )
         self._fly(run)
         return True
+
+    def apply(
+        self,
+        command: HighLevelMessage,
+        now: float,
+        estimate: Estimate,
+        trajectories: Mapping[int, Trajectory] | None = None,
+    ) -> bool:
+        """Replay one port 8 command as the vehicle reads it; True when it changed the plan.
+
+        The command goes through its wire encoding first, so its values are the float32 ones
+        the vehicle got. ``trajectories`` maps the defined ids to what was uploaded (use
+        ``TrajectoryUpload.flown``). The group mask is the caller's business: call this only
+        for a vehicle the command reaches. ``define_trajectory`` and ``spiral`` (not flown by
+        the simulated firmware either) change nothing.
+
+        Raises:
+            EncodeError: for a command whose values do not fit the wire.
+        """
+        wire = decode_high_level_command(command.encode())
+        if isinstance(wire, HlStop):
+            self.stop()
+            return True
+        if isinstance(wire, HlTakeoff | HlLand):
+            yaw = None if wire.use_current_yaw else wire.yaw
+            vertical = self.land if isinstance(wire, HlLand) else self.takeoff
+            return vertical(wire.height, wire.duration, now, estimate, yaw)
+        if isinstance(wire, HlGoTo):
+            target = (wire.x, wire.y, wire.z)
+            return self.go_to(
+                target, wire.yaw, wire.duration, now, estimate, relative=wire.relative
+            )
+        if isinstance(wire, HlStartTrajectory):
+            trajectory = (trajectories or {}).get(wire.trajectory_id)
+            return trajectory is not None and self.start_trajectory(
+                trajectory,
+                now,
+                estimate,
+                time_scale=wire.time_scale,
+                reversed_=wire.reversed,
+                relative_position=wire.relative_position,
+                relative_yaw=wire.relative_yaw,
+            )
+        return False
 
     def setpoint(self, now: float) -> TrajectoryPoint | None:
         """The setpoint at ``now`` while flying, else None; a finished landing stops here.

@@ -37,11 +37,7 @@ from swarmctl.protocol import (
     HighLevelCommand,
     HighLevelReply,
     HlDefineTrajectory,
-    HlGoTo,
-    HlLand,
     HlStartTrajectory,
-    HlStop,
-    HlTakeoff,
     decode_high_level_command,
 )
 from swarmctl.sim.firmware.commander import PRIORITY_HIGH_LEVEL
@@ -192,22 +188,11 @@ class HighLevelCommander:
             return Errno.OK
         if not self._in_group(message.group_mask):
             return Errno.OK
-        if isinstance(message, HlStop):
-            self._planner.stop()
-            self.tick(now)
-        elif isinstance(message, HlTakeoff | HlLand):
-            landing = isinstance(message, HlLand)
-            goal_yaw = None if message.use_current_yaw else message.yaw
-            self._vertical(message.height, goal_yaw, message.duration, landing, now)
-        elif isinstance(message, HlStartTrajectory):
+        if isinstance(message, HlStartTrajectory):
             return self._start_trajectory(message, now)
-        elif isinstance(message, HlGoTo):
-            target = (message.x, message.y, message.z)
-            estimate = self._estimate()
-            if self._planner.go_to(
-                target, message.yaw, message.duration, now, estimate, relative=message.relative
-            ):
-                self.tick(now)
+        # stop, takeoff_2, land_2, go_to_2: read as the ground replica reads them
+        if self._planner.apply(message, now, self._estimate()):
+            self.tick(now)
         return Errno.OK
 
     def _in_group(self, mask: int) -> bool:
