@@ -19,6 +19,9 @@ The firmware's segments, reproduced here:
 - **start trajectory**: a :class:`~swarmctl.flight.trajectory.Playback` of an uploaded
   trajectory (relative, reversed, time scale).
 
+:meth:`HlPlanner.apply` replays one port 8 record as the vehicle reads it (through its float32
+wire encoding); :meth:`HlPlanner.setpoint` is what the planner commands at ``now``.
+
 The **origin** of a new segment is the planner's current setpoint while it is flying, and the
 vehicle's state estimate otherwise (the caller passes it as an :class:`Estimate`). The
 firmware takes a take-off's origin from the setpoint of its last 100 Hz tick rather than at
