@@ -1,6 +1,7 @@
 """Live-view cost: ms per frame at 4, 16 and 49 vehicles, and late control ticks with it on.
 
-Two measurements (run ``.venv/bin/python tools/bench/bench_ui.py [--quick] [frame] [flight]``):
+Two measurements (run ``.venv/bin/python tools/bench/bench_ui.py [--quick] [--repeat N]
+[frame] [flight]``):
 
 (a) ``frame``: one redraw of the live view on an off-screen terminal (the view rendered, handed
     to prompt_toolkit, the screen drawn into a ``StringIO``: the work the UI does on the event
@@ -10,12 +11,16 @@ Two measurements (run ``.venv/bin/python tools/bench/bench_ui.py [--quick] [fram
     case, and against the naive redraw of the same snapshots in the same run: the whole
     ``swarm_view`` (every row, all alerts) rendered to ANSI text and parsed back by
     prompt_toolkit, as the UI did before it was paged.
-(b) ``flight``: a real-time simulated flight (take off, hover, land) of ``configs/sixteen.yaml``
-    and of a 49-vehicle swarm (``configs/swarm49.yaml`` when it exists, else one built here as
-    a temporary file: 17 + 17 + 15 vehicles on three Crazyradio 2.0 dongles), once with the
-    full-screen UI (prompt_toolkit on a 120×40 off-screen terminal, redrawn 10 times a second)
-    and once headless (log lines into a ``StringIO``). Reported: the station's late control
-    ticks of each run, and the tick period p99.
+(b) ``flight``: a real-time simulated hover of ``configs/sixteen.yaml`` and of a 49-vehicle
+    swarm (``configs/swarm49.yaml`` when it exists, else one built here as a temporary file:
+    17 + 17 + 15 vehicles on three Crazyradio 2.0 dongles). The swarm core is ticked on this
+    event loop at the mocap rate with simulated poses and links, as ``bench_station.py`` (a)
+    does, with a snapshot every 10th tick as the station publishes them; beside it runs either
+    the full-screen UI (prompt_toolkit on a 120×40 off-screen terminal, the pipe input as its
+    keyboard) or the headless log (into a ``StringIO``), ``--repeat`` times each, in turn.
+    Reported: the core's late control ticks (``core.timing``), the tick period p99, and the
+    frames the UI drew. The simulated radios and Crazyflies of ``fly --sim`` are left out:
+    on a loaded machine they make most ticks late by themselves, with or without the UI.
 
 Process CPU time is used for (a): a frame is pure computation on the event loop's thread, and
 CPU time is what other load on the shared machine disturbs least; the best of three passes is

@@ -6,9 +6,11 @@ dongle and the attention line (``ui.swarm_summary``, the whole swarm at a glance
 the vehicle table that fits (``ui.pager``: only those rows are built), the timing line, the
 newest three alerts (one line each), and the key map with the page keys.
 
-``LiveView`` renders it to ANSI text once per new snapshot, size or page, and keeps the
-renderables that do not change between frames (the key map and its height per width). A frame
-therefore costs about the same at 49 vehicles as at 9; ``tools/bench/bench_ui.py`` measures it.
+``LiveView`` renders it once per new snapshot, size or page into rich's lines of segments,
+handed to prompt_toolkit as fragments (``ui.fragments``) or printed as ANSI text, and keeps
+what seldom changes rendered (the alerts panel and the key map, until the alerts or the width
+change; the key map's height per width). So a frame's work is bounded by the terminal's
+height, not by the swarm's size; ``tools/bench/bench_ui.py`` measures it.
 """
 
 from __future__ import annotations
