@@ -73,8 +73,9 @@ def test_crazyradio_2_has_no_switch_cost() -> None:
     config = load_data(_vehicles_on_radio_0(4, **{"sim.dongle_model": "CR2"}))
     (budget,) = estimate_budget(config)
     assert budget.model == "CR2"
-    assert budget.utilisation == pytest.approx(440 / 1370)
-    assert budget.capacity_packets_per_s == pytest.approx(1370)
+    # The timing model's CR2 ping is 0.730 ms (1369.9/s), the published ≈1370/s.
+    assert budget.utilisation == pytest.approx(440 / 1370, rel=1e-3)
+    assert budget.capacity_packets_per_s == pytest.approx(1370, rel=1e-3)
     assert budget.vehicles_that_fit == 12
     assert budget.warning is None
 
@@ -124,7 +125,10 @@ def test_switch_transfers_counts_each_setting() -> None:
 
 
 def test_default_timings_come_from_crtp_md() -> None:
+    """The timing model's ping reproduces the published figures: 2.000 ms on a PA (500/s), and
+    on a CR2 in inline mode 0.1875 + 9 B USB + 130 + 40.5 + 130 + 40.5 + 6 µs + 0.1875 + 3 B USB
+    = 0.730 ms, 1369.9/s for the published ≈1370/s (crtp.md §12)."""
     assert 1 / DONGLE_COSTS["PA"].transaction_s == pytest.approx(500)
     assert DONGLE_COSTS["PA"].switch_transfer_s == 1e-3
-    assert 1 / DONGLE_COSTS["CR2"].transaction_s == pytest.approx(1370)
+    assert 1 / DONGLE_COSTS["CR2"].transaction_s == pytest.approx(1370, rel=1e-3)
     assert DONGLE_COSTS["CR2"].switch_transfer_s == 0

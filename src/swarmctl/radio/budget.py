@@ -1,16 +1,22 @@
 """Estimate the radio traffic each dongle must carry for a configuration, against its budget.
 
-Pure arithmetic over a ``StationConfig``: no USB, no clock. The station sends one setpoint per
-vehicle per mocap frame, plus a few null packets a second to pull log and parameter replies out
-of the Crazyflie (downlink data only rides on acks, crtp.md §2.4). A dongle serves its vehicles
-one transaction at a time, so each packet costs one host round trip, and moving from one vehicle
-to the next costs one USB control transfer for each of channel, address and data rate that
-differs (crtp.md §12). That is why the seed found "no more than 3 Crazyflies per radio" at
-100 Hz (seed.md, radio findings), and why the Crazyradio 2.0's inline mode, which carries the
-channel and address inside each bulk transfer (crtp.md §1.9), scales further.
+Pure arithmetic over a ``StationConfig``: no USB, no clock. Every duration comes from the one
+timing model (``swarmctl.radio.timing``) that the simulated dongle also charges its transfers
+with, so the estimate and ``--sim`` agree.
 
-The numbers live in ``DONGLE_COSTS`` and ``AIRTIME_S``; a calibrated timing model replaces
-them by passing its own ``costs`` to ``estimate_budget``.
+*Offboard* (``control.mode: offboard``): the station sends one setpoint per vehicle per mocap
+frame, plus a few null packets a second to pull log and parameter replies out of the Crazyflie
+(downlink data only rides on acks, crtp.md §2.4). A dongle serves its vehicles one transaction
+at a time, so each packet costs one host round trip, and moving from one vehicle to the next
+costs one USB control transfer for each of channel, address and data rate that differs
+(crtp.md §12). That is why the seed found "no more than 3 Crazyflies per radio" at 100 Hz
+(seed.md, radio findings), and why the Crazyradio 2.0's inline mode, which carries the channel
+and address inside each bulk transfer (crtp.md §1.9), scales further.
+
+*Onboard* (``control.mode: onboard``): each mocap frame is broadcast, packed 4 positions or
+2 poses per packet (crtp.md §5), once per channel and rate the dongle's vehicles use; the time
+left over carries the unicast polls that bring telemetry back and the high-level commands
+(``OnboardLoad``).
 """
 
 from __future__ import annotations
@@ -21,20 +27,28 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 from swarmctl.model import DataRate
+from swarmctl.radio.timing import CR2_TIMING, PA_TIMING, DongleTiming, on_air_s
 
 if TYPE_CHECKING:
     from collections.abc import Mapping, Sequence
 
-    from swarmctl.config.schema import StationConfig, VehicleConfig
+    from swarmctl.config.schema import BroadcastPayload, StationConfig, VehicleConfig
     from swarmctl.model import RadioUri
 
 __all__ = [
     "AIRTIME_S",
     "DONGLE_COSTS",
+    "ONBOARD_POLL_HZ_PER_VEHICLE",
     "POLL_HZ_PER_VEHICLE",
     "DongleBudget",
     "DongleCost",
+    "OnboardLoad",
+    "cost_from_timing",
     "estimate_budget",
+    "frame_packet_sizes",
+    "onboard_load",
+    "onboard_vehicles_that_fit",
+    "out_transfers",
     "switch_transfers",
 ]
 
@@ -43,32 +57,61 @@ __all__ = [
 class DongleCost:
     """What one radio transaction and one settings switch cost a dongle model, for the budget.
 
-    Two published figures per model; the simulated dongle's full timing model (USB stages,
-    ramp-up, ack windows) is :class:`swarmctl.sim.usb.timing.DongleTiming`.
+    The defaults (``DONGLE_COSTS``) are the timing model's (``swarmctl.radio.timing``); a
+    measured ``transaction_s`` can replace them. ``timing`` is the full model the onboard
+    budget's broadcasts and polls are computed with (None: the model's default timing).
     """
 
     model: str
     transaction_s: float
-    """Host time for one OUT + IN bulk round trip, radio included (at 2M)."""
+    """Host time for one OUT + IN bulk round trip, radio included (a ping at 2M)."""
     switch_transfer_s: float
     """Time for one control transfer that changes channel, address or data rate (0 = inline)."""
+    timing: DongleTiming | None = None
+    inline: bool = False
+    """CR2 inline mode: the target rides in every OUT frame (crtp.md §1.9)."""
+
+    @property
+    def model_timing(self) -> DongleTiming:
+        """The timing model behind these costs."""
+        if self.timing is not None:
+            return self.timing
+        return CR2_TIMING if self.model == "CR2" else PA_TIMING
 
 
-#: Crazyradio PA: "about 500 packets per second" with the original USB protocol, and "about
-#: 1 ms" per channel change by control request (crtp.md §12). Crazyradio 2.0 in inline mode:
-#: ≈1370 packets/s and no control transfers between vehicles (crtp.md §1.9, §12).
+def cost_from_timing(model: str, timing: DongleTiming, *, inline: bool) -> DongleCost:
+    """The budget's costs of a dongle whose transfers take what ``timing`` says.
+
+    A transaction is the ping of the calibration (1-byte ``FF``, 1-byte ``F3`` ack, 2M): the
+    model gives 2.000 ms on a PA, "about 500 packets per second", and 0.730 ms on a CR2 in
+    inline mode, ≈1370 packets/s (crtp.md §12, crazyradio2-firmware issue #23).
+    """
+    return DongleCost(
+        model=model,
+        transaction_s=timing.transaction_s(DataRate.RATE_2M, 1, 1, inline=inline),
+        switch_transfer_s=timing.switch_s(1, inline=inline),
+        timing=timing,
+        inline=inline,
+    )
+
+
+#: Crazyradio PA with the original USB protocol (a control transfer per switch), and the
+#: Crazyradio 2.0 in inline mode (no control transfers between vehicles), as swarmctl runs them.
 DONGLE_COSTS: Mapping[str, DongleCost] = MappingProxyType(
     {
-        "PA": DongleCost(model="PA", transaction_s=1 / 500, switch_transfer_s=1e-3),
-        "CR2": DongleCost(model="CR2", transaction_s=1 / 1370, switch_transfer_s=0.0),
+        "PA": cost_from_timing("PA", PA_TIMING, inline=False),
+        "CR2": cost_from_timing("CR2", CR2_TIMING, inline=True),
     }
 )
 
-#: Radio-only time of one 32-byte packet plus a 32-byte ack, by data rate (crtp.md §12, from
-#: the nRF24 timing model: 2 × 130 µs turnaround + both frames on air). A transaction can never
-#: be faster than this, which is what makes 250K expensive.
+#: Radio-only time of one 32-byte packet plus a 32-byte ack, by data rate: two 130 µs
+#: turnarounds plus both frames on the air (crtp.md §12; 2M 0.59 ms, 1M 0.92 ms, 250K 2.89 ms).
+#: A transaction can never be faster than this, which is what makes 250K expensive.
 AIRTIME_S: Mapping[DataRate, float] = MappingProxyType(
-    {DataRate.RATE_2M: 0.6e-3, DataRate.RATE_1M: 0.92e-3, DataRate.RATE_250K: 2.9e-3}
+    {
+        rate: 2 * PA_TIMING.ramp_up_s + 2 * on_air_s(rate, 32)
+        for rate in (DataRate.RATE_2M, DataRate.RATE_1M, DataRate.RATE_250K)
+    }
 )
 
 #: Extra null packets per vehicle per second that drain the Crazyflie's downlink queue (log
@@ -96,6 +139,37 @@ class DongleBudget:
     """How many vehicles like these the dongle could serve at this rate."""
     warning: str | None
     """Set when the dongle is over budget, saying what to change."""
+    onboard: OnboardLoad | None = None
+    """The broadcast and unicast split in onboard mode; None in offboard mode."""
+
+
+@dataclass(frozen=True, slots=True)
+class OnboardLoad:
+    """One dongle in onboard mode: what the mocap broadcasts take and what is left for unicast."""
+
+    payload: str
+    """``positions`` (4 vehicles per packet) or ``poses`` (2 per packet), crtp.md §5."""
+    pipes: int
+    """Channel/rate pairs among the dongle's vehicles: each gets its own broadcasts."""
+    packets_per_frame: int
+    """Broadcast packets per mocap frame, all pipes together."""
+    transfers_per_frame: int
+    """Bulk OUT transfers they take (a PA carries two equal-size packets in one, §1.3)."""
+    switches_per_frame: int
+    """Control transfers per frame: to the broadcast address and ack off, and back (PA)."""
+    frame_s: float
+    """Dongle time of one frame's broadcasts, switches included."""
+    broadcast_packets_per_s: float
+    broadcast_share: float
+    """Fraction of the dongle's time the broadcasts take."""
+    unicast_share: float
+    """Fraction left for commands and telemetry polls (can be negative: over budget)."""
+    poll_s: float
+    """One telemetry poll (a ping answered by a full 32-byte log block), its switch included."""
+    polls_per_s: float
+    """Unicast polls per second the share left carries, all vehicles together."""
+    telemetry_hz: float
+    """``polls_per_s`` per vehicle: how often each vehicle's telemetry can be fetched."""
 
 
 def switch_transfers(before: RadioUri, after: RadioUri) -> int:
@@ -180,14 +254,186 @@ def _one_dongle(
     )
 
 
+#: The least unicast traffic an onboard-mode vehicle needs: its telemetry polled twice a second
+#: (the commands ride on the same transactions). Broadcasts keep the firmware's 1 s radio
+#: activity rule happy on their own (crtp.md §2.4).
+ONBOARD_POLL_HZ_PER_VEHICLE = 2.0
+
+#: Packed items per broadcast packet, item bytes and bytes before the items (CRTP header, and
+#: the type byte of a packed pose), crtp.md §5.
+_PACKING: Mapping[str, tuple[int, int, int]] = MappingProxyType(
+    {"positions": (4, 7, 1), "poses": (2, 11, 2)}
+)
+#: Control transfers a PA spends per frame: address to 0xFFE7E7E7E7 and ack off before the
+#: broadcasts, ack on and a vehicle's address after them (crtp.md §1.7).
+_BROADCAST_SWITCHES = 4
+
+
+def frame_packet_sizes(count: int, payload: str) -> list[int]:
+    """Byte sizes of the broadcast packets that carry ``count`` vehicles' positions or poses."""
+    per_packet, item, overhead = _PACKING[payload]
+    full, rest = divmod(count, per_packet)
+    return [overhead + per_packet * item] * full + ([overhead + rest * item] if rest else [])
+
+
+def out_transfers(sizes: Sequence[int], *, inline: bool) -> list[list[int]]:
+    """Group broadcast packets into bulk OUT transfers as the scheduler sends them.
+
+    In inline mode each OUT carries one packet; otherwise two consecutive packets of the same
+    size share one OUT, which the dongle splits into halves (crtp.md §1.3, Crazyswarm's
+    ``send2PacketsNoAck``), saving a bulk OUT's fixed cost.
+    """
+    groups: list[list[int]] = []
+    for size in sizes:
+        last = groups[-1] if groups else None
+        if not inline and last is not None and len(last) == 1 and last[0] == size:
+            last.append(size)
+        else:
+            groups.append([size])
+    return groups
+
+
+def _pipes(vehicles: Sequence[VehicleConfig]) -> dict[tuple[int, DataRate], int]:
+    pipes: dict[tuple[int, DataRate], int] = {}
+    for vehicle in vehicles:
+        key = (vehicle.uri.channel, vehicle.uri.datarate)
+        pipes[key] = pipes.get(key, 0) + 1
+    return pipes
+
+
+def _pipe_hops(pipes: Sequence[tuple[int, DataRate]]) -> int:
+    """Channel and rate changes while visiting every pipe in turn and coming back."""
+    if len(pipes) < 2:
+        return 0
+    return sum(
+        (a[0] != b[0]) + (a[1] != b[1]) for a, b in zip(pipes, [*pipes[1:], pipes[0]], strict=True)
+    )
+
+
+def onboard_load(
+    cost: DongleCost, vehicles: Sequence[VehicleConfig], rate_hz: float, payload: str
+) -> OnboardLoad:
+    """The broadcast/unicast split of one dongle serving ``vehicles`` in onboard mode."""
+    transfers = _round_robin_transfers(vehicles) / len(vehicles) if len(vehicles) > 1 else 0.0
+    return _split(cost, _pipes(vehicles), transfers, rate_hz, payload)
+
+
+def _split(
+    cost: DongleCost,
+    pipes: Mapping[tuple[int, DataRate], int],
+    poll_switches: float,
+    rate_hz: float,
+    payload: str,
+) -> OnboardLoad:
+    """``onboard_load`` from the vehicle count per pipe and the control transfers per poll."""
+    timing, inline = cost.model_timing, cost.inline
+    packets = transfers = 0
+    frame_s = 0.0
+    for (_, datarate), count in pipes.items():
+        sizes = frame_packet_sizes(count, payload)
+        groups = out_transfers(sizes, inline=inline)
+        packets += len(sizes)
+        transfers += len(groups)
+        frame_s += sum(timing.broadcast_s(datarate, group, inline=inline) for group in groups)
+    switches = 0 if inline or not pipes else _BROADCAST_SWITCHES + _pipe_hops(list(pipes))
+    frame_s += timing.switch_s(switches, inline=inline)
+    broadcast_share = rate_hz * frame_s
+    unicast_share = 1.0 - broadcast_share
+    # A telemetry poll: a ping answered by a full log block, plus the average switch from the
+    # previous vehicle (none for a lone vehicle or in inline mode).
+    datarate = next(iter(pipes))[1] if pipes else DataRate.RATE_2M
+    poll_s = timing.transaction_s(datarate, 1, 32, inline=inline)
+    poll_s += poll_switches * cost.switch_transfer_s
+    polls = max(unicast_share, 0.0) / poll_s
+    vehicles = sum(pipes.values())
+    return OnboardLoad(
+        payload=payload,
+        pipes=len(pipes),
+        packets_per_frame=packets,
+        transfers_per_frame=transfers,
+        switches_per_frame=switches,
+        frame_s=frame_s,
+        broadcast_packets_per_s=packets * rate_hz,
+        broadcast_share=broadcast_share,
+        unicast_share=unicast_share,
+        poll_s=poll_s,
+        polls_per_s=polls,
+        telemetry_hz=polls / vehicles if vehicles else 0.0,
+    )
+
+
+def onboard_vehicles_that_fit(
+    cost: DongleCost,
+    rate_hz: float,
+    payload: str,
+    *,
+    datarate: DataRate = DataRate.RATE_2M,
+    poll_hz: float = ONBOARD_POLL_HZ_PER_VEHICLE,
+) -> int:
+    """The most vehicles one dongle serves on one channel, differing only in address.
+
+    Served = every frame broadcast and ``poll_hz`` telemetry polls per vehicle within the
+    dongle's time, by the same model as ``onboard_load``.
+    """
+    fit = 0
+    for count in range(1, 1001):
+        load = _split(cost, {(0, datarate): count}, 1.0 if count > 1 else 0.0, rate_hz, payload)
+        if load.broadcast_share + poll_hz * count * load.poll_s > 1.0:
+            break
+        fit = count
+    return fit
+
+
+def _onboard_dongle(
+    index: int,
+    model: str,
+    vehicles: Sequence[VehicleConfig],
+    rate_hz: float,
+    cost: DongleCost,
+    payload: str,
+    poll_hz: float,
+) -> DongleBudget:
+    load = onboard_load(cost, vehicles, rate_hz, payload)
+    needed_polls = poll_hz * len(vehicles)
+    busy = load.broadcast_share + needed_polls * load.poll_s
+    packets = load.transfers_per_frame * rate_hz + needed_polls
+    datarate = vehicles[0].uri.datarate if vehicles else DataRate.RATE_2M
+    fit = onboard_vehicles_that_fit(cost, rate_hz, payload, datarate=datarate, poll_hz=poll_hz)
+    warning = None
+    if busy > 1.0:
+        warning = (
+            f"radio {index} ({model}) is over budget in onboard mode: {len(vehicles)} vehicles "
+            f"need {load.broadcast_packets_per_s:.0f} broadcast packets/s ({payload}) and "
+            f"{needed_polls:.0f} polls/s, {busy:.0%} of its time; about {fit} fit at "
+            f"{rate_hz:g} Hz. Move a vehicle to another radio, lower mocap.rate_hz, broadcast "
+            "positions instead of poses, or use a Crazyradio 2.0"
+        )
+    return DongleBudget(
+        radio_index=index,
+        model=model,
+        vehicles=tuple(vehicle.name for vehicle in vehicles),
+        packets_per_s=packets,
+        switches_per_s=load.switches_per_frame * rate_hz,
+        capacity_packets_per_s=packets / busy if busy > 0 else 1.0 / cost.transaction_s,
+        utilisation=busy,
+        vehicles_that_fit=fit,
+        warning=warning,
+        onboard=load,
+    )
+
+
 def estimate_budget(
     config: StationConfig,
     *,
     models: Mapping[int, str] | None = None,
     costs: Mapping[str, DongleCost] = DONGLE_COSTS,
-    poll_hz: float = POLL_HZ_PER_VEHICLE,
+    poll_hz: float | None = None,
 ) -> tuple[DongleBudget, ...]:
-    """One budget per declared radio, in ``config.radios`` order.
+    """One budget per declared radio, in ``config.radios`` order, for the configured mode.
+
+    Offboard: setpoints plus ``poll_hz`` (default ``POLL_HZ_PER_VEHICLE``) polls per vehicle.
+    Onboard (``control.mode: onboard``): the mocap broadcasts in ``control.broadcast``'s
+    packing plus ``poll_hz`` (default ``ONBOARD_POLL_HZ_PER_VEHICLE``) telemetry polls.
 
     ``models`` gives the dongle model per radio index (``PA`` or ``CR2``); radios it does not
     name use ``config.sim.model_of(index)``, which is what ``--sim`` builds. Real dongles are
@@ -197,17 +443,21 @@ def estimate_budget(
         KeyError: when a model has no entry in ``costs``.
     """
     chosen = models or {}
+    onboard = config.onboard
+    payload: BroadcastPayload = config.control.broadcast
     budgets = []
     for radio in config.radios:
         model = chosen.get(radio.index, config.sim.model_of(radio.index))
-        budgets.append(
-            _one_dongle(
-                radio.index,
-                model,
-                config.vehicles_on(radio.index),
-                config.mocap.rate_hz,
-                costs[model],
-                poll_hz,
+        vehicles = config.vehicles_on(radio.index)
+        rate_hz = config.mocap.rate_hz
+        if onboard:
+            polls = ONBOARD_POLL_HZ_PER_VEHICLE if poll_hz is None else poll_hz
+            budgets.append(
+                _onboard_dongle(
+                    radio.index, model, vehicles, rate_hz, costs[model], payload.value, polls
+                )
             )
-        )
+        else:
+            polls = POLL_HZ_PER_VEHICLE if poll_hz is None else poll_hz
+            budgets.append(_one_dongle(radio.index, model, vehicles, rate_hz, costs[model], polls))
     return tuple(budgets)

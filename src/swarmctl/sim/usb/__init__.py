@@ -26,7 +26,7 @@ if TYPE_CHECKING:
     from swarmctl.sim.usb.dongle import Completion, DongleRegisters, SimDongle, UsbFailure
     from swarmctl.sim.usb.faults import DongleFaults, LinkFaults, dongle_faults_from_config
     from swarmctl.sim.usb.radio import RadioSettings, Transceiver, Transmission
-    from swarmctl.sim.usb.timing import (
+    from swarmctl.radio.timing import (
         CR2_TIMING,
         PA_TIMING,
         DongleTiming,
@@ -68,19 +68,19 @@ __all__ = [
 
 #: Exported name → the submodule that defines it.
 _HOMES = {
-    "CR2_TIMING": "swarmctl.sim.usb.timing",
+    "CR2_TIMING": "swarmctl.radio.timing",
     "Completion": "swarmctl.sim.usb.dongle",
     "ConfigurationDescriptor": "swarmctl.sim.usb.descriptors",
     "DeviceDescriptor": "swarmctl.sim.usb.descriptors",
     "DongleFaults": "swarmctl.sim.usb.faults",
     "DongleIdentity": "swarmctl.sim.usb.descriptors",
     "DongleRegisters": "swarmctl.sim.usb.dongle",
-    "DongleTiming": "swarmctl.sim.usb.timing",
+    "DongleTiming": "swarmctl.radio.timing",
     "ENDPOINTS": "swarmctl.sim.usb.descriptors",
     "EndpointDescriptor": "swarmctl.sim.usb.descriptors",
     "InterfaceDescriptor": "swarmctl.sim.usb.descriptors",
     "LinkFaults": "swarmctl.sim.usb.faults",
-    "PA_TIMING": "swarmctl.sim.usb.timing",
+    "PA_TIMING": "swarmctl.radio.timing",
     "RadioSettings": "swarmctl.sim.usb.radio",
     "SimDongle": "swarmctl.sim.usb.dongle",
     "SimDongleSpec": "swarmctl.sim.usb.backend",
@@ -88,14 +88,14 @@ _HOMES = {
     "Transceiver": "swarmctl.sim.usb.radio",
     "Transmission": "swarmctl.sim.usb.radio",
     "UsbFailure": "swarmctl.sim.usb.dongle",
-    "datasheet_max_ack_bytes": "swarmctl.sim.usb.timing",
+    "datasheet_max_ack_bytes": "swarmctl.radio.timing",
     "device_descriptor": "swarmctl.sim.usb.descriptors",
     "dongle_faults_from_config": "swarmctl.sim.usb.faults",
     "get_descriptor": "swarmctl.sim.usb.descriptors",
     "interface_descriptor": "swarmctl.sim.usb.descriptors",
-    "on_air_s": "swarmctl.sim.usb.timing",
+    "on_air_s": "swarmctl.radio.timing",
     "sim_backend_from_config": "swarmctl.sim.usb.backend",
-    "timing_for": "swarmctl.sim.usb.timing",
+    "timing_for": "swarmctl.radio.timing",
 }
 
 

@@ -44,7 +44,7 @@ from swarmctl.sim.usb.descriptors import (
 from swarmctl.sim.usb.dongle import Completion, SimDongle, UsbFailure
 from swarmctl.sim.usb.faults import DongleFaults, dongle_faults_from_config
 from swarmctl.sim.usb.radio import Transceiver
-from swarmctl.sim.usb.timing import DongleTiming, timing_for
+from swarmctl.radio.timing import DongleTiming, timing_for
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -91,7 +91,7 @@ class SimDongleSpec:
     rssi_dbm: int = -45
     """Signal strength of every ack (above −64 dBm sets the power-detector bit)."""
     timing: DongleTiming | None = None
-    """None = the model's calibrated timing (``swarmctl.sim.usb.timing``)."""
+    """None = the model's calibrated timing (``swarmctl.radio.timing``)."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -45,7 +45,7 @@ from swarmctl.protocol.crazyradio import (
 from swarmctl.sim.usb.radio import RadioSettings, Transceiver, Transmission
 
 if TYPE_CHECKING:
-    from swarmctl.sim.usb.timing import DongleTiming
+    from swarmctl.radio.timing import DongleTiming
 
 __all__ = ["Completion", "DongleRegisters", "SimDongle", "UsbFailure"]
 

@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, NamedTuple
 from swarmctl.model import BROADCAST_ADDRESS, DataRate
 from swarmctl.protocol.crazyradio import MAX_RADIO_PAYLOAD
 from swarmctl.sim.air import Air, AirPeer, RadioPipe
-from swarmctl.sim.usb.timing import DongleTiming, datasheet_max_ack_bytes, on_air_s
+from swarmctl.radio.timing import DongleTiming, datasheet_max_ack_bytes
 
 if TYPE_CHECKING:
     import random
@@ -90,18 +90,15 @@ class Transceiver:
         self._largest_ack: dict[tuple[DataRate, float], int] = {}
         """Packets put on the air, retransmissions included."""
 
-    def _attempt_time(self, datarate: DataRate, size: int) -> float:
-        return self._timing.ramp_up_s + on_air_s(datarate, size)
-
     def transmit(self, settings: RadioSettings, packet: bytes, start: float) -> Transmission:
         """Send ``packet`` with acks and retries, starting at ``start``."""
         link = self.faults.for_pipe(settings.pipe)
         elapsed = self._timing.upload_byte_s * len(packet)
         for attempt in range(settings.arc + 1):
-            elapsed += self._attempt_time(settings.datarate, len(packet))
+            elapsed += self._timing.attempt_s(settings.datarate, len(packet))
             result = self._one_attempt(settings, packet, start + elapsed, link)
             if result.ack is not None:
-                elapsed += result.ack_delay_s + self._attempt_time(
+                elapsed += result.ack_delay_s + self._timing.attempt_s(
                     settings.datarate, len(result.ack)
                 )
                 late = link.late_ack > 0 and self._rng.random() < link.late_ack
@@ -119,11 +116,14 @@ class Transceiver:
         )
 
     def broadcast(self, settings: RadioSettings, packet: bytes, start: float) -> float:
-        """Send ``packet`` once without an ack; returns the air time used."""
-        elapsed = self._timing.upload_byte_s * len(packet) + self._attempt_time(
-            settings.datarate, len(packet)
+        """Send ``packet`` once without an ack; returns the time the dongle's radio is busy.
+
+        That is the timing model's ``no_ack_radio_s``: upload, one attempt, IRQ, no ack window.
+        """
+        timing = self._timing
+        arrival = start + (
+            timing.upload_byte_s * len(packet) + timing.attempt_s(settings.datarate, len(packet))
         )
-        arrival = start + elapsed
         self.radio_packets += 1
         for peer in self._air.listeners(settings.channel, settings.datarate, settings.address):
             if self._uplink_lost(self.faults.for_pipe(peer.pipe), arrival):
@@ -134,7 +134,7 @@ class Transceiver:
                 peer.on_unicast(
                     packet, arrival
                 )  # its ack goes unheard: the dongle is not listening
-        return elapsed + self._timing.irq_s
+        return timing.no_ack_radio_s(settings.datarate, len(packet))
 
     def _uplink_lost(self, link: LinkFaults, now: float) -> bool:
         if link.in_burst(now):
@@ -182,7 +182,7 @@ class Transceiver:
     def _fits(self, settings: RadioSettings, ack: bytes, delay: float) -> bool:
         """Whether an ack delayed by ``delay`` still lands inside the ack window."""
         if self._timing.fixed_ack_window_s is not None:
-            needed = delay + self._attempt_time(settings.datarate, len(ack))
+            needed = delay + self._timing.attempt_s(settings.datarate, len(ack))
             return needed <= self._timing.fixed_ack_window_s
         window_us = (settings.ack_window_s - delay) * 1e6
         key = (settings.datarate, window_us)
