@@ -5,14 +5,18 @@ and rate change, every transaction and every drain of one dongle happens here, o
 Each turn picks one thing to put on the air, in this order:
 
 1. emergency packets (``Priority.EMERGENCY``, e-stop broadcasts);
-2. a vehicle that has heard nothing for ``keepalive_s`` — so the firmware's 500 ms setpoint
+2. mocap frames (``broadcast_frame``, onboard mode): the newest frame per channel and rate,
+   never queued behind an older one (``radio.frames``);
+3. a vehicle that has heard nothing for ``keepalive_s`` — so the firmware's 500 ms setpoint
    watchdog and 1 s radio-activity rule never fire because of us (crtp.md §2.4, §4.3);
-3. setpoint-level work, oldest first: each vehicle's *newest* setpoint (``set_setpoint``; a
+   while frames stream, nothing below starts when it would still hold the dongle as the next
+   frame is due;
+4. setpoint-level work, oldest first: each vehicle's *newest* setpoint (``set_setpoint``; a
    newer one replaces an unsent older one), setpoint-priority packets, non-urgent broadcasts;
-4. param/log traffic, and polls (``FF``) to vehicles whose downlink is likely waiting (a reply
+5. param/log traffic, and polls (``FF``) to vehicles whose downlink is likely waiting (a reply
    is awaited, or the last ack carried data) — downlink only ever arrives inside acks
    (crtp.md §2.4) — in one rotation over the vehicles, in short bursts (``burst``);
-5. idle polls, backing off up to ``poll_interval_max_s`` while only empty acks come back.
+6. idle polls, backing off up to ``poll_interval_max_s`` while only empty acks come back.
 
 When the dongle cannot carry every setpoint every tick, each vehicle simply gets fewer — evenly,
 because the oldest pending setpoint goes first — and the shortfall is explicit: per-vehicle
@@ -36,6 +40,7 @@ from typing import TYPE_CHECKING
 
 from swarmctl.errors import DecodeError, RadioError, RadioUnplugged, SwarmctlError
 from swarmctl.radio.base import RadioTarget
+from swarmctl.radio.frames import FrameQueue, PendingFrame
 from swarmctl.radio.link import VehicleLink
 from swarmctl.radio.link.config import JobKind, LinkConfig, Priority
 from swarmctl.radio.service_order import Broadcast, ServiceOrder
@@ -43,7 +48,7 @@ from swarmctl.radio.stopping import StopProgress, StopReport, pipe_of, send_stop
 from swarmctl.runtime.service import STATUS_IGNORED, run_service
 
 if TYPE_CHECKING:
-    from collections.abc import AsyncIterator, Callable, Collection, Mapping
+    from collections.abc import AsyncIterator, Callable, Collection, Mapping, Sequence
 
     from swarmctl.model import DataRate
     from swarmctl.protocol import CrtpPacket
@@ -56,6 +61,7 @@ __all__ = ["RadioScheduler", "SchedulerStatistics", "StopReport", "open_schedule
 
 _log = logging.getLogger("swarmctl.radio")
 _DEGRADED_WARNING_EVERY_S = 5.0
+_INF = float("inf")
 
 
 @dataclass(frozen=True, slots=True)
@@ -68,6 +74,16 @@ class SchedulerStatistics:
     """Share of the running time spent in transactions (1.0 = the dongle is saturated)."""
     broadcasts: int
     error: str | None
+    frames_broadcast: int = 0
+    """Mocap frames (``broadcast_frame``) whose every packet went to the dongle."""
+    frames_dropped: int = 0
+    """Frames discarded unsent or partly sent: a newer one came first, or a transfer failed."""
+    frame_age_p50_s: float | None = None
+    """Median age of the pose on the wire: now − stamp as a frame's last packet went out."""
+    frame_age_p99_s: float | None = None
+    """99th percentile of the same, over the newest ``radio.frames.AGE_SAMPLE_SIZE`` frames."""
+    frame_age_max_s: float | None = None
+    """Largest age since the scheduler started."""
 
 
 @dataclass(slots=True)
@@ -108,6 +124,7 @@ class RadioScheduler:
         # In CR2 inline mode a switch costs nothing, so bursts would only add latency.
         self._service = ServiceOrder(self._order, 1 if radio.info.inline else self.config.burst)
         self._broadcasts: deque[Broadcast] = deque()
+        self._frames = FrameQueue(inline=radio.info.inline)
         self._broadcast_count = 0
         self._stop: _StopRequest | None = None
         self._running = False
@@ -115,6 +132,7 @@ class RadioScheduler:
         self._started_at: float | None = None
         self._busy_s = 0.0
         self._warned_at = float("-inf")
+        self._held_until: float | None = None
         self.error: SwarmctlError | None = None
         """Why the scheduler ended (``RadioUnplugged`` …), None while it runs or if closed."""
 
@@ -137,13 +155,43 @@ class RadioScheduler:
         """Counters of the dongle and of every link."""
         now = self._clock()
         elapsed = now - self._started_at if self._started_at is not None else 0.0
+        frames = self._frames.statistics()
         return SchedulerStatistics(
             radio=self.radio.statistics(),
             vehicles={link.name: link.statistics() for link in self._order},
             busy_fraction=min(1.0, self._busy_s / elapsed) if elapsed > 0 else 0.0,
             broadcasts=self._broadcast_count,
             error=str(self.error) if self.error is not None else None,
+            frames_broadcast=frames.frames_broadcast,
+            frames_dropped=frames.frames_dropped,
+            frame_age_p50_s=frames.frame_age_p50_s,
+            frame_age_p99_s=frames.frame_age_p99_s,
+            frame_age_max_s=frames.frame_age_max_s,
         )
+
+    def broadcast_frame(
+        self,
+        channel: int,
+        datarate: DataRate,
+        packets: Sequence[CrtpPacket],
+        *,
+        stamp: float,
+    ) -> None:
+        """Put one mocap frame's packets on the air ahead of every unicast; never blocks.
+
+        ``packets`` are the frame's packed positions or poses for the vehicles on ``channel``
+        and ``datarate`` (crtp.md §5), sent once each to the broadcast address; ``stamp`` is the
+        frame's receive time on this scheduler's clock. Whatever of an older frame for the same
+        channel and rate is still unsent is discarded and counted in ``frames_dropped``. Only
+        emergency packets go first; keep-alives still reach every vehicle in time.
+
+        Raises:
+            SwarmctlError: the scheduler's error once it ended.
+        """
+        if self.error is not None:
+            raise self.error
+        self._frames.submit(channel, datarate, [packet.encode() for packet in packets], stamp)
+        self._wake_event.set()
 
     def broadcast_nowait(
         self,
@@ -248,12 +296,20 @@ class RadioScheduler:
     async def _step(self, now: float) -> bool:
         """Put one thing on the air; False when nothing is due."""
         broadcasts = self._broadcasts
-        chosen = self._service.choose(now, broadcasts[0] if broadcasts else None)
+        frames = self._frames
+        self._held_until = frames.hold_until(now)
+        chosen = self._service.choose(
+            now, broadcasts[0] if broadcasts else None, frames.head(),
+            hold=self._held_until is not None,
+        )  # fmt: skip
         if chosen is None:
             return False
         self._service.served(chosen)
         if isinstance(chosen, Broadcast):
             await self._send_broadcast(chosen)
+            return True
+        if isinstance(chosen, PendingFrame):
+            await self._send_frame(chosen)
             return True
         engine = chosen.engine
         job = engine.take_job(now)
@@ -269,16 +325,21 @@ class RadioScheduler:
             ack = None
         end = self._clock()
         self._busy_s += end - start
+        frames.note_unicast(end - start)
         engine.settle(job, ack, end, end - start)
         if job.kind is JobKind.SETPOINT:
             self._check_degraded(end)
         return True
 
     async def _idle(self, now: float) -> None:
-        """Sleep until the next poll is due or new work arrives."""
-        deadline = min((link.engine.poll_due(now) for link in self._order), default=float("inf"))
+        """Sleep until the next poll is due (or unicasts are no longer held) or work arrives."""
+        if self._held_until is not None:
+            keepalive = min((link.engine.keepalive_due() for link in self._order), default=_INF)
+            deadline = min(self._held_until, keepalive)
+        else:
+            deadline = min((link.engine.poll_due(now) for link in self._order), default=_INF)
         delay = deadline - now
-        if delay == float("inf"):
+        if delay == _INF:
             await self._wake_event.wait()
             return
         # A timer that raises the wake flag itself: the same wake-up as ``asyncio.timeout``
@@ -308,6 +369,20 @@ class RadioScheduler:
         if job.done is not None and not job.done.done():
             job.done.set_result(None)
 
+    async def _send_frame(self, frame: PendingFrame) -> None:
+        start = self._clock()
+        try:
+            await self.radio.send_no_ack(frame.target, frame.transfers[0])
+        except RadioUnplugged:
+            raise
+        except RadioError as exc:
+            _log.debug("radio %d: frame transfer failed: %s", self.radio.info.index, exc)
+            self._frames.failed(frame)
+            return
+        finally:
+            self._busy_s += self._clock() - start
+        self._frames.sent(frame, self._clock())
+
     def _check_degraded(self, now: float) -> None:
         if now - self._warned_at < _DEGRADED_WARNING_EVERY_S:
             return
@@ -325,6 +400,7 @@ class RadioScheduler:
                     )  # fmt: skip
 
     def _end(self, error: SwarmctlError) -> None:
+        self._frames.clear()
         for link in self._order:
             link.engine.close(error)
         while self._broadcasts:

@@ -1,9 +1,10 @@
 """Which vehicle (or broadcast) a dongle serves next: the scheduler's policy, without the IO.
 
-The order (``swarmctl.radio.scheduler`` explains why): emergency → keep-alive overdue →
-setpoint-level work, oldest waiting first, ties to the vehicle served longest ago → param/log
-traffic and reply polls in one rotation, in bursts → idle polls when due. Pure: it reads the
-links' engines with a ``now`` argument and keeps only the rotation's cursor.
+The order (``swarmctl.radio.scheduler`` explains why): emergency → mocap frames → keep-alive
+overdue → (nothing while unicasts are held for the next frame) → setpoint-level work, oldest
+waiting first, ties to the vehicle served longest ago → param/log traffic and reply polls in
+one rotation, in bursts → idle polls when due. Pure: it reads the links' engines with a ``now``
+argument and keeps only the rotation's cursor.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ if TYPE_CHECKING:
     from collections.abc import Sequence
 
     from swarmctl.radio.base import RadioTarget
+    from swarmctl.radio.frames import PendingFrame
     from swarmctl.radio.link import VehicleLink
 
 __all__ = ["Broadcast", "ServiceOrder"]
@@ -56,14 +58,26 @@ class ServiceOrder:
         self._last: int | None = None
         self._streak = 0
 
-    def served(self, chosen: VehicleLink | Broadcast) -> None:
+    def served(self, chosen: VehicleLink | Broadcast | PendingFrame) -> None:
         """Note what went on the air; anything else than the burst's link ends the burst."""
         last = self._last
         if last is not None and self._links[last] is not chosen:
             self._last = None
 
-    def choose(self, now: float, head: Broadcast | None) -> VehicleLink | Broadcast | None:
-        """The next link or broadcast (``head`` = the oldest waiting one), or None: idle."""
+    def choose(
+        self,
+        now: float,
+        head: Broadcast | None,
+        frame: PendingFrame | None = None,
+        *,
+        hold: bool = False,
+    ) -> VehicleLink | Broadcast | PendingFrame | None:
+        """The next link, broadcast or frame, or None: idle.
+
+        ``head`` is the oldest waiting broadcast, ``frame`` the oldest mocap frame with packets
+        to send; ``hold`` keeps everything but emergencies, frames and overdue keep-alives
+        waiting (the next frame is due before a unicast would end).
+        """
         if head is not None and head.priority == _EMERGENCY:
             return head
         # One pass for the levels, the first emergency and the most overdue keep-alive: this
@@ -83,8 +97,12 @@ class ServiceOrder:
                 overdue, overdue_at = link, due
         if emergency is not None:
             return emergency
+        if frame is not None:
+            return frame
         if overdue is not None:
             return overdue
+        if hold:
+            return None
         best: VehicleLink | None = None
         best_rank = (_INF, 0.0)
         if _SETPOINT in levels:

@@ -132,7 +132,9 @@ class DongleTiming:
             + self.usb_bytes_s(in_bytes)
         )
 
-    def broadcast_s(self, datarate: DataRate, sizes: Sequence[int], *, inline: bool = False) -> float:
+    def broadcast_s(
+        self, datarate: DataRate, sizes: Sequence[int], *, inline: bool = False
+    ) -> float:
         """One no-ack OUT transfer carrying ``sizes`` packets (1, or 2 halves on a PA), done.
 
         No IN transfer and no ack window (crtp.md §1.3): the bulk OUT, then the dongle's radio

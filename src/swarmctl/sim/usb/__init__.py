@@ -11,6 +11,14 @@ from typing import TYPE_CHECKING
 from swarmctl.lazy import lazy_exports
 
 if TYPE_CHECKING:
+    from swarmctl.radio.timing import (
+        CR2_TIMING,
+        PA_TIMING,
+        DongleTiming,
+        datasheet_max_ack_bytes,
+        on_air_s,
+        timing_for,
+    )
     from swarmctl.sim.usb.backend import SimDongleSpec, SimUsbBackend, sim_backend_from_config
     from swarmctl.sim.usb.descriptors import (
         ENDPOINTS,
@@ -26,14 +34,6 @@ if TYPE_CHECKING:
     from swarmctl.sim.usb.dongle import Completion, DongleRegisters, SimDongle, UsbFailure
     from swarmctl.sim.usb.faults import DongleFaults, LinkFaults, dongle_faults_from_config
     from swarmctl.sim.usb.radio import RadioSettings, Transceiver, Transmission
-    from swarmctl.radio.timing import (
-        CR2_TIMING,
-        PA_TIMING,
-        DongleTiming,
-        datasheet_max_ack_bytes,
-        on_air_s,
-        timing_for,
-    )
 
 __all__ = [
     "CR2_TIMING",

@@ -30,6 +30,7 @@ import usb.backend
 import usb.core
 
 from swarmctl.protocol.crazyradio import ENDPOINT_IN, ENDPOINT_OUT, ControlRequest, RadioModel
+from swarmctl.radio.timing import DongleTiming, timing_for
 from swarmctl.sim.usb.descriptors import (
     ENDPOINTS,
     ConfigurationDescriptor,
@@ -44,7 +45,6 @@ from swarmctl.sim.usb.descriptors import (
 from swarmctl.sim.usb.dongle import Completion, SimDongle, UsbFailure
 from swarmctl.sim.usb.faults import DongleFaults, dongle_faults_from_config
 from swarmctl.sim.usb.radio import Transceiver
-from swarmctl.radio.timing import DongleTiming, timing_for
 
 if TYPE_CHECKING:
     from collections.abc import Sequence

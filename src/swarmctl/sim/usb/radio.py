@@ -21,8 +21,8 @@ from typing import TYPE_CHECKING, NamedTuple
 
 from swarmctl.model import BROADCAST_ADDRESS, DataRate
 from swarmctl.protocol.crazyradio import MAX_RADIO_PAYLOAD
-from swarmctl.sim.air import Air, AirPeer, RadioPipe
 from swarmctl.radio.timing import DongleTiming, datasheet_max_ack_bytes
+from swarmctl.sim.air import Air, AirPeer, RadioPipe
 
 if TYPE_CHECKING:
     import random
