@@ -7,6 +7,7 @@ timing) with safelink test peers, as ``test_scheduler.py`` does.
 from __future__ import annotations
 
 import asyncio
+from typing import TYPE_CHECKING
 
 import pytest
 
@@ -15,13 +16,15 @@ from swarmctl.protocol import CrtpPacket, Port
 from swarmctl.protocol.crazyradio import RadioModel
 from swarmctl.radio.frames import FrameQueue
 from swarmctl.radio.link import Priority
-from swarmctl.radio.scheduler import SchedulerStatistics
 from swarmctl.radio.timing import PA_TIMING
 from swarmctl.runtime import run_lockstep
 from swarmctl.sim.usb.backend import SimDongleSpec
 from tests.radio.helpers import sim_bus
 from tests.radio.peers import LinkPeer
 from tests.vehicle.fakes import SafelinkPeer, make_rig, schedulers
+
+if TYPE_CHECKING:
+    from swarmctl.radio.scheduler import SchedulerStatistics
 
 RATE = DataRate.RATE_2M
 
