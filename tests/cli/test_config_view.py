@@ -91,3 +91,30 @@ def test_print_config_summary_writes_to_the_stream() -> None:
     print_config_summary(config, estimate_budget(config), stream, width=80)
     lines = stream.getvalue().splitlines()
     assert "".join(line.rstrip() + "\n" for line in lines) == ONE_GOLDEN
+
+
+ONBOARD_GOLDEN = """\
+Radio budget (estimate, onboard: 100 Hz broadcasts of positions)
+radio model vehicles pkts/frame pkts/s broadcast left polls/s     each load fit
+───────────────────────────────────────────────────────────────────────────────
+0     PA           2          1    100       51%  49%     156  78.2 Hz  52%  20
+1     PA           1          1    100       50%  50%     231 231.1 Hz  51%  20
+"""
+
+
+def test_onboard_mode_shows_the_broadcast_budget() -> None:
+    """Radio 0 serves cf1 and cf2 on channel 80, radio 1 serves cf3 on channel 90, 100 Hz.
+
+    Radio 0: one 15-byte packet (1 + 2 × 7): 0.825 ms + 15 × 0.6667 µs (10 µs) + 15 µs upload
+    + 130 µs + 96.5 µs air + 6 µs = 1.0825 ms, plus 4 × 1 ms of switches = 5.0825 ms per frame:
+    50.8 % broadcast, 49.2 % left. A poll is 2.14467 ms (test_budget_onboard.py) + a 1 ms
+    address switch = 3.14467 ms: 156.4 polls/s, 78.2 Hz each; load 50.8 % + 4 × 3.14467 ms
+    = 52.1 %. Radio 1: one 8-byte packet, 1.04283 + 4 ms = 5.04283 ms: 50.4 %, 49.6 % left;
+    a poll without a switch, 2.14467 ms: 231.1 polls/s; load 50.4 % + 2 × 2.14467 ms = 50.9 %.
+    Either fits 20 such vehicles (test_budget_onboard.py's PA figures).
+    """
+    config = load_data(build({"control.mode": "onboard"}))
+    text = _render(config_summary(config, estimate_budget(config)))
+    assert max(len(line) for line in text.splitlines()) <= 80
+    assert text.endswith(ONBOARD_GOLDEN)
+    assert "packets/s capacity/s" not in text  # the offboard table is not shown

@@ -405,8 +405,9 @@ def _onboard_dongle(
             f"radio {index} ({model}) is over budget in onboard mode: {len(vehicles)} vehicles "
             f"need {load.broadcast_packets_per_s:.0f} broadcast packets/s ({payload}) and "
             f"{needed_polls:.0f} polls/s, {busy:.0%} of its time; about {fit} fit at "
-            f"{rate_hz:g} Hz. Move a vehicle to another radio, lower mocap.rate_hz, broadcast "
-            "positions instead of poses, or use a Crazyradio 2.0"
+            f"{rate_hz:g} Hz. Move a vehicle to another radio, lower mocap.rate_hz"
+            + (", broadcast positions instead of poses" if payload == "poses" else "")
+            + (", or use a Crazyradio 2.0" if model == "PA" else "")
         )
     return DongleBudget(
         radio_index=index,

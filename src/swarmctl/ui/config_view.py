@@ -21,7 +21,26 @@ if TYPE_CHECKING:
 
     from swarmctl.config.schema import MocapConfig, RadioConfig, StationConfig
 
-__all__ = ["BudgetRow", "config_summary", "print_config_summary"]
+__all__ = ["BudgetRow", "OnboardRow", "config_summary", "print_config_summary"]
+
+
+class OnboardRow(Protocol):
+    """What the view needs from a dongle's onboard-mode split (``radio.budget.OnboardLoad``)."""
+
+    @property
+    def payload(self) -> str: ...
+    @property
+    def packets_per_frame(self) -> int: ...
+    @property
+    def broadcast_packets_per_s(self) -> float: ...
+    @property
+    def broadcast_share(self) -> float: ...
+    @property
+    def unicast_share(self) -> float: ...
+    @property
+    def polls_per_s(self) -> float: ...
+    @property
+    def telemetry_hz(self) -> float: ...
 
 
 class BudgetRow(Protocol):
@@ -43,6 +62,8 @@ class BudgetRow(Protocol):
     def vehicles_that_fit(self) -> int: ...
     @property
     def warning(self) -> str | None: ...
+    @property
+    def onboard(self) -> OnboardRow | None: ...
 
 
 def _table(title: str) -> Table:
@@ -145,6 +166,36 @@ def _budget(budgets: Sequence[BudgetRow]) -> Table:
     return table
 
 
+def _onboard_budget(budgets: Sequence[BudgetRow], rate_hz: float) -> Table:
+    """Onboard mode: the broadcasts per frame and second, and what is left for unicast."""
+    payload = next((b.onboard.payload for b in budgets if b.onboard is not None), "positions")
+    table = _table(f"Radio budget (estimate, onboard: {rate_hz:g} Hz broadcasts of {payload})")
+    headers = ("radio", "model", "vehicles", "pkts/frame", "pkts/s", "broadcast", "left")
+    for header in (*headers, "polls/s", "each", "load", "fit"):
+        table.add_column(header, justify="left" if header in ("radio", "model") else "right")
+    for budget in budgets:
+        split = budget.onboard
+        if split is None:
+            continue
+        load = Text(f"{budget.utilisation:.0%}")
+        if budget.warning:
+            load.stylize("bold yellow")
+        table.add_row(
+            str(budget.radio_index),
+            budget.model,
+            str(len(budget.vehicles)),
+            str(split.packets_per_frame),
+            f"{split.broadcast_packets_per_s:.0f}",
+            f"{split.broadcast_share:.0%}",
+            f"{max(split.unicast_share, 0.0):.0%}",
+            f"{split.polls_per_s:.0f}",
+            f"{split.telemetry_hz:.1f} Hz",
+            load,
+            str(budget.vehicles_that_fit),
+        )
+    return table
+
+
 def config_summary(config: StationConfig, budgets: Sequence[BudgetRow]) -> Group:
     """The whole summary: a verdict line, radios, vehicles, mocap, budget and any warnings."""
     warnings = [budget.warning for budget in budgets if budget.warning]
@@ -156,7 +207,8 @@ def config_summary(config: StationConfig, budgets: Sequence[BudgetRow]) -> Group
     )
     parts: list[Text | Table] = [verdict, _radios(config, budgets), _vehicles(config)]
     gesture = _gesture(config)
-    parts += [_mocap(config.mocap), *([gesture] if gesture else []), _budget(budgets)]
+    budget = _onboard_budget(budgets, config.mocap.rate_hz) if config.onboard else _budget(budgets)
+    parts += [_mocap(config.mocap), *([gesture] if gesture else []), budget]
     parts += [Text(f"warning: {warning}", style="yellow") for warning in warnings]
     return Group(*parts)
 
