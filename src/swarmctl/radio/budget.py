@@ -47,6 +47,7 @@ __all__ = [
     "estimate_budget",
     "frame_packet_sizes",
     "onboard_load",
+    "onboard_split",
     "onboard_vehicles_that_fit",
     "out_transfers",
     "switch_transfers",
@@ -315,17 +316,19 @@ def onboard_load(
 ) -> OnboardLoad:
     """The broadcast/unicast split of one dongle serving ``vehicles`` in onboard mode."""
     transfers = _round_robin_transfers(vehicles) / len(vehicles) if len(vehicles) > 1 else 0.0
-    return _split(cost, _pipes(vehicles), transfers, rate_hz, payload)
+    return onboard_split(cost, _pipes(vehicles), transfers, rate_hz, payload)
 
 
-def _split(
+def onboard_split(
     cost: DongleCost,
     pipes: Mapping[tuple[int, DataRate], int],
     poll_switches: float,
     rate_hz: float,
     payload: str,
 ) -> OnboardLoad:
-    """``onboard_load`` from the vehicle count per pipe and the control transfers per poll."""
+    """``onboard_load`` from the vehicle count per (channel, rate) and the average control
+    transfers a poll costs to reach its vehicle (0 inline or for a lone vehicle, 1 when the
+    vehicles differ only in address)."""
     timing, inline = cost.model_timing, cost.inline
     packets = transfers = 0
     frame_s = 0.0
@@ -377,7 +380,8 @@ def onboard_vehicles_that_fit(
     """
     fit = 0
     for count in range(1, 1001):
-        load = _split(cost, {(0, datarate): count}, 1.0 if count > 1 else 0.0, rate_hz, payload)
+        switches = 1.0 if count > 1 else 0.0  # an address change per poll
+        load = onboard_split(cost, {(0, datarate): count}, switches, rate_hz, payload)
         if load.broadcast_share + poll_hz * count * load.poll_s > 1.0:
             break
         fit = count
