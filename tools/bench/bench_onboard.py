@@ -19,9 +19,10 @@ each mocap frame arrived. No wall-clock time is measured: every figure is a coun
     against the offboard path (``set_setpoint`` → the setpoint on the air) measured in the
     same run on the same rig: 3 vehicles on a PA, 10 on a CR2 (what offboard mode carries).
 
-The links use ``keepalive_s = 0.5``: in onboard mode the broadcasts keep the firmware's 1 s
-radio-activity timer alive (crtp.md §2.4) and no setpoint stream needs the 0.1 s keep-alive;
-the telemetry polls come far more often anyway.
+The links use ``keepalive_s = ONBOARD_KEEPALIVE_S`` (0.5 s): in onboard mode the broadcasts keep
+the firmware's 1 s radio-activity timer alive (crtp.md §2.4) and no setpoint stream needs the
+0.1 s keep-alive. With 0.1 s, 17 vehicles on a PA need 170 keep-alives/s, which the scheduler
+sends even when they delay a frame: 87 % of frames were then on time in a 3 s run.
 
 Run: ``.venv/bin/python tools/bench/bench_onboard.py [--seconds 5]``.
 """
@@ -49,7 +50,7 @@ from swarmctl.protocol.localization import (
 from swarmctl.radio.base import RadioTarget, open_radio
 from swarmctl.radio.budget import DONGLE_COSTS, onboard_split, onboard_vehicles_that_fit
 from swarmctl.radio.executors import InlineExecutor, LoopClock
-from swarmctl.radio.link import LinkConfig, VehicleLink
+from swarmctl.radio.link import ONBOARD_KEEPALIVE_S, LinkConfig, VehicleLink
 from swarmctl.radio.scheduler import RadioScheduler, open_scheduler
 from swarmctl.runtime import run_lockstep
 from swarmctl.sim.air import Air, RadioPipe
@@ -58,7 +59,7 @@ from swarmctl.sim.usb.backend import SimDongleSpec, SimUsbBackend
 RATE = DataRate.RATE_2M
 FRAME_HZ = 100.0
 PERIOD_S = 1.0 / FRAME_HZ
-LINK = LinkConfig(keepalive_s=0.5)
+LINK = LinkConfig(keepalive_s=ONBOARD_KEEPALIVE_S)
 _LOG_DATA = CrtpPacket(Port.LOG, 2, b"").encode()[0] & 0xF3  # port 5 channel 2, link bits off
 
 

@@ -27,6 +27,7 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 from swarmctl.model import DataRate
+from swarmctl.radio.link.config import ONBOARD_KEEPALIVE_S
 from swarmctl.radio.timing import CR2_TIMING, PA_TIMING, DongleTiming, on_air_s
 
 if TYPE_CHECKING:
@@ -255,10 +256,10 @@ def _one_dongle(
     )
 
 
-#: The least unicast traffic an onboard-mode vehicle needs: its telemetry polled twice a second
-#: (the commands ride on the same transactions). Broadcasts keep the firmware's 1 s radio
-#: activity rule happy on their own (crtp.md §2.4).
-ONBOARD_POLL_HZ_PER_VEHICLE = 2.0
+#: The least unicast traffic an onboard-mode vehicle needs: its telemetry polled twice a second,
+#: the keep-alive of ``ONBOARD_KEEPALIVE_S`` (the commands ride on the same transactions).
+#: Broadcasts keep the firmware's 1 s radio-activity rule happy on their own (crtp.md §2.4).
+ONBOARD_POLL_HZ_PER_VEHICLE = 1.0 / ONBOARD_KEEPALIVE_S
 
 #: Packed items per broadcast packet, item bytes and bytes before the items (CRTP header, and
 #: the type byte of a packed pose), crtp.md §5.

@@ -15,11 +15,12 @@ beside this package: the first owns a dongle and many links, the second is share
 
 from __future__ import annotations
 
-from swarmctl.radio.link.config import LinkConfig, LinkState, Priority
+from swarmctl.radio.link.config import ONBOARD_KEEPALIVE_S, LinkConfig, LinkState, Priority
 from swarmctl.radio.link.stats import LinkCounters, LinkStatistics
 from swarmctl.radio.link.vehicle_link import VehicleLink
 
 __all__ = [
+    "ONBOARD_KEEPALIVE_S",
     "LinkConfig",
     "LinkCounters",
     "LinkState",

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from swarmctl.config.schema import FlightConfig
 
-__all__ = ["POLL_LEVEL", "JobKind", "LinkConfig", "LinkState", "Priority"]
+__all__ = ["ONBOARD_KEEPALIVE_S", "POLL_LEVEL", "JobKind", "LinkConfig", "LinkState", "Priority"]
 
 
 class LinkState(enum.Enum):
@@ -35,6 +35,13 @@ class Priority(enum.IntEnum):
 
 #: Level of the keep-alive / downlink polls: below every queue.
 POLL_LEVEL = 3
+
+#: ``keepalive_s`` for onboard mode: no setpoint stream needs the 500 ms watchdog's margin and
+#: the mocap broadcasts keep the 1 s radio-activity timer alive (crtp.md §2.4, §4.3), so each
+#: vehicle needs a unicast only for its telemetry, twice a second — what the onboard budget
+#: counts (``radio.budget.ONBOARD_POLL_HZ_PER_VEHICLE``). With the default 0.1 s, 17 vehicles
+#: on a PA would need 170 keep-alives/s beside the broadcasts (tools/bench/bench_onboard.py).
+ONBOARD_KEEPALIVE_S = 0.5
 
 
 class JobKind(enum.Enum):
