@@ -36,7 +36,9 @@ PURE_PACKAGES = (
     "swarmctl.lazy",
     "swarmctl.alerts",  # the repeat rule for alerts and log lines
     "swarmctl.radio.budget",
+    "swarmctl.radio.frames",  # which mocap frame goes next, its drops and its age
     "swarmctl.radio.saturation",  # which dongle falls short, and whose fault
+    "swarmctl.radio.timing",  # the dongles' timing model, shared with the simulator
 )
 #: The modules of a pure package that do its IO; everything else there is pure.
 IO_SHELLS = (

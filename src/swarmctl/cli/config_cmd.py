@@ -1,8 +1,10 @@
 """``swarmctl config check FILE``: validate a configuration and summarise it.
 
-A valid file prints its radios, vehicles, mocap source and the estimated radio load per dongle,
-and exits 0 even when the budget warns. An invalid one raises ``ConfigError``, which
-``swarmctl.cli.main`` prints as one red line (``<file>: <key.path>: <problem>``), exit 1.
+A valid file prints its radios, vehicles, mocap source and the estimated radio load per dongle
+for its ``control.mode`` (offboard: setpoints and polls; onboard: the mocap broadcasts and the
+unicast share left for commands and telemetry), and exits 0 even when the budget warns. An
+invalid one raises ``ConfigError``, which ``swarmctl.cli.main`` prints as one red line
+(``<file>: <key.path>: <problem>``), exit 1.
 """
 
 from __future__ import annotations
