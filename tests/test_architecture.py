@@ -36,6 +36,7 @@ PURE_PACKAGES = (
     "swarmctl.lazy",
     "swarmctl.alerts",  # the repeat rule for alerts and log lines
     "swarmctl.radio.budget",
+    "swarmctl.radio.broadcast_budget",  # what onboard mode's mocap broadcasts cost a dongle
     "swarmctl.radio.frames",  # which mocap frame goes next, its drops and its age
     "swarmctl.radio.saturation",  # which dongle falls short, and whose fault
     "swarmctl.radio.timing",  # the dongles' timing model, shared with the simulator

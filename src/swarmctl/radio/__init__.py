@@ -5,7 +5,10 @@
   registry), ``RadioScheduler``/``open_scheduler`` (one owner task per dongle),
   ``VehicleLink`` (one vehicle's share), ``open_schedulers`` (``radio.setup``), the executors
   for lockstep runs (``InlineExecutor``, ``LoopClock``);
-* ``radio.budget``: the radio load estimate behind ``config check``.
+* ``radio.budget`` (with ``radio.broadcast_budget`` for onboard mode's mocap broadcasts): the
+  radio load estimate behind ``config check``;
+* ``radio.timing``: the dongles' timing model, shared by the budget and the simulated dongle;
+* ``radio.frames``: the scheduler's mocap frames (``RadioScheduler.broadcast_frame``).
 
 Every name is re-exported lazily: ``import swarmctl.radio`` (for the budget, say) loads
 nothing else, and only the first use of a driver name loads pyusb (design.md lesson 2 and the

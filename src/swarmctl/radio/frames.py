@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from swarmctl.radio.base import RadioTarget
-from swarmctl.radio.budget import out_transfers
+from swarmctl.radio.broadcast_budget import out_transfers
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
