@@ -184,6 +184,9 @@ def test_unicasts_are_held_only_when_they_would_delay_the_next_frame() -> None:
     assert queue.hold_until(0.0165) == pytest.approx(0.0225)  # would end at 20.5 ms: wait
     assert queue.hold_until(0.023) is None  # the frame is late: stop holding
     assert queue.statistics().frames_dropped == 1
+    queue.note_unicast(0.025)  # a lost packet's retries and drain: longer than a period
+    assert queue.hold_until(0.0145) is None  # at most half a period (5 ms) is held for
+    assert queue.hold_until(0.0155) == pytest.approx(0.0225)
 
 
 def test_the_simulated_dongle_charges_a_broadcast_what_the_timing_model_says() -> None:

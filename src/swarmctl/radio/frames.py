@@ -14,7 +14,8 @@ arrives, so:
   has been handed to the dongle (its air time follows within ≈0.3 ms, by the timing model);
 * ``hold_until`` keeps unicast traffic from starting when it would still be on the dongle as the
   next frame is due: the frame period is learnt from the stamps, and a unicast's length from the
-  longest of the last few (switches included). Frames then find the dongle free.
+  longest of the last few (switches included, at most half a period). Frames then find the
+  dongle free.
 
 Pure bookkeeping over ``now`` arguments; the scheduler does the IO.
 """
@@ -41,6 +42,8 @@ AGE_SAMPLE_SIZE = 2048
 _UNICAST_SAMPLE_SIZE = 16
 #: A frame later than this share of the period past its expected time no longer holds unicasts.
 _LATE_SHARE = 0.25
+#: The longest unicast a hold makes room for, as a share of the frame period.
+_LONGEST_HOLD_SHARE = 0.5
 #: Stamp gaps longer than this are a pause in the stream, not its period.
 _LONGEST_PERIOD_S = 1.0
 
@@ -149,9 +152,12 @@ class FrameQueue:
         """Until when a unicast must wait so that it cannot delay the next frame, or None."""
         if not self._period or not self._unicasts:
             return None
-        needed = max(self._unicasts)
+        longest = max(self._unicasts)
         held: float | None = None
         for key, period in self._period.items():
+            # A unicast longer than half a period (a lost packet's retries, a drain after it)
+            # is not what the next one will take: holding for it would starve every unicast.
+            needed = min(longest, _LONGEST_HOLD_SHARE * period)
             expected = self._last_stamp[key] + period
             if expected - needed < now <= expected + _LATE_SHARE * period:
                 until = expected + _LATE_SHARE * period
