@@ -7,21 +7,24 @@ timing) with safelink test peers, as ``test_scheduler.py`` does.
 from __future__ import annotations
 
 import asyncio
+import contextlib
 from typing import TYPE_CHECKING
 
 import pytest
 
+from swarmctl.errors import RadioTimeout
 from swarmctl.model import BROADCAST_ADDRESS, DataRate
 from swarmctl.protocol import CrtpPacket, Port
 from swarmctl.protocol.crazyradio import RadioModel
 from swarmctl.radio.frames import FrameQueue
-from swarmctl.radio.link import Priority
+from swarmctl.radio.link import Priority, VehicleLink
+from swarmctl.radio.streams import reply_to
 from swarmctl.radio.timing import PA_TIMING
 from swarmctl.runtime import run_lockstep
 from swarmctl.sim.usb.backend import SimDongleSpec
 from tests.radio.helpers import sim_bus
 from tests.radio.peers import LinkPeer
-from tests.vehicle.fakes import SafelinkPeer, make_rig, schedulers
+from tests.vehicle.fakes import SafelinkPeer, echo, make_rig, schedulers
 
 if TYPE_CHECKING:
     from swarmctl.radio.scheduler import SchedulerStatistics
@@ -234,3 +237,43 @@ def test_keepalives_still_reach_every_vehicle_while_frames_stream() -> None:
     assert stats.frames_dropped == 0
     assert stats.frame_age_max_s is not None
     assert stats.frame_age_max_s < 0.01
+
+
+async def _unanswered(link: VehicleLink) -> None:
+    """An echo request whose reply never comes: the link polls for it until it times out."""
+    with contextlib.suppress(RadioTimeout):
+        await link.request(
+            echo(b"never"), reply_to(Port.LINK, 0, b"never"), timeout=0.05, retries=0
+        )
+
+
+def test_a_frame_goes_ahead_of_pending_reply_polls() -> None:
+    """Each vehicle awaits an echo its Crazyflie never sends, so reply polls are due all the
+    time; a frame submitted meanwhile waits at most for the transaction already under way."""
+
+    async def main() -> tuple[list[float], list[float]]:
+        peers = {
+            name: SafelinkPeer(channel=80, address=0xE7E7E7E700 + i, ignore_echoes=1)
+            for i, name in enumerate(("v0", "v1", "v2"))
+        }
+        rig = make_rig(peers)
+        loop = asyncio.get_running_loop()
+        async with schedulers(rig, [list(peers)]) as (sched,), asyncio.TaskGroup() as group:
+            for link in sched.links:
+                await link.wait_ready()
+            for link in sched.links:
+                group.create_task(_unanswered(link))
+            await asyncio.sleep(0.01)  # reply polls running
+            submitted = loop.time()
+            sched.broadcast_frame(80, RATE, _frame(5, 3), stamp=submitted)
+            await asyncio.sleep(0.02)
+        polls = sorted(t for peer in peers.values() for t in peer.arrivals if t >= submitted)
+        frame = [t for t, _ in peers["v0"].broadcasts]
+        return polls, frame
+
+    polls, frame = run_lockstep(main())
+    assert len(frame) == 3
+    before = [t for t in polls if t < frame[0]]
+    assert len(before) <= 1  # only the poll already on its way
+    assert not [t for t in polls if frame[0] <= t <= frame[-1]]  # nothing between the packets
+    assert len([t for t in polls if t > frame[-1]]) > 3  # and the polls resume afterwards
