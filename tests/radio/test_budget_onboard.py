@@ -53,6 +53,9 @@ def test_packing_follows_crtp_md_section_5() -> None:
     assert frame_packet_sizes(5, "poses") == [24, 24, 13]
     assert out_transfers([29, 29, 29, 29, 8], inline=False) == [[29, 29], [29, 29], [8]]
     assert out_transfers([24, 24, 13], inline=True) == [[24], [24], [13]]
+    # Only an OUT over 32 bytes is split in two: smaller packets never pair.
+    assert out_transfers([24, 24, 13, 13], inline=False) == [[24, 24], [13], [13]]
+    assert out_transfers([8, 8, 15, 15, 22, 22], inline=False) == [[8], [8], [15], [15], [22, 22]]
 
 
 def test_seventeen_positions_on_a_pa() -> None:

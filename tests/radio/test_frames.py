@@ -277,3 +277,20 @@ def test_a_frame_goes_ahead_of_pending_reply_polls() -> None:
     assert len(before) <= 1  # only the poll already on its way
     assert not [t for t in polls if frame[0] <= t <= frame[-1]]  # nothing between the packets
     assert len([t for t in polls if t > frame[-1]]) > 3  # and the polls resume afterwards
+
+
+def test_small_packets_reach_a_pa_vehicle_whole() -> None:
+    """Two 8-byte packets would make a 16-byte OUT, which the dongle sends as one packet: they
+    go in two transfers and arrive as sent."""
+
+    async def main() -> list[bytes]:
+        rig = make_rig(_peers(1))
+        async with schedulers(rig, [[]]) as (sched,):
+            packets = [*_frame(1, 1, size=8), *_frame(2, 1, size=8)]
+            sched.broadcast_frame(80, RATE, packets, stamp=asyncio.get_running_loop().time())
+            await asyncio.sleep(0.02)
+        return [raw for _, raw in rig.peers["v0"].broadcasts]
+
+    received = run_lockstep(main())
+    assert [len(raw) for raw in received] == [8, 8]
+    assert [raw[1] for raw in received] == [1, 2]

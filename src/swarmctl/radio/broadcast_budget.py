@@ -15,6 +15,7 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 from swarmctl.model import DataRate
+from swarmctl.protocol.crazyradio import MAX_RADIO_PAYLOAD
 from swarmctl.radio.link.config import ONBOARD_KEEPALIVE_S
 
 if TYPE_CHECKING:
@@ -88,12 +89,15 @@ def out_transfers(sizes: Sequence[int], *, inline: bool) -> list[list[int]]:
 
     In inline mode each OUT carries one packet; otherwise two consecutive packets of the same
     size share one OUT, which the dongle splits into halves (crtp.md §1.3, Crazyswarm's
-    ``send2PacketsNoAck``), saving a bulk OUT's fixed cost.
+    ``send2PacketsNoAck``), saving a bulk OUT's fixed cost. The dongle splits only an OUT of
+    more than 32 bytes, so only packets of 17 bytes or more pair (a packed position packet of
+    3-4 items, a packed pose packet of 2); two smaller ones would go out as one garbled packet.
     """
     groups: list[list[int]] = []
     for size in sizes:
         last = groups[-1] if groups else None
-        if not inline and last is not None and len(last) == 1 and last[0] == size:
+        pairs = not inline and 2 * size > MAX_RADIO_PAYLOAD
+        if pairs and last is not None and len(last) == 1 and last[0] == size:
             last.append(size)
         else:
             groups.append([size])
