@@ -185,6 +185,7 @@ def test_unicasts_are_held_only_when_they_would_delay_the_next_frame() -> None:
     queue.note_unicast(0.004)
     assert queue.hold_until(0.015) is None  # 4 ms end at 19 ms, before the frame at 20 ms
     assert queue.hold_until(0.0165) == pytest.approx(0.0225)  # would end at 20.5 ms: wait
+    assert queue.hold_until(0.0225) is None  # the hold ends there (no wake-up loop at its end)
     assert queue.hold_until(0.023) is None  # the frame is late: stop holding
     assert queue.statistics().frames_dropped == 1
     queue.note_unicast(0.025)  # a lost packet's retries and drain: longer than a period
@@ -294,3 +295,26 @@ def test_small_packets_reach_a_pa_vehicle_whole() -> None:
     received = run_lockstep(main())
     assert [len(raw) for raw in received] == [8, 8]
     assert [raw[1] for raw in received] == [1, 2]
+
+
+def test_unicasts_resume_when_the_frames_stop() -> None:
+    """A PA's unicasts are held before each expected frame; once frames stop coming, the hold
+    ends a quarter period after the missing one and the param traffic flows again."""
+
+    async def main() -> tuple[float, list[float]]:
+        rig = make_rig(_peers(2))
+        loop = asyncio.get_running_loop()
+        async with schedulers(rig, [list(rig.peers)]) as (sched,):
+            for link in sched.links:
+                await link.wait_ready()
+            for _ in range(20):
+                sched.broadcast_frame(80, RATE, _frame(1, 1, size=15), stamp=loop.time())
+                await asyncio.sleep(0.01)
+            last = loop.time() - 0.01
+            for tag in range(10):
+                await sched.link("v0").send(CrtpPacket(Port.PARAM, 1, bytes((tag, 0))))
+        return last, [t for t, _ in rig.peers["v0"].delivered]
+
+    last, delivered = run_lockstep(main())
+    assert len(delivered) == 10
+    assert delivered[-1] - last < 0.1  # ten 3 ms transactions, not stuck behind a hold

@@ -159,7 +159,7 @@ class FrameQueue:
             # is not what the next one will take: holding for it would starve every unicast.
             needed = min(longest, _LONGEST_HOLD_SHARE * period)
             expected = self._last_stamp[key] + period
-            if expected - needed < now <= expected + _LATE_SHARE * period:
+            if expected - needed < now < expected + _LATE_SHARE * period:
                 until = expected + _LATE_SHARE * period
                 held = until if held is None else min(held, until)
         return held
