@@ -165,8 +165,11 @@ def test_age_statistics_are_the_time_from_stamp_to_the_last_packet() -> None:
         queue.submit(80, RATE, [bytes(24), bytes(24)], stamp=float(i))
         frame = queue.head()
         assert frame is not None
+        queue.take(frame)
         queue.sent(frame, float(i))
         assert queue.head() is frame  # one packet still to go
+        queue.take(frame)
+        assert queue.head() is None  # its last packet is on its way
         queue.sent(frame, i + i / 1000)
     stats = queue.statistics()
     assert stats.frames_broadcast == 100
@@ -174,6 +177,26 @@ def test_age_statistics_are_the_time_from_stamp_to_the_last_packet() -> None:
     assert stats.frame_age_p50_s == pytest.approx(0.050)
     assert stats.frame_age_p99_s == pytest.approx(0.099)
     assert stats.frame_age_max_s == pytest.approx(0.100)
+
+
+def test_a_frame_superseded_while_its_packets_go_out() -> None:
+    """A newer frame drops the older one only if some of its packets were still unsent."""
+    queue = FrameQueue(inline=True)
+    queue.submit(80, RATE, [bytes(24), bytes(24)], stamp=0.0)
+    first = queue.head()
+    assert first is not None
+    queue.take(first)
+    queue.submit(80, RATE, [bytes(24)], stamp=0.01)  # one packet of the first still unsent
+    queue.sent(first, 0.001)  # the one on its way lands, but the frame is not complete
+    second = queue.head()
+    assert second is not None
+    assert second is not first
+    queue.take(second)
+    queue.submit(80, RATE, [bytes(24)], stamp=0.02)  # the second's last packet is on its way
+    queue.sent(second, 0.021)
+    stats = queue.statistics()
+    assert (stats.frames_broadcast, stats.frames_dropped) == (1, 1)
+    assert stats.frame_age_max_s == pytest.approx(0.011)
 
 
 def test_unicasts_are_held_only_when_they_would_delay_the_next_frame() -> None:

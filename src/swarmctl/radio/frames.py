@@ -54,8 +54,10 @@ class PendingFrame:
 
     target: RadioTarget
     transfers: deque[bytes]
-    """Bulk OUT payloads still to send, in order."""
+    """Bulk OUT payloads not yet handed to the dongle, in order."""
     stamp: float
+    dropped: bool = False
+    """Superseded (or a transfer failed) with packets unsent: it no longer counts as sent."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -89,8 +91,9 @@ class FrameQueue:
     ) -> None:
         """Take a frame's encoded packets; an unsent older frame on the pipe is dropped."""
         key = (channel, datarate)
-        if key in self._pending:
-            del self._pending[key]
+        older = self._pending.pop(key, None)
+        if older is not None:
+            older.dropped = True
             self.dropped += 1
         last = self._last_stamp.get(key)
         if last is not None and 0.0 < stamp - last <= _LONGEST_PERIOD_S:
@@ -116,12 +119,18 @@ class FrameQueue:
             return next(iter(pending.values()))
         return min(pending.values(), key=lambda frame: frame.stamp)
 
+    def take(self, frame: PendingFrame) -> bytes:
+        """The frame's next transfer, now on its way (a frame whose last one is on its way
+        is no longer pending: a newer frame then replaces nothing)."""
+        raw = frame.transfers.popleft()
+        if not frame.transfers:
+            self._forget(frame)
+        return raw
+
     def sent(self, frame: PendingFrame, now: float) -> None:
-        """The frame's first transfer is on the dongle; the last one completes the frame."""
-        frame.transfers.popleft()
-        if frame.transfers:
+        """The transfer ``take`` gave is on the dongle; after the last one the frame is sent."""
+        if frame.dropped or frame.transfers:
             return
-        self._forget(frame)
         self.broadcast += 1
         age = now - frame.stamp
         self._ages.append(age)
@@ -131,7 +140,9 @@ class FrameQueue:
     def failed(self, frame: PendingFrame) -> None:
         """A transfer of the frame failed: the rest is not worth sending, it is dropped."""
         self._forget(frame)
-        self.dropped += 1
+        if not frame.dropped:
+            frame.dropped = True
+            self.dropped += 1
 
     def _forget(self, frame: PendingFrame) -> None:
         key = (frame.target.channel, frame.target.datarate)

@@ -370,9 +370,10 @@ class RadioScheduler:
             job.done.set_result(None)
 
     async def _send_frame(self, frame: PendingFrame) -> None:
+        raw = self._frames.take(frame)
         start = self._clock()
         try:
-            await self.radio.send_no_ack(frame.target, frame.transfers[0])
+            await self.radio.send_no_ack(frame.target, raw)
         except RadioUnplugged:
             raise
         except RadioError as exc:
