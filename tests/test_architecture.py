@@ -43,12 +43,14 @@ IO_SHELLS = (
     "swarmctl.mocap.client",  # the asyncio VRPN client and its sockets
     "swarmctl.mocap.feed",
     "swarmctl.mocap.transports",
+    "swarmctl.mocap.recording_file",  # VRPN recordings: the tap's writer and the reader
     "swarmctl.sim.clock",  # the wall clock the simulated dongles run on (a lock, a thread)
     "swarmctl.sim.radios",  # the real driver over simulated dongles
     "swarmctl.sim.remote",  # one simulated world served to other processes over a Unix socket
     "swarmctl.sim.shim",  # sim exec: other programs' pyusb pointed at simulated dongles
     "swarmctl.sim.usb.backend",  # the pyusb backend
     "swarmctl.sim.vrpn_server",  # the asyncio VRPN server
+    "swarmctl.sim.vrpn_replay",  # the same server replaying a recording on the loop's clock
     "swarmctl.sim.world",  # opens the two above
     "swarmctl.scripts.loader",  # YAML files
     "swarmctl.scripts.runner",  # drives a running station

@@ -6,6 +6,8 @@ only the ``--body`` names); ``--sim`` starts the simulated server for the config
 this process and connects to it through the real client over loopback. On a terminal the
 table redraws about 10 times a second; with ``--json``, or when stdout is not a terminal, it
 prints once at the end: one JSON object per body (``--json``) or the final table.
+``--record FILE`` also writes the server's raw stream, with receive times, to a VRPN log file
+(``mocap.recording_file``) that ``swarmctl sim vrpn --replay FILE`` serves again.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ if TYPE_CHECKING:
     from swarmctl.config.schema import MocapConfig, StationConfig
     from swarmctl.mocap.bodies import BodyStatistics
     from swarmctl.mocap.client import MocapStatistics
+    from swarmctl.mocap.recording_file import RecordingWriter
 
 __all__ = ["mocap_config_for_server", "register", "run_mocap"]
 
@@ -68,6 +71,8 @@ class _Outcome:
     bodies: tuple[BodyStatistics, ...] = ()
     client: MocapStatistics | None = None
     server: str = ""
+    recorded: str = ""
+    """What ``--record`` wrote (a line for stderr), or nothing."""
 
 
 def _caption(stats: MocapStatistics) -> str:
@@ -111,8 +116,16 @@ async def _watch(
                 mocap, server=prefix + server.address, host=server.host, port=server.port
             )
         outcome.server = mocap.server
+        writer = None
+        if args.record is not None:
+            from pathlib import Path
+
+            from swarmctl.mocap.recording_file import RecordingWriter
+
+            writer = RecordingWriter(Path(args.record))
+            stack.callback(_close_recording, writer, outcome)
         client = await stack.enter_async_context(
-            open_vrpn(mocap, bodies=bodies, connect_timeout_s=args.connect_timeout)
+            open_vrpn(mocap, bodies=bodies, connect_timeout_s=args.connect_timeout, tap=writer)
         )
         screen = stack.enter_context(MocapLive()) if live else None
         frames = client.frames()
@@ -134,6 +147,14 @@ async def _watch(
                 async with asyncio.timeout(max(0.0, wake - loop.time())):
                     await anext(frames)  # consuming frames keeps "skipped" meaningful
         outcome.bodies, outcome.client = client.snapshot(), client.statistics()
+
+
+def _close_recording(writer: RecordingWriter, outcome: _Outcome) -> None:
+    writer.close()
+    outcome.recorded = writer.error or (
+        f"recorded {writer.messages} messages in {writer.reads} reads "
+        f"({writer.bytes_written} bytes) to {writer.path}"
+    )
 
 
 def _json_line(body: BodyStatistics) -> str:
@@ -186,6 +207,8 @@ def run_mocap(args: argparse.Namespace) -> int:
         caption = _caption(outcome.client)
         table = mocap_table(outcome.bodies, title=outcome.server, caption=caption)
         print_mocap_table(table, sys.stdout)
+    if outcome.recorded:
+        print(outcome.recorded, file=sys.stderr)
     return EXIT_OK
 
 
@@ -222,6 +245,11 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     parser.add_argument(
         "--json", action="store_true", help="print one JSON object per body at the end"
+    )
+    parser.add_argument(
+        "--record",
+        metavar="FILE",
+        help="also write the raw VRPN stream with receive times to FILE (a VRPN log file)",
     )
     parser.add_argument(
         "--connect-timeout",

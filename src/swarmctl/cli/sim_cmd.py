@@ -6,7 +6,9 @@ A group of actions, one ``register_<action>`` function each (listed in :data:`SI
   vehicles (at their start spots) and ``sim.bodies`` from the simulated VRPN server, in the
   config's mocap frame and with its ``sim`` mocap faults, so cfclient, Crazyswarm's
   libmotioncapture or ``swarmctl mocap --server`` can connect. It prints the address and runs
-  until ``--duration`` has passed or Ctrl-C.
+  until ``--duration`` has passed or Ctrl-C. With ``--replay FILE [--speed X] [--loop]`` it
+  serves a VRPN recording instead (``swarmctl mocap --record``, or a VRPN log file) on the
+  wall clock, and ends after the last frame unless ``--loop``; CONFIG is then optional.
 * ``swarmctl sim exec CONFIG -- COMMAND`` runs COMMAND against the simulated dongles and
   vehicles (``swarmctl.cli.sim_exec``).
 """
@@ -18,7 +20,7 @@ import contextlib
 from typing import TYPE_CHECKING
 
 from swarmctl.cli import EXIT_OK, EXIT_USAGE, add_common_options
-from swarmctl.cli.numbers import port_number, positive_seconds
+from swarmctl.cli.numbers import port_number, positive_number, positive_seconds
 from swarmctl.cli.sim_exec import register_exec
 
 if TYPE_CHECKING:
@@ -30,11 +32,47 @@ if TYPE_CHECKING:
 __all__ = ["SIM_ACTIONS", "register", "register_vrpn", "run_vrpn"]
 
 
-def _vrpn_port(config: StationConfig, requested: int | None) -> int:
-    """``--port``, else ``sim.vrpn_port``, else the port ``mocap.server`` names."""
+def _vrpn_port(config: StationConfig | None, requested: int | None) -> int:
+    """``--port``, else ``sim.vrpn_port``, else the port ``mocap.server`` names, else 3883."""
     if requested is not None:
         return requested
+    if config is None:
+        from swarmctl.mocap.codec import DEFAULT_PORT
+
+        return DEFAULT_PORT
     return config.sim.vrpn_port or config.mocap.port
+
+
+async def _replay_vrpn(args: argparse.Namespace, host: str, port: int) -> None:
+    from pathlib import Path
+
+    from swarmctl.mocap.recording_file import read_recording
+    from swarmctl.sim.vrpn_replay import open_replay_vrpn_server
+
+    script = read_recording(Path(args.replay))
+    async with open_replay_vrpn_server(
+        script, host=host, port=port, speed=args.speed, loop=args.loop
+    ) as server:
+        looping = ", looping" if args.loop else ""
+        print(
+            f"replaying {args.replay} on {server.address} (classic) and tcp://{server.address}: "
+            f"{', '.join(script.devices)}, {len(script.frames)} frames in "
+            f"{script.duration_s:.2f} s at {args.speed:g}x{looping}; the clock starts with the "
+            "first client; Ctrl-C to stop",
+            flush=True,
+        )
+        try:
+            async with asyncio.timeout(args.duration):
+                await server.finished.wait()
+        except TimeoutError:
+            pass
+        finally:
+            progress = server.replay_statistics()
+            print(
+                f"served {server.statistics().connections} connections, "
+                f"{progress.frames_sent} frames, {progress.passes} passes",
+                flush=True,
+            )
 
 
 async def _serve_vrpn(config: StationConfig, host: str, port: int, duration: float | None) -> None:
@@ -80,11 +118,20 @@ def run_vrpn(args: argparse.Namespace) -> int:
         MocapError: the port cannot be bound.
     """
     from swarmctl.config import load
+    from swarmctl.errors import ConfigError
 
-    config = load(args.config)
+    if args.config is None and args.replay is None:
+        raise ConfigError("sim vrpn: give a CONFIG, or --replay FILE (a VRPN recording)")
+    if args.replay is None and (args.loop or args.speed != 1.0):
+        raise ConfigError("sim vrpn: --speed and --loop need --replay FILE")
+    config = None if args.config is None else load(args.config)
     port = _vrpn_port(config, args.port)
     with contextlib.suppress(KeyboardInterrupt):  # Ctrl-C is how this command normally ends
-        asyncio.run(_serve_vrpn(config, args.host, port, args.duration))
+        if args.replay is not None:
+            asyncio.run(_replay_vrpn(args, args.host, port))
+        else:
+            assert config is not None
+            asyncio.run(_serve_vrpn(config, args.host, port, args.duration))
     return EXIT_OK
 
 
@@ -96,11 +143,28 @@ def register_vrpn(actions: argparse._SubParsersAction[argparse.ArgumentParser]) 
         description=(
             "Run the simulated VRPN server (TCP and UDP on one port, both connection styles) "
             "with the config's vehicles at their start spots and its sim.bodies, until "
-            "--duration or Ctrl-C. The port defaults to sim.vrpn_port, else mocap.server's."
+            "--duration or Ctrl-C. The port defaults to sim.vrpn_port, else mocap.server's. "
+            "With --replay FILE it serves a VRPN recording instead (docs/mocap.md)."
         ),
     )
     add_common_options(parser)
-    parser.add_argument("config", metavar="CONFIG", help="a station configuration")
+    parser.add_argument(
+        "config",
+        nargs="?",
+        metavar="CONFIG",
+        help="a station configuration (optional with --replay)",
+    )
+    parser.add_argument(
+        "--replay", metavar="FILE", help="serve this VRPN recording (swarmctl mocap --record)"
+    )
+    parser.add_argument(
+        "--speed",
+        type=positive_number,
+        default=1.0,
+        metavar="X",
+        help="replay speed (default 1: as recorded)",
+    )
+    parser.add_argument("--loop", action="store_true", help="replay again and again")
     parser.add_argument("--host", default="127.0.0.1", help="IPv4 address to listen on")
     parser.add_argument(
         "--port", type=port_number, metavar="P", help="TCP and UDP port (0 = any free)"

@@ -45,7 +45,7 @@ from swarmctl.mocap.bodies import BodyStore
 from swarmctl.mocap.feed import FrameFeed, MocapFrame
 from swarmctl.mocap.frames import AxisMap
 from swarmctl.mocap.session import BodyNaming, ClientSession, SessionCounters
-from swarmctl.mocap.transports import LobDialer, ReadHooks, StreamProtocol
+from swarmctl.mocap.transports import LobDialer, ReadHooks, StreamProtocol, StreamTap
 from swarmctl.runtime.service import run_service
 
 if TYPE_CHECKING:
@@ -97,6 +97,7 @@ class VrpnClient:
         silence_timeout_s: float = 5.0,
         backoff: BackoffPolicy | None = None,
         draw: Callable[[], float] | None = None,
+        tap: StreamTap | None = None,
     ) -> None:
         self.config = config
         self._store = BodyStore(
@@ -111,7 +112,7 @@ class VrpnClient:
         self._loop = asyncio.get_running_loop()
         self._epoch_offset = time.time() - self._loop.time()
         self._feed = FrameFeed(self._store)
-        self._hooks = ReadHooks(self._now, self._delivered)
+        self._hooks = ReadHooks(self._now, self._delivered, tap)
         self._lob: LobDialer | None = None
         self._connected = asyncio.Event()
         self._server_ip: str | None = None
@@ -315,6 +316,7 @@ async def open_vrpn(
     silence_timeout_s: float = 5.0,
     backoff: BackoffPolicy | None = None,
     draw: Callable[[], float] | None = None,
+    tap: StreamTap | None = None,
 ) -> AsyncIterator[VrpnClient]:
     """Connect to the VRPN server ``config`` names and keep a connection up until exit.
 
@@ -329,6 +331,8 @@ async def open_vrpn(
         silence_timeout_s: drop and redial a connection that carries nothing this long.
         backoff: the redial pauses (default :class:`BackoffPolicy`: 0.1 s doubling to 2 s).
         draw: uniform draws in [0, 1) for the jitter (default: a fresh ``random.Random``).
+        tap: sees every read from the server first, raw (e.g. a
+            :class:`~swarmctl.mocap.recording_file.RecordingWriter`).
 
     Raises:
         MocapUnreachable: no connection within ``connect_timeout_s`` (refused, no answer, no
@@ -343,6 +347,7 @@ async def open_vrpn(
         silence_timeout_s=silence_timeout_s,
         backoff=backoff,
         draw=draw,
+        tap=tap,
     )
     async with run_service(
         lambda status: client._run(status, connect_timeout_s), name=f"vrpn {config.server}"

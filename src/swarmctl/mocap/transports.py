@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import asyncio
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 from swarmctl.errors import DecodeError
 from swarmctl.mocap.codec import LobRequest
@@ -21,15 +21,30 @@ if TYPE_CHECKING:
     from swarmctl.mocap.bodies import BodyPose
     from swarmctl.mocap.session import ClientSession
 
-__all__ = ["DatagramReceiver", "LobDialer", "ReadHooks", "StreamProtocol"]
+__all__ = ["DatagramReceiver", "LobDialer", "ReadHooks", "StreamProtocol", "StreamTap"]
+
+
+class StreamTap(Protocol):
+    """Sees the server's raw traffic before the session does (a recorder, for one).
+
+    ``now`` is the loop time of the read. Only the server's own datagrams are shown.
+    """
+
+    def connection_opened(self) -> None: ...
+
+    def tcp(self, data: bytes, now: float) -> None: ...
+
+    def datagram(self, data: bytes, now: float) -> None: ...
 
 
 @dataclass(frozen=True, slots=True)
 class ReadHooks:
-    """What the transports need from the client: its clock and where a trusted read goes."""
+    """What the transports need from the client: its clock, where a trusted read goes, and
+    the tap that sees every read from the server (None: no one)."""
 
     now: Callable[[], float]
     delivered: Callable[[dict[str, BodyPose]], None]
+    tap: StreamTap | None = None
 
 
 class StreamProtocol(asyncio.Protocol):
@@ -44,10 +59,14 @@ class StreamProtocol(asyncio.Protocol):
     def connection_made(self, transport: asyncio.BaseTransport) -> None:
         assert isinstance(transport, asyncio.Transport)
         self.transport = transport
+        if self.hooks.tap is not None:
+            self.hooks.tap.connection_opened()
         transport.write(self.session.data_to_send())  # our cookie (vrpn.md §3)
 
     def data_received(self, data: bytes) -> None:
         now = self.hooks.now()
+        if self.hooks.tap is not None:
+            self.hooks.tap.tcp(data, now)
         try:
             self.hooks.delivered(self.session.receive_tcp(data, now))
         except DecodeError as exc:
@@ -96,6 +115,8 @@ class DatagramReceiver(asyncio.DatagramProtocol):
         host, now = str(addr[0]), self.hooks.now()
         updates = stream.session.receive_datagram(data, host, now)  # counts foreign ones
         if host == self.trusted_host:
+            if self.hooks.tap is not None:
+                self.hooks.tap.datagram(data, now)
             self.hooks.delivered(updates)
             stream.session.poll(now)
             stream.send_pending()  # a ping, say, goes by TCP (vrpn.md §8)

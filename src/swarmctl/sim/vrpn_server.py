@@ -108,6 +108,7 @@ class _Connection(asyncio.Protocol):
                 if not self.endpoint.tcp_only and self.transport is not None:
                     udp = (str(self.transport.get_extra_info("sockname")[0]), server.port)
                 self.endpoint.send_setup(now, udp_address=udp)
+                server._client_ready()
             elif isinstance(event, Ping) and event.device in server._devices:
                 self.endpoint.send_pong(event.device, now)
                 server._pings_answered += 1
@@ -268,6 +269,9 @@ class SimVrpnServer:
             pings_answered=self._pings_answered,
             stopped=self.stopped,
         )
+
+    def _client_ready(self) -> None:
+        """A client's cookie arrived: it can take reports now (a replay starts its clock)."""
 
     # -- sockets -----------------------------------------------------------------------------
 
