@@ -139,6 +139,9 @@ def script_from_entries(entries: Iterable[LogEntry], *, truncated_bytes: int = 0
     groups: list[tuple[float, list[tuple[str, str, bytes, float]]]] = []
     devices: dict[str, None] = {}
     unresolved = 0
+    # Header times relative to a whole second of the file, so that differences keep their
+    # microseconds (an epoch time as one double only resolves about 0.2 µs).
+    base_sec = next((e.sec for e in entries if e.type_id >= 0), 0)
     for entry in entries:
         type_id = entry.type_id
         if type_id < 0:
@@ -151,7 +154,7 @@ def script_from_entries(entries: Iterable[LogEntry], *, truncated_bytes: int = 0
         if device is None or type_name is None:
             unresolved += 1
             continue
-        stamp = entry.timestamp
+        stamp = (entry.sec - base_sec) + entry.usec * 1e-6
         if type_name == RECEIVED_TYPE:
             groups.append((ReceiveMark.decode(entry.payload).received_at, []))
             continue

@@ -94,6 +94,8 @@ class ReplayVrpnServer(SimVrpnServer):
         self._passes = 0
         self.started_at: float | None = None
         """Loop time the replay's clock started (the first client's cookie)."""
+        self.finished_at: float | None = None
+        """Loop time a non-looping replay sent its last frame."""
 
     def replay_statistics(self) -> ReplayStatistics:
         """Frames sent and passes made so far."""
@@ -116,6 +118,7 @@ class ReplayVrpnServer(SimVrpnServer):
                 self._send_frame(frame, self._epoch_offset + start, offset)
             self._passes += 1
             if not self.looping:
+                self.finished_at = loop.time()
                 self.finished.set()
                 return
             offset += pass_length
