@@ -28,8 +28,14 @@ I32 = st.integers(-(2**31), 2**31 - 1)
 #: library, then type, sender, sec, usec, length, 0 and the unpadded payload, big-endian.
 VRPN_COOKIE = b"vrpn: ver. 07.35  0" + bytes(5)
 SENDER_ENTRY = bytes.fromhex(
-    "ffffffff" "00000000" "6b1d8d70" "00000005" "0000000d"  # type -1, id 0, 1797098864 s, 5 µs
-    "00000000" "00000009" "547261636b65723000"  # unused; length word 9, "Tracker0\0"
+    "ffffffff"
+    "00000000"
+    "6b1d8d70"
+    "00000005"
+    "0000000d"  # type -1, id 0, 1797098864 s, 5 µs
+    "00000000"
+    "00000009"
+    "547261636b65723000"  # unused; length word 9, "Tracker0\0"
 )
 
 
@@ -59,7 +65,7 @@ def test_log_entry_golden_bytes() -> None:
 
 def test_receive_mark_golden_bytes() -> None:
     mark = ReceiveMark(1.5, 2, Transport.UDP)
-    assert mark.encode() == bytes.fromhex("3ff8000000000000" "00000002" "00000001")
+    assert mark.encode() == bytes.fromhex("3ff80000000000000000000200000001")
     assert ReceiveMark.decode(mark.encode()) == mark
     entry = mark.entry(7, 8)
     assert (entry.type_id, entry.sender_id) == (RECORDER_ID, RECORDER_ID) == (1999, 1999)
@@ -93,7 +99,9 @@ def test_a_log_as_vrpn_writes_it_is_paced_by_header_time() -> None:
     usec=I32,
     payload=st.binary(max_size=300),
 )
-def test_log_entry_round_trip(type_id: int, sender: int, sec: int, usec: int, payload: bytes) -> None:
+def test_log_entry_round_trip(
+    type_id: int, sender: int, sec: int, usec: int, payload: bytes
+) -> None:
     if type_id in (-1, -2):
         payload = payload[:100]
     entry = LogEntry(type_id, sender, sec, usec, payload)

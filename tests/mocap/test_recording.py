@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import itertools
 import math
 import time
 from typing import TYPE_CHECKING, Any
@@ -91,8 +92,7 @@ async def test_a_recording_through_our_client_replays_the_bodies(tmp_path: Path)
             report = PosQuatPayload.decode(message.payload)
             assert report.pos == pytest.approx(POSES[message.device][0], abs=1e-9)
     with pytest.raises(MocapError, match="the file exists; not overwriting it"):
-        async with asyncio.timeout(5.0):
-            RecordingWriter(path)
+        RecordingWriter(path)
 
 
 def test_reading_something_that_is_not_a_recording_names_the_file(tmp_path: Path) -> None:
@@ -158,7 +158,7 @@ def test_our_client_reads_a_replayed_real_session_report_for_report(name: str, f
         poses = got[body]
         assert [(p.position, p.quaternion) for p in poses] == reports
         stamps = [p.timestamp for p in poses]
-        assert all(b > a for a, b in zip(stamps, stamps[1:], strict=False))
+        assert all(b > a for a, b in itertools.pairwise(stamps))
 
 
 def test_a_faster_replay_takes_proportionally_less_virtual_time() -> None:

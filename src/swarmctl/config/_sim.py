@@ -46,7 +46,7 @@ _SIM_KEYS = (
 )
 #: Deck names the config accepts → the firmware's ``deck`` parameter of that deck.
 SIM_DECKS: Mapping[str, str] = MappingProxyType({"flow2": "bcFlow2", "ledring": "bcLedRing"})
-_BODY_KEYS = ("name", "position", "yaw_deg")
+_BODY_KEYS = ("name", "position", "yaw_deg", "replay")
 _MODELS: dict[str, Literal["PA", "CR2"]] = {"PA": "PA", "CR2": "CR2"}
 
 
@@ -112,11 +112,14 @@ def _read_bodies(table: Table) -> tuple[SimBodyConfig, ...]:
     bodies = []
     for where, entry in table.items("bodies", required=False):
         body = Table(entry, where, _BODY_KEYS)
+        replay = None if body.optional("replay") is None else body.string("replay")
         bodies.append(
             SimBodyConfig(
                 name=body.string("name"),
-                position=body.vec3("position"),
+                # a replayed body starts where its recording does; position is then optional
+                position=body.vec3("position", None if replay is None else (0.0, 0.0, 0.0)),
                 yaw_deg=body.number("yaw_deg", 0.0),
+                replay=replay,
             )
         )
     return tuple(bodies)

@@ -223,6 +223,9 @@ class SimBodyConfig:
     name: str
     position: Vec3
     yaw_deg: float = 0.0
+    replay: str | None = None
+    """A VRPN recording the body follows instead of standing still (relative paths are
+    relative to the configuration file; see docs/mocap.md)."""
 
 
 @dataclass(frozen=True, slots=True)

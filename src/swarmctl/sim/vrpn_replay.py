@@ -15,6 +15,9 @@ arrives (so a client that connects late still gets the first frame); under
 sleeps until ``spin_s`` before each frame and yields (``sleep(0)``) the rest of the way; frames
 are due at absolute times, so lateness never accumulates. ``spin_s=0`` turns the spinning off
 (required under a virtual clock, where only idleness moves time on).
+
+:func:`replayed_bodies` is the other use of a recording: a pose source that makes a simulated
+``sim.bodies`` body (a hand) follow its recorded poses, e.g. through the gesture demo.
 """
 
 from __future__ import annotations
@@ -22,21 +25,28 @@ from __future__ import annotations
 import asyncio
 import contextlib
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING
 
-from swarmctl.errors import MocapError
+from swarmctl.errors import ConfigError, DecodeError, MocapError
 from swarmctl.mocap.codec import POS_QUAT_TYPE, EndpointState
-from swarmctl.mocap.replay import LOW_LATENCY_TYPES
+from swarmctl.mocap.frames import AxisMap
+from swarmctl.mocap.recording_file import read_recording
+from swarmctl.mocap.replay import LOW_LATENCY_TYPES, BodyTrack
 from swarmctl.runtime.service import run_service
 from swarmctl.sim.vrpn_reports import VrpnFaults
 from swarmctl.sim.vrpn_server import SimVrpnServer
 
 if TYPE_CHECKING:
-    from collections.abc import AsyncIterator
+    from collections.abc import AsyncIterator, Iterable
 
+    from swarmctl.config.schema import StationConfig
+    from swarmctl.mocap.codec import Quat
     from swarmctl.mocap.replay import ReplayFrame, ReplayScript
+    from swarmctl.model import Vec3
+    from swarmctl.sim.vrpn_reports import PoseSource
 
-__all__ = ["ReplayStatistics", "ReplayVrpnServer", "open_replay_vrpn_server"]
+__all__ = ["ReplayStatistics", "ReplayVrpnServer", "open_replay_vrpn_server", "replayed_bodies"]
 
 #: Default lead of the busy yield before each frame on the wall clock.
 SPIN_S = 0.002
@@ -193,3 +203,41 @@ async def open_replay_vrpn_server(
     )
     async with run_service(server._serve, name="vrpn replay", stop=server._close):
         yield server
+
+
+def replayed_bodies(config: StationConfig) -> PoseSource | None:
+    """A pose source for the ``sim.bodies`` that follow a recording, or None if none does.
+
+    Each such body plays its recording's poses of the tracker with its own name — or of the
+    recording's only tracker — from the moment the source is first asked (the world's start),
+    holding the first pose before and the last one after. The recording is taken to be in the
+    mocap frame this configuration describes (``mocap.axes``).
+
+    Raises:
+        ConfigError: a recording cannot be read or has no such body; one line naming the key.
+    """
+    axes = AxisMap.from_config(config.mocap)
+    base = Path(config.source).parent
+    tracks: list[tuple[str, BodyTrack]] = []
+    for index, body in enumerate(config.sim.bodies):
+        if body.replay is None:
+            continue
+        where = f"{config.source}: sim.bodies[{index}].replay"
+        path = Path(body.replay) if Path(body.replay).is_absolute() else base / body.replay
+        try:
+            script = read_recording(path)
+            device = body.name if len(script.devices) != 1 else script.devices[0]
+            tracks.append((body.name, BodyTrack.from_script(script, device, axes)))
+        except (MocapError, DecodeError) as exc:
+            raise ConfigError(f"{where}: {exc}") from exc
+    if not tracks:
+        return None
+    start: list[float] = []
+
+    def source(now: float) -> Iterable[tuple[str, Vec3, Quat]]:
+        if not start:
+            start.append(now)
+        t = now - start[0]
+        return [(name, *track.pose_at(t)) for name, track in tracks]
+
+    return source
