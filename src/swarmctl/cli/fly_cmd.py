@@ -36,6 +36,7 @@ if TYPE_CHECKING:
     from collections.abc import Callable, Coroutine, Sequence
 
     from swarmctl.config.schema import StationConfig
+    from swarmctl.mocap.recording_file import RecordingWriter
     from swarmctl.recording.csv_sink import CsvSink
     from swarmctl.scripts import Script
     from swarmctl.sim.vrpn_reports import PoseSource
@@ -109,6 +110,7 @@ async def _fly(
 
         config = bind_script(script, config, origin)
     bodies = _bodies(config)
+    recorder: RecordingWriter | None = None  # logging.record_mocap: set beside the CSV below
     async with AsyncExitStack() as stack:
         if config_path is not None and _world_apart(args, script):
             from swarmctl.sim.remote.process import open_world_process
@@ -128,7 +130,7 @@ async def _fly(
             )
             remote_backend = apart.backend
             backends = Backends(
-                open_mocap=lambda: open_vrpn(remote_mocap, bodies=bodies),
+                open_mocap=lambda: open_vrpn(remote_mocap, bodies=bodies, tap=recorder),
                 open_radios=lambda: open_schedulers(config, backend=remote_backend),
             )
         elif args.sim:
@@ -146,20 +148,26 @@ async def _fly(
             mocap_config = world.mocap
             radios = world.radios
             backends = Backends(
-                open_mocap=lambda: open_vrpn(mocap_config, bodies=bodies),
+                open_mocap=lambda: open_vrpn(mocap_config, bodies=bodies, tap=recorder),
                 open_radios=lambda: open_schedulers(
                     config, backend=radios.backend, executor=radios.executor
                 ),
             )
         else:
             backends = Backends(
-                open_mocap=lambda: open_vrpn(config.mocap, bodies=bodies),
+                open_mocap=lambda: open_vrpn(config.mocap, bodies=bodies, tap=recorder),
                 open_radios=lambda: open_schedulers(config),
             )
         log_dir = args.log_dir or config.logging.directory
         sink = CsvSink.create(log_dir, datetime.now())
         stack.callback(_close_log, sink)
         print(f"flight log: {sink.tick_path} (events: {sink.event_path})", file=sys.stderr)
+        if config.logging.record_mocap and sink.tick_path is not None:
+            from swarmctl.mocap.recording_file import RecordingWriter
+
+            recorder = RecordingWriter(sink.tick_path.with_suffix(".vrpn"))
+            stack.callback(_close_recording, recorder)
+            print(f"mocap recording: {recorder.path}", file=sys.stderr)
         station = Station(
             config,
             backends,
@@ -176,6 +184,16 @@ async def _fly(
         gc.collect()
         gc.freeze()
         return await station.run(), sink.tick_path, origin
+
+
+def _close_recording(recorder: RecordingWriter) -> None:
+    """Close the mocap recording; say what it holds, or why it stopped early."""
+    recorder.close()
+    line = recorder.error or (
+        f"mocap recording: {recorder.messages} VRPN messages in {recorder.reads} reads "
+        f"to {recorder.path}"
+    )
+    print(line, file=sys.stderr)
 
 
 def _close_log(sink: CsvSink) -> None:

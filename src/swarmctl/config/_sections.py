@@ -11,7 +11,7 @@ import re
 from dataclasses import dataclass
 from typing import Literal
 
-from swarmctl.config._node import Table, Where, as_list, as_str
+from swarmctl.config._node import Table, Where, as_list, as_str, describe
 from swarmctl.config.schema import (
     Box,
     FlightConfig,
@@ -349,9 +349,15 @@ def read_flight(top: Table) -> FlightConfig:
 
 def read_logging(top: Table) -> LoggingConfig:
     """The ``logging`` section: where flight logs go."""
-    table = top.table("logging", ("directory", "longest_flight_s"))
+    table = top.table("logging", ("directory", "longest_flight_s", "record_mocap"))
     defaults = LoggingConfig()
+    record_mocap = table.optional("record_mocap")
+    if record_mocap is not None and not isinstance(record_mocap, bool):
+        raise table.at("record_mocap").error(
+            f"expected true or false, got {describe(record_mocap)}"
+        )
     return LoggingConfig(
         directory=table.string("directory", defaults.directory),
         longest_flight_s=table.positive("longest_flight_s", defaults.longest_flight_s),
+        record_mocap=bool(record_mocap),
     )

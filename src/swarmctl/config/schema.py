@@ -176,6 +176,8 @@ class LoggingConfig:
     longest_flight_s: float = 900.0
     """The longest flight to reserve log space for when ``--duration`` does not say (15 min,
     twice a Crazyflie 2.x battery); see recording/preflight.py."""
+    record_mocap: bool = False
+    """Also record the raw VRPN stream beside the CSV (``flight-….vrpn``, docs/mocap.md)."""
 
 
 FAULT_KINDS: Mapping[str, str] = MappingProxyType(
