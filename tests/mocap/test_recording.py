@@ -203,3 +203,38 @@ async def test_libmotioncapture_reads_a_replayed_recording(tmp_path: Path) -> No
         sent = replay.replay_statistics().frames_sent
     assert seen == set(POSES)
     assert sent > 0
+
+
+def test_the_real_vrpn_library_replays_our_recording_as_a_file_connection(
+    tmp_path: Path,
+) -> None:
+    """libmotioncapture's VRPN (the real library) opens ``file:`` names as a
+    ``vrpn_File_Connection``: our recording is a VRPN log file it can play."""
+    motioncapture = pytest.importorskip("motioncapture")
+
+    async def record() -> Path:
+        path = tmp_path / "bodies.vrpn"
+        async with open_sim_vrpn_server(_static, rate_hz=100.0) as server:
+            config = MocapConfig(f"tcp://{server.address}", server.host, server.port, tcp_only=True)
+            writer = RecordingWriter(path)
+            async with open_vrpn(config, tap=writer) as client:
+                stream = client.frames()
+                for _ in range(50):
+                    await anext(stream)
+            writer.close()
+        return path
+
+    path = run_lockstep(record())
+    mocap = motioncapture.connect("vrpn", {"hostname": f"file:{path}"})
+    seen: dict[str, tuple[float, ...]] = {}
+    end = time.monotonic() + 15.0
+    try:
+        while time.monotonic() < end and set(seen) != set(POSES):
+            mocap.waitForNextFrame()
+            for name, body in mocap.rigidBodies.items():
+                seen[name] = tuple(float(v) for v in body.position)
+    finally:
+        del mocap
+    assert set(seen) == set(POSES)
+    for name, (position, _quaternion) in POSES.items():
+        assert seen[name] == pytest.approx(position, abs=1e-6)  # it stores float32
