@@ -177,3 +177,24 @@ def test_entries_that_cannot_be_written_raise_protocol_error() -> None:
         ReceiveMark.decode(b"\0" * 8)
     with pytest.raises(DecodeError, match="transport"):
         ReceiveMark.decode(struct.pack(">dII", 0.0, 1, 7))
+
+
+def test_the_stream_logger_leaves_out_what_it_cannot_frame() -> None:
+    from swarmctl.mocap.stream_log import StreamLogger
+
+    logger = StreamLogger()
+    assert logger.tcp(b"vrpn: ver. 07.38  0" + bytes(5), 1.0) == b""  # before any connection
+    logger.connection_opened()
+    assert logger.tcp(b"vrpn: ver. 07.38  0" + bytes(5), 1.0) == b""  # a cookie, no message
+    assert logger.datagram(b"\x00" * 30, 1.0) == b""  # not whole messages
+    assert logger.tcp(struct.pack(">IiiiiI", 3, 0, 0, 0, 0, 0), 1.0) == b""  # length < 24
+    assert logger.tcp(bytes(24), 1.0) == b""  # the stream stays broken until a reconnect
+    assert (logger.skipped_reads, logger.reads) == (2, 0)
+    logger.connection_opened()
+    records = logger.tcp(
+        b"vrpn: ver. 07.38  0" + bytes(5) + bytes.fromhex("00" * 3 + "18" + "00" * 20), 2.0
+    )
+    entries = LogDecoder().feed(log_preamble(0, 0) + records)
+    mark = ReceiveMark.decode(entries[2].payload)
+    assert (mark.connection, mark.transport, mark.received_at) == (2, Transport.TCP, 2.0)
+    assert entries[3] == LogEntry(0, 0, 0, 0, b"")

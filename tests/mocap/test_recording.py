@@ -238,3 +238,27 @@ def test_the_real_vrpn_library_replays_our_recording_as_a_file_connection(
     assert set(seen) == set(POSES)
     for name, (position, _quaternion) in POSES.items():
         assert seen[name] == pytest.approx(position, abs=1e-6)  # it stores float32
+
+
+def test_a_looping_replay_starts_again_with_later_header_times() -> None:
+    script = parse_recording(session_recording("sessionB_tcp_only"))
+
+    async def main() -> tuple[list[float], Any]:
+        async with open_replay_vrpn_server(script, loop=True, spin_s=0.0) as server:
+            config = MocapConfig(f"tcp://{server.address}", server.host, server.port, tcp_only=True)
+            stamps: list[float] = []
+            async with open_vrpn(config, bodies=["Tracker1"]) as mocap:
+                stream = mocap.frames()
+                while server.replay_statistics().passes < 2:
+                    async with asyncio.timeout(5.0):
+                        frame = await anext(stream)
+                    stamps += [pose.timestamp for pose in frame.poses.values()]
+            return stamps, server.replay_statistics()
+
+    stamps, progress = run_lockstep(main())
+    assert progress.passes == 2
+    assert progress.frames_sent >= 2 * len(script.frames)
+    assert not progress.finished
+    assert all(b > a for a, b in itertools.pairwise(stamps))  # never back in time
+    span = stamps[-1] - stamps[0]
+    assert span == pytest.approx(2 * script.duration_s + script.period_s, abs=0.05)
