@@ -262,3 +262,27 @@ def test_a_looping_replay_starts_again_with_later_header_times() -> None:
     assert all(b > a for a, b in itertools.pairwise(stamps))  # never back in time
     span = stamps[-1] - stamps[0]
     assert span == pytest.approx(2 * script.duration_s + script.period_s, abs=0.05)
+
+
+def test_a_recording_across_a_reconnect_resolves_each_connection_by_its_own_descriptions() -> None:
+    from swarmctl.mocap.stream_log import StreamLogger
+    from tests.mocap.recordings import server_reads
+
+    reads = [r for r in server_reads("sessionB_tcp_only") if r[1] == "tcp"]
+    logger = StreamLogger()
+    out = bytearray(logger.preamble(reads[0][0]))
+    for attempt in range(2):  # the same session twice, as after a reconnect
+        logger.connection_opened()
+        for at, _proto, data in reads:
+            out += logger.tcp(data, at + 10.0 * attempt)
+    script = parse_recording(bytes(out))
+    once = parse_recording(session_recording("sessionB_tcp_only"))
+    assert script.messages == 2 * once.messages
+    assert script.devices == once.devices
+    assert script.unresolved == 0
+    first, second = script.frames[: len(once.frames)], script.frames[len(once.frames) :]
+    assert [m for f in first for m in f.messages] == [m for f in once.frames for m in f.messages]
+    assert [(m.device, m.type_name, m.payload) for f in second for m in f.messages] == [
+        (m.device, m.type_name, m.payload) for f in once.frames for m in f.messages
+    ]
+    assert second[0].at_s == pytest.approx(10.0, abs=1e-6)
