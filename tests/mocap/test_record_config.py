@@ -77,3 +77,19 @@ def test_a_missing_or_foreign_recording_is_one_line_naming_the_key(tmp_path: Pat
     )
     with pytest.raises(ConfigError, match="VRPN log cookie"):
         replayed_bodies(absolute)
+
+
+def test_a_replayed_body_replaces_its_static_entry_in_any_pose_source() -> None:
+    from swarmctl.sim.vrpn_replay import with_replayed_bodies
+    from swarmctl.sim.vrpn_reports import static_pose_source
+
+    config = load(ROOT / "configs" / "four-hand-replay.yaml")
+    source = with_replayed_bodies(config, static_pose_source(config))
+    at_start = {name: position for name, position, _ in source(0.0)}
+    later = {name: position for name, position, _ in source(6.0)}
+    assert sorted(at_start) == ["cf1", "cf2", "cf3", "cf4", "hand"]  # the hand once
+    assert at_start["hand"][2] == pytest.approx(1.0)
+    assert later["hand"][2] == pytest.approx(1.8)
+    assert later["cf1"] == at_start["cf1"] == (-0.5, -0.5, 0.0)
+    static = static_pose_source(load(ROOT / "configs" / "four.yaml"))
+    assert with_replayed_bodies(load(ROOT / "configs" / "four.yaml"), static) is static

@@ -94,6 +94,7 @@ async def _watch(
 ) -> None:
     """Connect (starting the simulated server first with ``--sim``) and watch until done."""
     from swarmctl.mocap.client import open_vrpn
+    from swarmctl.sim.vrpn_replay import with_replayed_bodies
     from swarmctl.sim.vrpn_reports import faults_from_config, static_pose_source
     from swarmctl.sim.vrpn_server import open_sim_vrpn_server
     from swarmctl.ui.mocap_view import MocapLive, mocap_table
@@ -103,7 +104,7 @@ async def _watch(
         if station is not None and args.sim:
             server = await stack.enter_async_context(
                 open_sim_vrpn_server(
-                    static_pose_source(station),
+                    with_replayed_bodies(station, static_pose_source(station)),
                     rate_hz=station.sim.mocap_rate_hz,
                     faults=faults_from_config(station.sim),
                     seed=station.sim.seed,

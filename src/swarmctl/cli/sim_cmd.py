@@ -76,12 +76,13 @@ async def _replay_vrpn(args: argparse.Namespace, host: str, port: int) -> None:
 
 
 async def _serve_vrpn(config: StationConfig, host: str, port: int, duration: float | None) -> None:
+    from swarmctl.sim.vrpn_replay import with_replayed_bodies
     from swarmctl.sim.vrpn_reports import faults_from_config, static_pose_source
     from swarmctl.sim.vrpn_server import open_sim_vrpn_server
 
     names = [v.body for v in config.vehicles] + [b.name for b in config.sim.bodies]
     async with open_sim_vrpn_server(
-        static_pose_source(config),
+        with_replayed_bodies(config, static_pose_source(config)),
         host=host,
         port=port,
         rate_hz=config.sim.mocap_rate_hz,

@@ -46,7 +46,13 @@ if TYPE_CHECKING:
     from swarmctl.model import Vec3
     from swarmctl.sim.vrpn_reports import PoseSource
 
-__all__ = ["ReplayStatistics", "ReplayVrpnServer", "open_replay_vrpn_server", "replayed_bodies"]
+__all__ = [
+    "ReplayStatistics",
+    "ReplayVrpnServer",
+    "open_replay_vrpn_server",
+    "replayed_bodies",
+    "with_replayed_bodies",
+]
 
 #: Default lead of the busy yield before each frame on the wall clock.
 SPIN_S = 0.002
@@ -241,3 +247,23 @@ def replayed_bodies(config: StationConfig) -> PoseSource | None:
         return [(name, *track.pose_at(t)) for name, track in tracks]
 
     return source
+
+
+def with_replayed_bodies(config: StationConfig, source: PoseSource) -> PoseSource:
+    """``source`` with the ``sim.bodies`` that follow a recording moving as recorded.
+
+    A replayed body replaces ``source``'s entry of the same name (a static one, say).
+
+    Raises:
+        ConfigError: as :func:`replayed_bodies`.
+    """
+    replayed = replayed_bodies(config)
+    if replayed is None:
+        return source
+
+    def overlaid(now: float) -> Iterable[tuple[str, Vec3, Quat]]:
+        moving = list(replayed(now))
+        names = {body for body, _position, _quat in moving}
+        return [pose for pose in source(now) if pose[0] not in names] + moving
+
+    return overlaid

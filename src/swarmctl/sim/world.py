@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from swarmctl.sim.radios import SimRadios, simulated_radios
-from swarmctl.sim.vrpn_replay import replayed_bodies
+from swarmctl.sim.vrpn_replay import with_replayed_bodies
 from swarmctl.sim.vrpn_reports import faults_from_config
 from swarmctl.sim.vrpn_server import SimVrpnServer, open_sim_vrpn_server
 
@@ -63,17 +63,18 @@ async def open_sim_world(
     Raises:
         ConfigError: for a ``sim`` section the simulator cannot build.
     """
-    replayed = replayed_bodies(config)  # sim.bodies that follow a recording
+
+    def fleet_poses(now: float) -> Iterable[tuple[str, Vec3, Quat]]:
+        with lock:
+            return fleet.body_poses(now)
+
+    # sim.bodies that follow a recording; their files are read before anything is built
+    bodies = with_replayed_bodies(config, fleet_poses)
     radios = simulated_radios(config, lockstep=lockstep, compiled=compiled)
     fleet, lock = radios.fleet, radios.backend.lock
 
     def poses(now: float) -> Iterable[tuple[str, Vec3, Quat]]:
-        with lock:
-            served = fleet.body_poses(now)
-        if replayed is not None:
-            moving = list(replayed(now))
-            names = {body for body, _position, _quat in moving}
-            served = [pose for pose in served if pose[0] not in names] + moving
+        served = bodies(now)
         if extra_poses is None:
             return served
         extra = list(extra_poses(now))
