@@ -38,3 +38,4 @@ def test_one_replay_is_measured_for_every_frame() -> None:
     assert len(errors) == len(script.frames) - 1
     assert all(error >= 0.0 for error in errors)
     assert bench.percentile([3.0, 1.0, 2.0], 0.5) == 2.0
+    assert len(asyncio.run(bench.host_timer_errors(5, 0.001))) == 4

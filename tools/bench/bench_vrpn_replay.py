@@ -11,7 +11,9 @@ Recordings: the two captured real ``vrpn_server`` sessions (tests/mocap/vectors/
 synthetic one of ``--bodies`` trackers for ``--seconds`` at about 100 Hz with the jitter and
 occasional long gaps a real server shows (vrpn.md §12). Each is replayed twice in the same
 run: with the server's default short spin before each frame, and with plain ``asyncio.sleep``
-(``spin_s=0``), the baseline; the ratio of their p99 errors is printed too.
+(``spin_s=0``), the baseline; the ratio of their p99 errors is printed too. First it
+measures the host's own timer jitter (plain sleeps, no VRPN): on a loaded machine that, not
+the replay, sets the floor.
 
 Usage: ``python tools/bench/bench_vrpn_replay.py [--seconds 10] [--bodies 10]``.
 """
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import itertools
 import random
 import sys
 from pathlib import Path
@@ -121,6 +124,18 @@ async def replay_once(script: ReplayScript, spin_s: float) -> list[float]:
     return [abs((at[i + 1] - at[i]) - (recorded[i + 1] - recorded[i])) for i in range(len(at) - 1)]
 
 
+async def host_timer_errors(count: int, period_s: float = 0.0105) -> list[float]:
+    """The host's own wake-up jitter, no VRPN: interval errors of ``asyncio.sleep`` to
+    absolute times ``period_s`` apart (what any wall-clock replay on this machine is up to)."""
+    loop = asyncio.get_running_loop()
+    start = loop.time()
+    woke = []
+    for i in range(count):
+        await asyncio.sleep(max(0.0, start + i * period_s - loop.time()))
+        woke.append(loop.time())
+    return [abs((b - a) - period_s) for a, b in itertools.pairwise(woke)]
+
+
 def percentile(values: list[float], q: float) -> float:
     ordered = sorted(values)
     return ordered[min(len(ordered) - 1, int(q * len(ordered)))]
@@ -136,6 +151,11 @@ def main() -> None:
         "sessionB_tcp_only": session_recording("sessionB_tcp_only"),
         f"synthetic {args.bodies} bodies": synthetic_recording(args.bodies, args.seconds),
     }
+    host = asyncio.run(host_timer_errors(500))
+    print(
+        f"host timers (asyncio.sleep, no VRPN): interval error p50 "
+        f"{percentile(host, 0.5) * 1e3:.3f} ms, p99 {percentile(host, 0.99) * 1e3:.3f} ms"
+    )
     for name, data in recordings.items():
         script = parse_recording(data)
         spun = asyncio.run(replay_once(script, SPIN_S))
