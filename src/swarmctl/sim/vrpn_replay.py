@@ -54,8 +54,10 @@ __all__ = [
     "with_replayed_bodies",
 ]
 
-#: Default lead of the busy yield before each frame on the wall clock.
-SPIN_S = 0.002
+#: Default lead of the busy yield before each frame on the wall clock: epoll rounds a sleep's
+#: timeout up to the next whole millisecond, plus 0.2 ms for the loop's own latency. Longer
+#: spins cost CPU and, on a contended host, make the scheduler wake us later, not sooner.
+SPIN_S = 0.0012
 
 
 @dataclass(frozen=True, slots=True)
