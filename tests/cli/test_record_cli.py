@@ -8,13 +8,14 @@ import contextlib
 import json
 import subprocess
 import sys
+import time
 from typing import TYPE_CHECKING
 
 import pytest
 
 from swarmctl.cli import main
 from swarmctl.mocap.recording_file import read_recording
-from tests.children import reap_process
+from tests.children import CHILD_BOUND_S, reap_process
 from tests.cli.test_mocap_cli import ENV, FOUR, ROOT, STARTS, swarmctl
 
 if TYPE_CHECKING:
@@ -121,3 +122,30 @@ def test_fly_records_the_mocap_stream_beside_its_csv(
     assert "cf1" in script.devices
     assert script.paced_by == "receive"
     assert script.duration_s > 1.0
+
+
+def test_a_killed_recorder_leaves_a_recording_of_whole_records(tmp_path: Path) -> None:
+    recording = tmp_path / "killed.vrpn"
+    with _server(str(FOUR), "--duration", "100") as (_, address):
+        command = [sys.executable, "-m", "swarmctl", "mocap", "--server", f"tcp://{address}"]
+        recorder = subprocess.Popen(
+            [*command, "--json", "--record", str(recording)],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            cwd=ROOT,
+            env=ENV,
+        )
+        try:
+            end = time.monotonic() + CHILD_BOUND_S
+            while time.monotonic() < end and recorder.poll() is None:  # until ~1 s recorded
+                if recording.exists() and recording.stat().st_size > 40_000:
+                    break
+                time.sleep(0.05)
+            assert recorder.poll() is None, "the recorder ended by itself"
+            recorder.kill()  # SIGKILL: no chance to flush or close anything
+        finally:
+            reap_process(recorder)
+    script = read_recording(recording)
+    assert script.truncated_bytes == 0  # every write was one whole record
+    assert set(script.devices) == set(STARTS)
+    assert len(script.frames) > 50
