@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 from rich import box
 from rich.console import Group
 from rich.panel import Panel
-from rich.text import Text
+from rich.text import Span, Text
 
 from swarmctl.commands import KEY_HELP
 from swarmctl.model import SwarmSnapshot
@@ -30,7 +30,10 @@ if TYPE_CHECKING:
 
 __all__ = [
     "ALERT_LIMIT",
+    "NARROW_LEAVES_OUT",
+    "NARROW_WIDTH",
     "READY",
+    "TABLE_WIDTH",
     "SnapshotSource",
     "ViewThresholds",
     "alerts_panel",
@@ -175,7 +178,16 @@ _COLUMNS: tuple[tuple[str, int, bool], ...] = (
     ("p95ms", 5, True),
     ("mocap", 11, False),
 )
-_TABLE_WIDTH = sum(width for _, width, _ in _COLUMNS) + len(_COLUMNS) - 1
+_Columns = tuple[tuple[str, int, bool], ...]
+TABLE_WIDTH = sum(width for _, width, _ in _COLUMNS) + len(_COLUMNS) - 1
+"""Columns of the whole table, separators included (99)."""
+#: What a narrow table leaves out (``narrow=True``): the setpoint and the thrust, which the
+#: position and the error stand for, so that the link and mocap columns fit 80 columns.
+NARROW_LEAVES_OUT = ("setpoint m", "thrust")
+_NARROW_KEPT = tuple(i for i, (name, _, _) in enumerate(_COLUMNS) if name not in NARROW_LEAVES_OUT)
+_NARROW_COLUMNS: _Columns = tuple(_COLUMNS[i] for i in _NARROW_KEPT)
+#: Columns of the narrow table, separators included (74).
+NARROW_WIDTH = sum(width for _, width, _ in _NARROW_COLUMNS) + len(_NARROW_COLUMNS) - 1
 
 
 def _fit(text: str, width: int, right: bool, last: bool) -> str:
@@ -186,18 +198,62 @@ def _fit(text: str, width: int, right: bool, last: bool) -> str:
     return text if last else text.ljust(width)
 
 
-def _append_row(table: Text, cells: Sequence[_Cell], style: str = "") -> None:
+#: One table line: its text and its styled spans (start, end, style) within it.
+_Line = tuple[str, tuple[tuple[int, int, str], ...]]
+
+
+def _row_line(cells: Sequence[_Cell], columns: _Columns = _COLUMNS, style: str = "") -> _Line:
+    """The cells fitted to their columns, as one string and the spans of their styles.
+
+    Strings and spans rather than ``Text.append`` per cell: appending costs a few µs per call,
+    and a 49-row table had over a thousand of them per frame.
+    """
+    parts: list[str] = []
+    spans: list[tuple[int, int, str]] = []
+    at = 0
+    last = len(cells) - 1
     for position, ((_, width, right), (text, cell_style)) in enumerate(
-        zip(_COLUMNS, cells, strict=False)
+        zip(columns, cells, strict=False)
     ):
         if position:
-            table.append(" ")
-        last = position == len(cells) - 1
-        table.append(_fit(text, width, right, last), style=cell_style or style)
-    table.append("\n")
+            parts.append(" ")
+            at += 1
+        fitted = _fit(text, width, right, position == last)
+        if cell_style or style:
+            spans.append((at, at + len(fitted), cell_style or style))
+        parts.append(fitted)
+        at += len(fitted)
+    return "".join(parts), tuple(spans)
 
 
-def vehicle_table(snapshot: SwarmSnapshot, thresholds: ViewThresholds | None = None) -> Text:
+def _head(columns: _Columns, width: int) -> tuple[_Line, _Line]:
+    """The header line and the rule under it."""
+    header = _row_line([(name, "") for name, _, _ in columns], columns, style="bold")
+    return header, ("─" * width, ((0, width, "dim"),))
+
+
+_HEAD = _head(_COLUMNS, TABLE_WIDTH)
+_NARROW_HEAD = _head(_NARROW_COLUMNS, NARROW_WIDTH)
+
+
+def _join_lines(lines: Sequence[_Line]) -> Text:
+    """The lines as one no-wrap ``Text``, built at once from their strings and spans."""
+    spans: list[Span] = []
+    at = 0
+    for line, line_spans in lines:
+        spans.extend(Span(at + start, at + end, style) for start, end, style in line_spans)
+        at += len(line) + 1
+    return Text("\n".join(line for line, _ in lines), no_wrap=True, overflow="crop", spans=spans)
+
+
+def vehicle_table(
+    snapshot: SwarmSnapshot,
+    thresholds: ViewThresholds | None = None,
+    *,
+    rows: Sequence[int] | None = None,
+    pinned: int | None = None,
+    narrow: bool = False,
+) -> Text:
     """One row per vehicle: state, position, setpoint, error, thrust, battery and link health.
 
     ``#`` is the number key that selects the vehicle and ``>`` marks the vehicles the keys act
@@ -209,22 +265,34 @@ def vehicle_table(snapshot: SwarmSnapshot, thresholds: ViewThresholds | None = N
     The columns have fixed widths and the table is one ``Text``, not a rich ``Table``: laying
     out a ``Table`` costs milliseconds per frame, and the view is drawn ten times a second in
     the same event loop as the 100 Hz control ticks.
+
+    ``rows`` (indices into ``snapshot.vehicles``) shows only those vehicles, so a paged view
+    builds only the rows on screen (``ui.pager``); ``pinned`` is shown first, above them.
+    ``narrow`` leaves out ``NARROW_LEAVES_OUT`` (the paged view on an 80-column terminal).
     """
     thresholds = thresholds or ViewThresholds()
-    table = Text(no_wrap=True, overflow="crop")
-    _append_row(table, [(header, "") for header, _, _ in _COLUMNS], style="bold")
-    table.append("─" * _TABLE_WIDTH + "\n", style="dim")
-    for index, vehicle in enumerate(snapshot.vehicles, start=1):
+    columns = _NARROW_COLUMNS if narrow else _COLUMNS
+    lines = list(_NARROW_HEAD if narrow else _HEAD)
+    vehicles = snapshot.vehicles
+    shown = range(len(vehicles)) if rows is None else rows
+    for index in shown if pinned is None else (pinned, *shown):
+        vehicle = vehicles[index]
         selected = snapshot.selected is None or snapshot.selected == vehicle.name
-        _append_row(table, _vehicle_row(index, vehicle, selected, thresholds))
-    table.rstrip()
-    return table
+        cells = _vehicle_row(index + 1, vehicle, selected, thresholds)
+        if narrow:
+            cells = tuple(cells[i] for i in _NARROW_KEPT if i < len(cells))
+        lines.append(_row_line(cells, columns))
+    return _join_lines(lines)
 
 
-def alerts_panel(alerts: Sequence[Alert], *, limit: int = ALERT_LIMIT) -> Panel:
-    """The newest ``limit`` alerts, newest first, coloured by level."""
+def alerts_panel(alerts: Sequence[Alert], *, limit: int = ALERT_LIMIT, wrap: bool = True) -> Panel:
+    """The newest ``limit`` alerts, newest first, coloured by level.
+
+    ``wrap=False`` cuts a long alert at the panel's edge instead of wrapping it, so the panel
+    is exactly ``limit`` + 2 lines high (the paged view counts its lines).
+    """
     newest = sorted(alerts, key=lambda alert: alert.t_s, reverse=True)
-    lines = Text()
+    lines = Text() if wrap else Text(no_wrap=True, overflow="ellipsis")
     for alert in newest[:limit]:
         if lines:
             lines.append("\n")
