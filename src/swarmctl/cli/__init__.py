@@ -28,6 +28,7 @@ __all__ = ["add_common_options", "build_parser", "main", "run_command"]
 SUBCOMMAND_MODULES: tuple[str, ...] = (
     "swarmctl.cli.fly_cmd",
     "swarmctl.cli.config_cmd",
+    "swarmctl.cli.doctor_cmd",
     "swarmctl.cli.mocap_cmd",
     "swarmctl.cli.sim_cmd",
     "swarmctl.cli.scan_cmd",

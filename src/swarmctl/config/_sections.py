@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import Literal
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Literal
 
 from swarmctl.config._node import Table, Where, as_list, as_str
 from swarmctl.config.schema import (
@@ -21,7 +22,11 @@ from swarmctl.config.schema import (
     RadioConfig,
 )
 
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
 __all__ = [
+    "AXES_FOR_UP",
     "DEFAULT_VRPN_PORT",
     "RADIO_KINDS",
     "ReadRadio",
@@ -62,6 +67,8 @@ _AXES_FOR_UP: dict[str, tuple[str, str, str]] = {
     "y": ("x", "-z", "y"),
     "x": ("y", "z", "x"),
 }
+#: The same table, read-only, for the simulated server's ``mocap_up_axis`` fault.
+AXES_FOR_UP: Mapping[str, tuple[str, str, str]] = MappingProxyType(_AXES_FOR_UP)
 _UP_AXIS: dict[str, Literal["x", "y", "z"]] = {"x": "x", "y": "y", "z": "z"}
 _BODY_MODES: dict[str, Literal["trackers", "sensors"]] = {
     "trackers": "trackers",

@@ -76,6 +76,8 @@ FAULT_SPECS: Mapping[str, FaultSpec] = MappingProxyType(
         "motor_failure": FaultSpec("vehicle", True, ("motor",)),
         "mocap_dropout": FaultSpec("body", True, ("duration_s",)),
         "mocap_server_stop": FaultSpec(None, False, ("duration_s",)),
+        "supervisor_locked": FaultSpec("vehicle", True, ()),
+        "mocap_up_axis": FaultSpec(None, False, ("axis",)),
     }
 )
 
@@ -197,6 +199,11 @@ def _read_param(
         return table.integer(name, None, 1, 4)
     if name == "force_n":
         return table.vec3(name)
+    if name == "axis":
+        axis = table.string(name)
+        if axis not in ("x", "y", "z"):
+            raise where.error(f"{axis!r} is not one of x, y, z{_suggest(axis, ('x', 'y', 'z'))}")
+        return axis
     other = table.string(name)
     if other not in vehicles:
         raise where.error(f"unknown vehicle {other!r}{_suggest(other, vehicles)}")

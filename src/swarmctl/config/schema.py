@@ -194,6 +194,8 @@ FAULT_KINDS: Mapping[str, str] = MappingProxyType(
         "motor_failure": "motor (1-4) stops at at_s (vehicle)",
         "mocap_dropout": "body disappears for duration_s at at_s (body)",
         "mocap_server_stop": "VRPN server stops for duration_s at at_s",
+        "supervisor_locked": "supervisor locked at at_s, as by an earlier emergency stop (vehicle)",
+        "mocap_up_axis": "the VRPN server streams with axis up, whatever mocap.up_axis says",
     }
 )
 

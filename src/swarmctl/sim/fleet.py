@@ -15,7 +15,9 @@ The vehicle-level faults of ``sim.faults`` are scheduled on the timeline and hap
 - ``wind``: a constant force ``force_n`` on one vehicle, or on all when none is named;
 - ``motor_failure``: motor ``motor`` (1-4) gives no thrust from then on;
 - ``same_address``: the vehicle's radio is reconfigured onto ``other``'s pipe, so two
-  Crazyflies answer there (their acks collide in the simulated radio) and its own goes quiet.
+  Crazyflies answer there (their acks collide in the simulated radio) and its own goes quiet;
+- ``supervisor_locked``: the supervisor is Locked, as after an emergency stop it heard
+  earlier: the motors stay off until the vehicle reboots (a power cycle, or over the radio).
 
 Link faults (loss, latency, late acks, unplugging) belong to the simulated dongle, and mocap
 faults to the simulated VRPN server; both are skipped here. :meth:`SimFleet.body_poses` is the
@@ -51,7 +53,15 @@ __all__ = ["VEHICLE_FAULT_KINDS", "BodyPose", "SimFleet"]
 
 #: The fault kinds this module carries out (the rest belong to the dongle or the VRPN server).
 VEHICLE_FAULT_KINDS = frozenset(
-    {"silent", "reboot", "weak_battery", "wind", "motor_failure", "same_address"}
+    {
+        "silent",
+        "reboot",
+        "weak_battery",
+        "wind",
+        "motor_failure",
+        "same_address",
+        "supervisor_locked",
+    }
 )
 
 #: (body name, world position in m, quaternion x, y, z, w), as the VRPN server consumes them.
@@ -224,6 +234,8 @@ class SimFleet:
             vehicle.reboot(t)
         elif fault.kind == "weak_battery":
             swarm.set_battery(lane, float(_scalar(params["voltage_v"])))
+        elif fault.kind == "supervisor_locked":
+            swarm.emergency_stop(lane)
         elif fault.kind == "motor_failure":
             swarm.fail_motor(lane, int(_scalar(params["motor"])))
         elif fault.kind == "same_address":

@@ -35,6 +35,7 @@ __all__ = [
     "faults_from_config",
     "split_body_name",
     "static_pose_source",
+    "streamed_axes",
 ]
 
 #: Called with the event loop's time at each tick; yields (body name, position, quaternion)
@@ -103,6 +104,18 @@ def faults_from_config(sim: SimConfig) -> VrpnFaults:
         dropouts=dropouts,
         stops=stops,
     )
+
+
+def streamed_axes(config: StationConfig) -> tuple[str, str, str]:
+    """The mocap frame the simulated server streams: the configuration's, unless a
+    ``mocap_up_axis`` fault makes it stream another up axis (Motive's y-up, say) whatever
+    ``mocap.up_axis`` claims, the mistake ``swarmctl doctor`` exists to catch."""
+    from swarmctl.config._sections import AXES_FOR_UP
+
+    for fault in config.sim.faults:
+        if fault.kind == "mocap_up_axis":
+            return AXES_FOR_UP[str(fault.params["axis"])]
+    return config.mocap.axes
 
 
 def static_pose_source(config: StationConfig) -> PoseSource:

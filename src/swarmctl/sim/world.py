@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from swarmctl.sim.radios import SimRadios, simulated_radios
-from swarmctl.sim.vrpn_reports import faults_from_config
+from swarmctl.sim.vrpn_reports import faults_from_config, streamed_axes
 from swarmctl.sim.vrpn_server import SimVrpnServer, open_sim_vrpn_server
 
 if TYPE_CHECKING:
@@ -80,7 +80,7 @@ async def open_sim_world(
         rate_hz=config.sim.mocap_rate_hz,
         faults=faults_from_config(config.sim),
         seed=config.sim.seed,
-        axes=config.mocap.axes,
+        axes=streamed_axes(config),
         body_mode=config.mocap.body_mode,
     ) as server:
         scheme = "tcp://" if config.mocap.tcp_only else ""
