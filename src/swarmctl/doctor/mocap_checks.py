@@ -8,9 +8,14 @@ are listed (a misspelt name usually shows up there).
 Frame sanity, for each vehicle body: before a flight every vehicle sits on the floor at its
 configured ``start``, level. A body more than ``START_TOLERANCE_M`` away (horizontally), more
 than ``FLOOR_TOLERANCE_M`` above or below its start height, or tilted more than
-``LEVEL_TOLERANCE_DEG`` fails, with the likely cause: a body whose z axis lies horizontal
-means the mocap streams another up axis than ``mocap.up_axis`` says (Motive streams y-up); a
-body at another vehicle's start means the two body names are swapped. Pure.
+``LEVEL_TOLERANCE_DEG`` fails, with the likely cause:
+
+- every vehicle would sit at its start if the stream were read with another up axis: the mocap
+  streams that axis up, not ``mocap.up_axis`` (Motive streams y-up). A rigid body made while
+  level reads level in any frame, so this is found from the positions; it cannot be found
+  when the starts do not tell the axes apart (all on one line through the origin, say);
+- a body whose z axis lies horizontal: the same mistake, on a body made in another frame;
+- a body at another vehicle's start: the two body names are swapped. Pure.
 """
 
 from __future__ import annotations
@@ -18,7 +23,9 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
+from swarmctl.config._sections import AXES_FOR_UP
 from swarmctl.doctor.results import Check, Section
+from swarmctl.mocap.frames import AxisMap
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -33,6 +40,7 @@ __all__ = [
     "RATE_WARN_FRACTION",
     "START_TOLERANCE_M",
     "mocap_checks",
+    "streamed_up_axis",
     "tilt_deg",
 ]
 
@@ -74,10 +82,10 @@ def _stream_check(
     section, mocap = Section.MOCAP, config.mocap
     label = f"body {body} ({role})"
     if sample is None or sample.frames == 0:
-        sent = ", ".join(others) or "nothing else"
+        sent = f"the server sends: {', '.join(others)}" if others else "and no other body either"
         return Check.fail(
             section,
-            f"{label} is not streamed (the server sends: {sent})",
+            f"{label} is not streamed ({sent})",
             f"name a rigid body {body!r} in the mocap software and stream it, or correct the "
             "body name in the config",
         )
@@ -118,7 +126,44 @@ def _horizontal(a: Sequence[float], b: Sequence[float]) -> float:
     return math.hypot(a[0] - b[0], a[1] - b[1])
 
 
-def _frame_check(config: StationConfig, vehicle: VehicleConfig, sample: BodySample) -> Check:
+def _near_start(vehicle: VehicleConfig, position: Sequence[float]) -> bool:
+    return (
+        _horizontal(position, vehicle.start) <= START_TOLERANCE_M
+        and abs(position[2] - vehicle.start[2]) <= FLOOR_TOLERANCE_M
+    )
+
+
+def streamed_up_axis(config: StationConfig, samples: Sequence[BodySample]) -> str | None:
+    """The other up axis under which every vehicle body would sit at its start, if any.
+
+    Each position is taken back to the mocap frame with the configured axes, then read with
+    another up axis's (``config._sections.AXES_FOR_UP``). None when the configured axes fit,
+    when no other does, or when no vehicle body was seen.
+    """
+    by_name = {sample.name: sample.position for sample in samples}
+    placed = [(v, by_name[v.body]) for v in config.vehicles if by_name.get(v.body) is not None]
+    if not placed or all(_near_start(v, p) for v, p in placed if p is not None):
+        return None
+    to_mocap = AxisMap.from_axes(config.mocap.axes).inverse()
+    for up, axes in AXES_FOR_UP.items():
+        if axes == config.mocap.axes:
+            continue
+        remap = AxisMap.from_axes(axes)
+        if all(_near_start(v, remap.vector(to_mocap.vector(p))) for v, p in placed if p):
+            return up
+    return None
+
+
+def _up_axis_fix(config: StationConfig, up: str) -> str:
+    return (
+        f"the mocap streams {up} up, not {config.mocap.up_axis}: set mocap.up_axis: {up} "
+        "(Motive streams y-up), or turn its up axis to z"
+    )
+
+
+def _frame_check(
+    config: StationConfig, vehicle: VehicleConfig, sample: BodySample, up: str | None
+) -> Check:
     section = Section.MOCAP
     position, quaternion = sample.position, sample.quaternion
     assert position is not None and quaternion is not None
@@ -130,6 +175,10 @@ def _frame_check(config: StationConfig, vehicle: VehicleConfig, sample: BodySamp
         f"frame {vehicle.name}: at ({x:.2f}, {y:.2f}, {z:.2f}) m, {off:.2f} m from its start, "
         f"tilted {tilt:.0f}°"
     )
+    if up is not None and not _near_start(vehicle, position):
+        return Check.fail(
+            section, f"{detail}: where {up}-up would put it at its start", _up_axis_fix(config, up)
+        )
     if _SIDEWAYS_DEG[0] <= tilt <= _SIDEWAYS_DEG[1]:
         return Check.fail(
             section,
@@ -198,8 +247,9 @@ def mocap_checks(config: StationConfig, measured: MocapMeasurement) -> list[Chec
             Check.warn(section, f"the server also sends bodies the config does not name: "
                                 f"{', '.join(others)}")
         )  # fmt: skip
+    up = streamed_up_axis(config, measured.bodies)
     for vehicle in config.vehicles:
         sample = samples.get(vehicle.body)
         if sample is not None and sample.position is not None and sample.quaternion is not None:
-            checks.append(_frame_check(config, vehicle, sample))
+            checks.append(_frame_check(config, vehicle, sample, up))
     return checks
