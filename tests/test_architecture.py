@@ -37,6 +37,7 @@ PURE_PACKAGES = (
     "swarmctl.alerts",  # the repeat rule for alerts and log lines
     "swarmctl.radio.budget",
     "swarmctl.radio.saturation",  # which dongle falls short, and whose fault
+    "swarmctl.doctor",  # go / no-go rules over measurements; the probe is its IO shell
 )
 #: The modules of a pure package that do its IO; everything else there is pure.
 IO_SHELLS = (
@@ -59,6 +60,7 @@ IO_SHELLS = (
     "swarmctl.recording.preflight",  # the log directory: writable, room for the flight
     "swarmctl.config.loader",  # YAML files
     "swarmctl.config.files",
+    "swarmctl.doctor.probe",  # USB, the mocap and the vehicles, measured for the doctor
 )
 BANNED_IN_PURE = (
     "asyncio",

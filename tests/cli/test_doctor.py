@@ -71,8 +71,10 @@ def test_the_four_vehicle_lab_is_go_and_the_second_run_has_a_warm_toc_cache(
         assert f"✔ vehicles  {name} supervisor ready to fly" in out
     assert "✔ usb       radio 1: Crazyradio PA" in out
     assert "✔ mocap     body hand (gesture)" in out
-    assert "✘" not in out and "⚠" not in out
-    assert out.splitlines()[-1].startswith("GO: ") and " 0 warnings, 0 failed" in out
+    assert "✘" not in out
+    assert "⚠" not in out
+    assert out.splitlines()[-1].startswith("GO: ")
+    assert " 0 warnings, 0 failed" in out
 
 
 def test_json_is_one_object_with_the_checks_and_the_verdict(tmp_path: Path) -> None:
@@ -138,7 +140,9 @@ def test_each_simulated_fault_is_a_failure_with_its_fix_and_no_go(
 
 
 def test_fix_reboots_a_latched_vehicle_over_the_radio_and_it_is_go(tmp_path: Path) -> None:
-    result = doctor(with_faults(tmp_path, "{kind: supervisor_locked, vehicle: cf4}"), tmp_path, "--fix")
+    result = doctor(
+        with_faults(tmp_path, "{kind: supervisor_locked, vehicle: cf4}"), tmp_path, "--fix"
+    )
     assert result.returncode == 0, result.stdout + result.stderr
     assert "✔ vehicles  cf4 supervisor ready to fly: was locked, rebooted over the radio" in (
         result.stdout

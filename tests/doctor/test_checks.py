@@ -32,7 +32,10 @@ READY = int(SupervisorFlag.CAN_BE_ARMED | SupervisorFlag.CAN_FLY)
 
 
 def _usb(**changes: object) -> UsbMeasurement:
-    dongles = (DongleSeen(0, "CAFE000000", "PA", "99.55"), DongleSeen(1, "CAFE000001", "PA", "99.55"))
+    dongles = (
+        DongleSeen(0, "CAFE000000", "PA", "99.55"),
+        DongleSeen(1, "CAFE000001", "PA", "99.55"),
+    )
     return dataclasses.replace(UsbMeasurement("libusb-1.0", None, dongles), **changes)
 
 
@@ -46,7 +49,9 @@ def _bodies(config=FOUR, **moved: tuple[float, float, float]) -> tuple[BodySampl
 
 
 def _mocap(bodies: tuple[BodySample, ...] | None = None) -> MocapMeasurement:
-    return MocapMeasurement("tcp://127.0.0.1:3883", None, 1.0, _bodies() if bodies is None else bodies)
+    return MocapMeasurement(
+        "tcp://127.0.0.1:3883", None, 1.0, _bodies() if bodies is None else bodies
+    )
 
 
 def _vehicle(name: str, **changes: object) -> VehicleMeasurement:
@@ -94,7 +99,8 @@ def test_one_failure_makes_no_go_and_a_warning_does_not() -> None:
 def test_no_libusb_is_one_failure_naming_the_package() -> None:
     (check,) = usb_checks(FOUR, _usb(backend_error="no libusb backend could be loaded"), UDEV_RULE)
     assert check.status is Status.FAIL
-    assert check.fix is not None and "libusb-1.0" in check.fix
+    assert check.fix is not None
+    assert "libusb-1.0" in check.fix
 
 
 def test_a_missing_dongle_fails_by_index_and_by_serial() -> None:
@@ -127,7 +133,7 @@ def test_an_unreachable_mocap_server_is_one_failure() -> None:
 
 
 def test_a_missing_body_fails_and_lists_what_the_server_sends() -> None:
-    bodies = tuple(b for b in _bodies() if b.name != "hand") + (_body("Hand", (0, -1.5, 1)),)
+    bodies = (*tuple(b for b in _bodies() if b.name != "hand"), _body("Hand", (0, -1.5, 1)))
     checks = mocap_checks(FOUR, _mocap(bodies))
     (failed,) = _failures(checks)
     assert failed.detail == "body hand (gesture) is not streamed (the server sends: Hand)"
@@ -268,11 +274,14 @@ def test_the_battery_threshold_follows_flight_low_battery_v() -> None:
 def test_a_latched_supervisor_says_power_cycle_or_fix() -> None:
     locked = _vehicle_lines("cf4", supervisor_info=int(SupervisorFlag.IS_LOCKED))[2]
     assert locked.status is Status.FAIL
-    assert "power-cycle cf4" in (locked.fix or "") and "--fix" in (locked.fix or "")
+    assert "power-cycle cf4" in (locked.fix or "")
+    assert "--fix" in (locked.fix or "")
     rebooted = _vehicle_lines("cf4", rebooted=True)[2]
-    assert rebooted.status is Status.OK and "rebooted over the radio" in rebooted.detail
+    assert rebooted.status is Status.OK
+    assert "rebooted over the radio" in rebooted.detail
     still = _vehicle_lines("cf4", rebooted=True, supervisor_info=int(SupervisorFlag.IS_LOCKED))
-    assert still[2].status is Status.FAIL and "after a reboot" in still[2].detail
+    assert still[2].status is Status.FAIL
+    assert "after a reboot" in still[2].detail
 
 
 def test_tumbled_fails_and_not_yet_armable_warns() -> None:
@@ -299,7 +308,8 @@ def test_an_over_budget_dongle_fails_with_the_budget_s_advice() -> None:
         "radios: [{index: 0}]\nmocap: {server: 'tcp://127.0.0.1:3883', rate_hz: 100}\n"
         "vehicles:\n"
         + "".join(
-            f"  - {{name: cf{i}, uri: radio://0/{10 * i}/2M/E7E7E7E70{i}, start: [{i / 2}, 0, 0]}}\n"
+            f"  - {{name: cf{i}, uri: radio://0/{10 * i}/2M/E7E7E7E70{i}, "
+            f"start: [{i / 2}, 0, 0]}}\n"
             for i in range(1, 6)
         )
     )
@@ -325,7 +335,7 @@ def test_a_uri_that_answers_but_is_not_configured_is_flagged() -> None:
     assert warned.detail.startswith("radio://0/80/2M/E7E7E7E7E7 answers but is not in the config")
 
 
-def test_the_stray_probe_asks_each_configured_channel_for_its_addresses_and_the_factory_one() -> None:
+def test_the_stray_probe_asks_each_channel_for_its_addresses_and_the_factory_one() -> None:
     assert stray_addresses(FOUR) == {
         (80, int(DataRate.RATE_2M)): (0xE7E7E7E701, 0xE7E7E7E702, DEFAULT_ADDRESS),
         (90, int(DataRate.RATE_2M)): (0xE7E7E7E703, 0xE7E7E7E704, DEFAULT_ADDRESS),
@@ -333,7 +343,10 @@ def test_the_stray_probe_asks_each_configured_channel_for_its_addresses_and_the_
 
 
 def test_the_report_puts_the_fix_under_a_failure_and_the_verdict_last() -> None:
-    checks = [Check.ok(Section.USB, "fine"), Check.fail(Section.VEHICLES, "cf2 is off", "turn it on")]
+    checks = [
+        Check.ok(Section.USB, "fine"),
+        Check.fail(Section.VEHICLES, "cf2 is off", "turn it on"),
+    ]
     lines = report_lines(checks, 1.25)
     assert lines[0] == "✔ usb       fine"
     assert lines[1] == "✘ vehicles  cf2 is off"

@@ -170,14 +170,14 @@ def radio_plan_checks(
         checks.append(
             Check.warn(section, f"could not probe for other vehicles: {measured.stray_scan_error}")
         )
-    for uri in measured.strays:
-        checks.append(
-            Check.warn(
-                section,
-                f"{uri} answers but is not in the config (it hears this channel's broadcasts)",
-                "switch it off, or move it to another channel or address",
-            )
+    checks.extend(
+        Check.warn(
+            section,
+            f"{uri} answers but is not in the config (it hears this channel's broadcasts)",
+            "switch it off, or move it to another channel or address",
         )
+        for uri in measured.strays
+    )
     if not measured.strays and measured.stray_scan_error is None:
         checks.append(Check.ok(section, "nothing else answers on the configured channels"))
     return checks

@@ -1,4 +1,4 @@
-"""What ``swarmctl doctor`` measured: plain frozen records, filled by the probe, judged by the checks.
+"""What ``swarmctl doctor`` measured: frozen records the probe fills and the checks judge.
 
 The probe (``doctor.probe``) is the only part that touches USB, sockets or the radio; it
 writes down what it saw here and nothing else. The checks (``doctor.checks``) read only these

@@ -166,7 +166,8 @@ def _frame_check(
 ) -> Check:
     section = Section.MOCAP
     position, quaternion = sample.position, sample.quaternion
-    assert position is not None and quaternion is not None
+    assert position is not None
+    assert quaternion is not None
     off = _horizontal(position, vehicle.start)
     height = position[2] - vehicle.start[2]
     tilt = tilt_deg(quaternion)
@@ -212,7 +213,7 @@ def _frame_check(
         return Check.fail(
             section,
             f"{detail}, more than {LEVEL_TOLERANCE_DEG:g}°",
-            f"set {vehicle.name} level on the floor (or re-create its rigid body while it is level)",
+            f"set {vehicle.name} level on the floor (or make its rigid body while it is level)",
         )
     return Check.ok(section, detail)
 

@@ -115,7 +115,9 @@ def _supervisor_check(vehicle: VehicleMeasurement) -> Check:
         )
     if flags & SupervisorFlag.IS_CRASHED:
         return Check.fail(
-            section, f"{name} supervisor: crashed{rebooted}", f"set {name} upright and power-cycle it"
+            section,
+            f"{name} supervisor: crashed{rebooted}",
+            f"set {name} upright and power-cycle it",
         )
     if flags & SupervisorFlag.IS_TUMBLED:
         return Check.fail(
@@ -147,9 +149,7 @@ def _toc_check(vehicle: VehicleMeasurement) -> Check:
     )
 
 
-def vehicle_checks(
-    config: StationConfig, vehicles: Sequence[VehicleMeasurement]
-) -> list[Check]:
+def vehicle_checks(config: StationConfig, vehicles: Sequence[VehicleMeasurement]) -> list[Check]:
     """Each vehicle: link, battery, supervisor, TOC cache (only the link when it is silent)."""
     checks = []
     for vehicle in vehicles:
