@@ -12,6 +12,7 @@ reboots vehicles locked by an earlier emergency stop over the radio and checks t
 from __future__ import annotations
 
 import json
+import logging
 import sys
 import time
 from typing import TYPE_CHECKING
@@ -88,6 +89,9 @@ def run_doctor(args: argparse.Namespace) -> int:
     from swarmctl.runtime import run_realtime
 
     config = load(args.config)
+    # The radio and vehicle layers log a lost link or a failed connect as a warning; here each
+    # of those is a check line already, so only errors reach stderr.
+    logging.getLogger("swarmctl").setLevel(logging.ERROR)
     if args.sim:
         _prepare_physics()
     started = time.perf_counter()

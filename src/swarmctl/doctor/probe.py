@@ -57,9 +57,13 @@ MOCAP_CONNECT_TIMEOUT_S = 3.0
 ANSWER_TIMEOUT_S = 1.5
 #: The connect sequence, cold TOC included (a few hundred items at several a millisecond).
 CONNECT_TIMEOUT_S = 8.0
-#: Echo requests in the ping burst, and how long each may take.
+#: Echo requests in the ping burst, and how long each may take: the reply rides on a later
+#: ack, so a busy host makes it late, not lost; a late one still counts as answered.
 PINGS = 20
-PING_TIMEOUT_S = 0.1
+PING_TIMEOUT_S = 0.5
+#: The burst stops sending after this long, so a vehicle that loses most pings costs at most
+#: this much (the pings not sent count as not answered).
+PING_BURST_S = 2.0
 TELEMETRY_TIMEOUT_S = 1.5
 #: A Crazyflie takes about a second to boot; wait this long before measuring it again.
 REBOOT_SETTLE_S = 1.5
@@ -168,7 +172,10 @@ async def _pings(link: VehicleLink) -> tuple[int, int, int, float | None]:
     loop = asyncio.get_running_loop()
     before = link.statistics()
     trips = []
+    stop = loop.time() + PING_BURST_S
     for number in range(PINGS):
+        if loop.time() >= stop:
+            break
         payload = bytes((0xD0, number))
         sent = loop.time()
         try:
