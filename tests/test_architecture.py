@@ -36,7 +36,10 @@ PURE_PACKAGES = (
     "swarmctl.lazy",
     "swarmctl.alerts",  # the repeat rule for alerts and log lines
     "swarmctl.radio.budget",
+    "swarmctl.radio.broadcast_budget",  # what onboard mode's mocap broadcasts cost a dongle
+    "swarmctl.radio.frames",  # which mocap frame goes next, its drops and its age
     "swarmctl.radio.saturation",  # which dongle falls short, and whose fault
+    "swarmctl.radio.timing",  # the dongles' timing model, shared with the simulator
     "swarmctl.doctor",  # go / no-go rules over measurements; the probe is its IO shell
 )
 #: The modules of a pure package that do its IO; everything else there is pure.
@@ -44,12 +47,14 @@ IO_SHELLS = (
     "swarmctl.mocap.client",  # the asyncio VRPN client and its sockets
     "swarmctl.mocap.feed",
     "swarmctl.mocap.transports",
+    "swarmctl.mocap.recording_file",  # VRPN recordings: the tap's writer and the reader
     "swarmctl.sim.clock",  # the wall clock the simulated dongles run on (a lock, a thread)
     "swarmctl.sim.radios",  # the real driver over simulated dongles
     "swarmctl.sim.remote",  # one simulated world served to other processes over a Unix socket
     "swarmctl.sim.shim",  # sim exec: other programs' pyusb pointed at simulated dongles
     "swarmctl.sim.usb.backend",  # the pyusb backend
     "swarmctl.sim.vrpn_server",  # the asyncio VRPN server
+    "swarmctl.sim.vrpn_replay",  # the same server replaying a recording on the loop's clock
     "swarmctl.sim.world",  # opens the two above
     "swarmctl.scripts.loader",  # YAML files
     "swarmctl.scripts.runner",  # drives a running station
