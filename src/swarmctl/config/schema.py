@@ -176,6 +176,8 @@ class LoggingConfig:
     longest_flight_s: float = 900.0
     """The longest flight to reserve log space for when ``--duration`` does not say (15 min,
     twice a Crazyflie 2.x battery); see recording/preflight.py."""
+    record_mocap: bool = False
+    """Also record the raw VRPN stream beside the CSV (``flight-….vrpn``, docs/mocap.md)."""
 
 
 FAULT_KINDS: Mapping[str, str] = MappingProxyType(
@@ -225,6 +227,9 @@ class SimBodyConfig:
     name: str
     position: Vec3
     yaw_deg: float = 0.0
+    replay: str | None = None
+    """A VRPN recording the body follows instead of standing still (relative paths are
+    relative to the configuration file; see docs/mocap.md)."""
 
 
 @dataclass(frozen=True, slots=True)
