@@ -36,7 +36,7 @@ from swarmctl.doctor.measurements import (
     UsbMeasurement,
     VehicleMeasurement,
 )
-from swarmctl.errors import MocapUnreachable, RadioError, SwarmctlError
+from swarmctl.errors import MocapError, RadioError, SwarmctlError
 from swarmctl.model import DataRate, RadioUri
 from swarmctl.protocol import CrtpPacket, LinkChannel, LogType, Port, SupervisorFlag
 
@@ -119,7 +119,7 @@ async def _probe_mocap(mocap: MocapConfig) -> MocapMeasurement:
         async with open_vrpn(mocap, connect_timeout_s=MOCAP_CONNECT_TIMEOUT_S) as client:
             await asyncio.sleep(MOCAP_WINDOW_S)
             snapshot = client.snapshot()
-    except MocapUnreachable as exc:
+    except MocapError as exc:
         return MocapMeasurement(mocap.server, str(exc))
     bodies = tuple(
         BodySample(
