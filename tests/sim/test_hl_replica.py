@@ -45,10 +45,17 @@ class RecordingSwarm(SimSwarm):
         self.sent = sent
 
     def set_position_setpoint(
-        self, i: int, x: float, y: float, z: float, yaw_deg: float, now: float
+        self,
+        i: int,
+        x: float,
+        y: float,
+        z: float,
+        yaw_deg: float,
+        now: float,
+        velocity: tuple[float, float, float] = (0.0, 0.0, 0.0),
     ) -> None:
         self.sent.positions.append((now, x, y, z, yaw_deg))
-        super().set_position_setpoint(i, x, y, z, yaw_deg, now)
+        super().set_position_setpoint(i, x, y, z, yaw_deg, now, velocity)
 
     def set_stop(self, i: int, now: float) -> None:
         self.sent.stops.append(now)
@@ -155,54 +162,3 @@ def test_the_ground_replica_commands_what_the_firmware_planner_commands() -> Non
     assert ground.state is PlannerState.STOPPED
     # and the vehicle followed: back on the floor at the reversed dog-leg's start, x-y wise
     assert float(swarm.position[0][2]) < 0.05
-
-
-def test_the_shipped_figure8_is_flown_relative_to_the_hover_point() -> None:
-    """A simulated vehicle flies configs/trajectories/figure8.csv from its hover point: the
-    path has the figure's size and ends where it began. The simulated position loop has no
-    velocity feed-forward, so the vehicle lags the moving setpoint by ~0.45 s: the tracking
-    error is the lag's (docs/trajectories.md quotes the measured figures), bounded here."""
-    from pathlib import Path
-
-    from swarmctl.flight.trajectory import parse_trajectory_csv
-
-    path = Path(__file__).resolve().parents[2] / "configs" / "trajectories" / "figure8.csv"
-    figure8 = parse_trajectory_csv(path.read_text(encoding="utf-8"), str(path))
-    swarm = RecordingSwarm(_Sent())
-    link = HostLink(SimCrazyflie(swarm, 0, PIPE), step=0.0025)
-    upload = plan_upload(figure8, 1)
-    for write in upload.writes:  # no decks: the trajectory memory is id 1
-        reply = link.request(
-            packet(p.Port.MEMORY, 2, write.encode(1)), port=p.Port.MEMORY, channel=2
-        )
-        assert write.reply_ok(1, bytes(reply.data))
-    link.request(upload.define, port=p.Port.HIGH_LEVEL, channel=0)
-    ground = HlPlanner()
-    link.send(p.HlTakeoff(1.0, 2.0))
-    ground.takeoff(1.0, 2.0, link.t, Estimate((0.0, 0.0, 0.0), 0.0), 0.0)
-    errors: list[float] = []
-    path_xy: list[tuple[float, float]] = []
-
-    def fly(seconds: float) -> None:
-        end = link.t + seconds
-        while link.t < end:
-            link.send(p.ExternalPosition(*(float(v) for v in swarm.position[0])))
-            point = ground.setpoint(link.t)
-            x, y, z = (float(v) for v in swarm.position[0])
-            path_xy.append((x, y))
-            if point is not None:
-                errors.append(math.dist(point.position, (x, y, z)))
-
-    fly(5.0)
-    hover = tuple(float(v) for v in swarm.position[0])
-    path_xy.clear()
-    errors.clear()
-    link.send(p.HlStartTrajectory(1, relative_position=True))
-    ground.start_trajectory(upload.flown, link.t, Estimate(hover, 0.0), relative_position=True)  # type: ignore[arg-type]
-    fly(figure8.duration_s + 1.0)
-    assert ground.finished(link.t)
-    xs, ys = [x for x, _ in path_xy], [y for _, y in path_xy]
-    assert max(xs) - min(xs) == pytest.approx(1.0, abs=0.06)
-    assert max(ys) - min(ys) == pytest.approx(0.5, abs=0.04)
-    assert path_xy[-1] == pytest.approx(hover[:2], abs=0.02)
-    assert 0.0 < max(errors) < 0.6

@@ -188,12 +188,26 @@ class SimSwarm:
         s[st.SP_THRUST, i] = min(max(float(thrust), 0.0), UINT16_MAX)
 
     def set_position_setpoint(
-        self, i: int, x: float, y: float, z: float, yaw_deg: float, now: float
+        self,
+        i: int,
+        x: float,
+        y: float,
+        z: float,
+        yaw_deg: float,
+        now: float,
+        velocity: tuple[float, float, float] = (0.0, 0.0, 0.0),
     ) -> None:
-        """Onboard position hold at world (x, y, z) with absolute yaw (estimator frame, deg)."""
+        """Onboard position hold at world (x, y, z) with absolute yaw (estimator frame, deg).
+
+        ``velocity`` (world, m/s) is the setpoint's velocity field, which the high-level
+        commander and full-state setpoints fill and the others leave 0. The firmware's PID
+        position controller does not read it in absolute mode (position_controller_pid.c),
+        and neither does the simulated one: it is what ``ctrltarget.vx``…``vz`` log.
+        """
         self._setpoint(i, MODE_POSITION, now)
         s = self._s
         s[st.SP_X, i], s[st.SP_Y, i], s[st.SP_Z, i], s[st.SP_YAW, i] = x, y, z, yaw_deg
+        s[st.SP_VX, i], s[st.SP_VY, i], s[st.SP_VZ, i] = velocity
 
     def set_velocity_setpoint(
         self, i: int, vx: float, vy: float, vz: float, yawrate_dps: float, now: float

@@ -275,7 +275,9 @@ class HighLevelCommander:
             self._swarm.set_stop(self._index, t)
             return
         x, y, z = point.position
-        self._swarm.set_position_setpoint(self._index, x, y, z, point.yaw_deg, t)
+        self._swarm.set_position_setpoint(
+            self._index, x, y, z, point.yaw_deg, t, velocity=point.velocity
+        )
 
 
 def _unpack(layout: struct.Struct, data: bytes, what: str) -> tuple[int | float, ...]:
