@@ -200,3 +200,18 @@ def test_the_position_controller_does_not_fly_the_setpoint_velocity() -> None:
     assert np.array_equal(plain.motor_pwm, carrying.motor_pwm)
     assert carrying.log_value(0, "ctrltarget.vx") == 0.8
     assert plain.log_value(0, "ctrltarget.vx") == 0.0
+
+
+def test_a_full_state_setpoint_logs_its_velocity() -> None:
+    """Generic type 6 fills the setpoint's velocity too (crtp_commander_generic.c); a plain
+    position setpoint leaves it 0."""
+    swarm = SimSwarm(PARAMS, np.zeros((1, 3)))
+    link = HostLink(SimCrazyflie(swarm, 0, PIPE), step=0.0025)
+    full = p.FullStateSetpoint.from_host(
+        (0.0, 0.0, 0.3), (0.25, -0.5, 0.125), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0), (0, 0, 0)
+    )
+    link.send(full)
+    logged = tuple(swarm.log_value(0, f"ctrltarget.v{axis}") for axis in "xyz")
+    assert logged == (0.25, -0.5, 0.125)
+    link.send(p.PositionSetpoint(0.0, 0.0, 0.3, 0.0))
+    assert swarm.log_value(0, "ctrltarget.vx") == 0.0

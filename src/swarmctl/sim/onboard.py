@@ -193,7 +193,9 @@ def position_control(p: FloatArray, s: FloatArray, ix: Lanes) -> None:
     """The 100 Hz position → velocity → attitude/thrust cascade (sim.md §2.6).
 
     Works in the heading frame (rotated by the estimated yaw). In WarningLevelOut the x/y
-    loops are off and roll = pitch = 0, while z keeps being held (sim.md §3).
+    loops are off and roll = pitch = 0, while z keeps being held (sim.md §3). In POSITION mode
+    the velocity setpoint is the position PIDs' output alone: the setpoint's velocity field
+    (what the HL commander fills) is not read, as in position_controller_pid.c (docs/sim.md).
     """
     mode = s[SP_MODE, ix]
     is_pos, is_vel, is_hover = mode == MODE_POSITION, mode == MODE_VELOCITY, mode == MODE_HOVER

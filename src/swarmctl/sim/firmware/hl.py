@@ -6,7 +6,8 @@ commands through to log what the vehicle commands: **disabled** at boot (no setp
 is the firmware's degree-7 piece from the planner's current setpoint — or the state estimate
 when it was not flying — to the target, held once reached; a landing segment stops the planner
 when it ends. :meth:`HighLevelCommander.tick` runs at 100 Hz (RATE_HL_COMMANDER)
-and hands position setpoints to the swarm at the high-level priority, so a streamed CRTP
+and hands position setpoints — with the plan's velocity, which the firmware's PID controller
+logs but does not fly (docs/sim.md) — to the swarm at the high-level priority, so a streamed CRTP
 setpoint overrides it and stops the planner, and notify-setpoint-stop hands control back.
 
 Replies are the firmware's: ``[cmd, byte1, byte2, errno]`` for every command — 0, EBUSY while
