@@ -128,7 +128,9 @@ def firmware_z_climb(setpoint_z: list[float], dt: float) -> list[float]:
 
 def test_a_hl_takeoff_climbs_and_overshoots_as_the_firmware_z_loop_does(flight: Flight) -> None:
     """Given the same setpoints, the firmware's z chain and the simulated vehicle agree within
-    2 cm while climbing at up to 0.9 m/s and 5 mm after; both overshoot 1 m by 6-11 cm about
+    2 cm while climbing at up to 0.9 m/s and for 0.75 s after (the replica has a perfect
+    estimate; the simulated one is 5 mm off as the ramp ends), 5 mm later; both overshoot 1 m
+    by 6-11 cm about
     1 s after the ramp ends and are still 2-3 cm high 6 s later: the z integral, wound up by
     the climb's lag, unwinds with a 3.4 s time constant (s² + 2s + 0.5 has a root at −0.29)."""
     hover = [(t, xyz[2]) for t, xyz in zip(flight.t, flight.position, strict=True)]
@@ -138,7 +140,7 @@ def test_a_hl_takeoff_climbs_and_overshoots_as_the_firmware_z_loop_does(flight: 
     replica = firmware_z_climb([float(v) for v in fine], 0.001)
     for t, z in hover[::200]:
         expected = replica[min(round(t / 0.001), len(replica) - 1)]
-        assert z == pytest.approx(expected, abs=0.02 if t < TAKEOFF_S + 0.5 else 0.005), t
+        assert z == pytest.approx(expected, abs=0.02 if t < TAKEOFF_S + 0.75 else 0.005), t
     peak_t, peak = max(hover, key=lambda row: row[1])
     assert 0.06 < peak - TAKEOFF_HEIGHT < 0.11
     assert TAKEOFF_S < peak_t < TAKEOFF_S + 2.0
