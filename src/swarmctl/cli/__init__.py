@@ -29,6 +29,7 @@ SUBCOMMAND_MODULES: tuple[str, ...] = (
     "swarmctl.cli.fly_cmd",
     "swarmctl.cli.campaign_cmd",
     "swarmctl.cli.config_cmd",
+    "swarmctl.cli.doctor_cmd",
     "swarmctl.cli.mocap_cmd",
     "swarmctl.cli.sim_cmd",
     "swarmctl.cli.scan_cmd",
