@@ -148,3 +148,20 @@ def test_ctrl_c_stops_with_a_partial_summary_and_reaps_every_worker(tmp_path: Pa
     assert summary["planned"] == 8
     assert "interrupted: waiting for the" in rest
     assert _running(workers) == []
+
+
+def test_a_worker_that_dies_fails_its_run_with_a_line() -> None:
+    from concurrent.futures import Future
+    from concurrent.futures.process import BrokenProcessPool
+
+    from swarmctl.cli.campaign_cmd import _outcome
+    from swarmctl.cli.campaign_run import RunJob
+
+    future: Future[Any] = Future()
+    future.set_exception(BrokenProcessPool("a child process terminated abruptly"))
+    job = RunJob(CAMPAIGN, "", "four.yaml", "", (), index=3, seed=4)
+    result = _outcome(future, job)
+    assert (result.index, result.seed, result.passed) == (3, 4, False)
+    assert result.problems() == (
+        "the worker flying this run failed: BrokenProcessPool: a child process terminated abruptly",
+    )

@@ -21,6 +21,7 @@ import signal
 import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -29,6 +30,7 @@ from swarmctl.cli import EXIT_ERROR, EXIT_INTERRUPTED, EXIT_OK, add_common_optio
 if TYPE_CHECKING:
     import argparse
 
+    from swarmctl.cli.campaign_run import RunJob
     from swarmctl.scripts.campaign import RunResult
 
 __all__ = ["register", "run_campaign"]
@@ -121,6 +123,7 @@ def _fly_all(args: argparse.Namespace, files: _Files) -> tuple[list[RunResult], 
     context = multiprocessing.get_context("spawn")
     results: list[RunResult] = []
     pending: set[Future[RunResult]] = set()
+    submitted: dict[Future[RunResult], RunJob] = {}
     interrupted = False
     queue = list(reversed(jobs))
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)
@@ -129,10 +132,13 @@ def _fly_all(args: argparse.Namespace, files: _Files) -> tuple[list[RunResult], 
         try:
             while queue or pending:
                 while queue and len(pending) < 2 * workers:
-                    pending.add(pool.submit(fly_run, queue.pop()))
+                    job = queue.pop()
+                    future = pool.submit(fly_run, job)
+                    submitted[future] = job
+                    pending.add(future)
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)
                 for future in done:
-                    results.append(future.result())
+                    results.append(_outcome(future, submitted[future]))
                     _progress(results[-1], len(results), len(jobs))
         except (KeyboardInterrupt, _TerminatedError):
             interrupted = True
@@ -143,11 +149,22 @@ def _fly_all(args: argparse.Namespace, files: _Files) -> tuple[list[RunResult], 
             )
             for future in pending:
                 future.cancel()
-            results.extend(f.result() for f in pending if not f.cancelled())
+            results.extend(_outcome(f, submitted[f]) for f in pending if not f.cancelled())
     finally:
         pool.shutdown(wait=True, cancel_futures=True)  # joins every worker process
         signal.signal(signal.SIGTERM, previous)
     return results, interrupted
+
+
+def _outcome(future: Future[RunResult], job: RunJob) -> RunResult:
+    """The run's result; a worker that died (killed, out of memory) becomes that run's error."""
+    from swarmctl.scripts.campaign import RunResult
+
+    try:
+        return future.result()
+    except BrokenProcessPool as exc:
+        error = f"the worker flying this run failed: {type(exc).__name__}: {exc}"
+        return RunResult(job.index, job.seed, (), (), (), 0.0, 0.0, error=error)
 
 
 def _progress(result: RunResult, done: int, total: int) -> None:
