@@ -26,7 +26,7 @@ into an alert that says whether the dongle or the station is the bottleneck).
 A lost vehicle never blocks the others: failed packets are retried on that vehicle's next turn,
 not in a loop. An unplugged dongle (``RadioUnplugged``) ends ``run()`` *normally* — its links go
 LOST with the error as the reason and raise it to their users — so a station's TaskGroup and the
-other dongles carry on. ``stop_all()`` is the safety path (see there).
+other dongles carry on. ``stop_all()`` is the safety path (``radio.scheduler_safety``).
 """
 
 from __future__ import annotations
@@ -35,7 +35,6 @@ import asyncio
 import logging
 from collections import deque
 from contextlib import asynccontextmanager
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from swarmctl.errors import DecodeError, RadioError, RadioUnplugged, SwarmctlError
@@ -43,18 +42,19 @@ from swarmctl.radio.base import RadioTarget
 from swarmctl.radio.frames import FrameQueue, PendingFrame
 from swarmctl.radio.link import VehicleLink
 from swarmctl.radio.link.config import JobKind, LinkConfig, Priority
+from swarmctl.radio.scheduler_safety import SchedulerSafetyPath
+from swarmctl.radio.scheduler_statistics import SchedulerStatistics
 from swarmctl.radio.service_order import Broadcast, ServiceOrder
-from swarmctl.radio.stopping import StopProgress, StopReport, pipe_of, send_stop
+from swarmctl.radio.stopping import StopReport
 from swarmctl.runtime.service import STATUS_IGNORED, run_service
 
 if TYPE_CHECKING:
-    from collections.abc import AsyncIterator, Callable, Collection, Mapping, Sequence
+    from collections.abc import AsyncIterator, Callable, Mapping, Sequence
 
     from swarmctl.model import DataRate
     from swarmctl.protocol import CrtpPacket
-    from swarmctl.radio.base import Ack, RadioLink, RadioStatistics
-    from swarmctl.radio.link.stats import LinkStatistics
-    from swarmctl.radio.stopping import Pipe
+    from swarmctl.radio.base import Ack, RadioLink
+    from swarmctl.radio.scheduler_safety import StopRequest
     from swarmctl.runtime.service import ServiceStatus
 
 __all__ = ["RadioScheduler", "SchedulerStatistics", "StopReport", "open_scheduler"]
@@ -64,38 +64,7 @@ _DEGRADED_WARNING_EVERY_S = 5.0
 _INF = float("inf")
 
 
-@dataclass(frozen=True, slots=True)
-class SchedulerStatistics:
-    """One dongle's scheduler: its radio counters and every vehicle's link statistics."""
-
-    radio: RadioStatistics
-    vehicles: Mapping[str, LinkStatistics]
-    busy_fraction: float
-    """Share of the running time spent in transactions (1.0 = the dongle is saturated)."""
-    broadcasts: int
-    error: str | None
-    frames_broadcast: int = 0
-    """Mocap frames (``broadcast_frame``) whose every packet went to the dongle."""
-    frames_dropped: int = 0
-    """Frames discarded unsent or partly sent: a newer one came first, or a transfer failed."""
-    frame_age_p50_s: float | None = None
-    """Median age of the pose on the wire: now − stamp as a frame's last packet went out."""
-    frame_age_p99_s: float | None = None
-    """99th percentile of the same, over the newest ``radio.frames.AGE_SAMPLE_SIZE`` frames."""
-    frame_age_max_s: float | None = None
-    """Largest age since the scheduler started."""
-
-
-@dataclass(slots=True)
-class _StopRequest:
-    links: tuple[VehicleLink, ...]
-    pipes: tuple[Pipe, ...]
-    repeats: int
-    progress: StopProgress
-    done: asyncio.Future[StopReport]
-
-
-class RadioScheduler:
+class RadioScheduler(SchedulerSafetyPath):
     """The owner task of one dongle (see the module docstring)."""
 
     def __init__(
@@ -126,7 +95,7 @@ class RadioScheduler:
         self._broadcasts: deque[Broadcast] = deque()
         self._frames = FrameQueue(inline=radio.info.inline)
         self._broadcast_count = 0
-        self._stop: _StopRequest | None = None
+        self._stop: StopRequest | None = None
         self._running = False
         self._closing = False
         self._started_at: float | None = None
@@ -411,87 +380,6 @@ class RadioScheduler:
         stop, self._stop = self._stop, None
         if stop is not None and not stop.done.done():
             stop.done.set_result(stop.progress.report(self._clock(), str(error)))
-
-    # -- the safety path ---------------------------------------------------------------------
-
-    async def stop_all(
-        self,
-        *,
-        repeats: int | None = None,
-        timeout: float | None = None,  # noqa: ASYNC109 - a bound that ends in a report
-        estop_broadcast: bool = True,
-    ) -> StopReport:
-        """Stop every vehicle now, bypassing every queue; bounded in time; never raises.
-
-        Each vehicle gets stop setpoints ``repeats`` times, then (``estop_broadcast``) the
-        emergency stops are broadcast on every pipe of this dongle's vehicles — see
-        ``swarmctl.radio.stopping``. Setpoints submitted afterwards are ignored until
-        ``resume_setpoints()``. Gives up after ``timeout`` (``stop_timeout_s``) with what was
-        confirmed by then; problems are logged and listed in the report.
-        """
-        for link in self._order:
-            link.engine.halt_setpoints(True)
-        pipes = tuple(dict.fromkeys(pipe_of(link.target) for link in self._order))
-        return await self._request_stop(
-            self.links, pipes if estop_broadcast else (), repeats, timeout
-        )
-
-    async def broadcast_estop(
-        self,
-        pipes: Collection[Pipe],
-        *,
-        repeats: int | None = None,
-        timeout: float | None = None,  # noqa: ASYNC109 - a bound that ends in a report
-    ) -> StopReport:
-        """Broadcast the emergency stops on ``pipes`` now, bypassing every queue; never raises.
-
-        Every Crazyflie listening on those channels/rates locks until it is power-cycled, the
-        vehicles of other dongles on the same channel included. ``reached`` stays empty (a
-        broadcast is never acked); ``broadcast`` says whether every one went out.
-        """
-        return await self._request_stop((), tuple(dict.fromkeys(pipes)), repeats, timeout)
-
-    async def _request_stop(
-        self,
-        links: tuple[VehicleLink, ...],
-        pipes: tuple[Pipe, ...],
-        repeats: int | None,
-        timeout: float | None,  # noqa: ASYNC109 - a bound that ends in a report
-    ) -> StopReport:
-        repeats = self.config.stop_repeats if repeats is None else repeats
-        timeout = self.config.stop_timeout_s if timeout is None else timeout
-        progress = StopProgress(tuple(link.name for link in links), self._clock())
-        if self.error is not None:
-            return progress.report(self._clock(), str(self.error))
-        future: asyncio.Future[StopReport] = asyncio.get_running_loop().create_future()
-        stop = _StopRequest(links, pipes, repeats, progress, future)
-        try:
-            async with asyncio.timeout(timeout):
-                while self._stop is not None:  # one already waiting: let it go first
-                    await asyncio.shield(self._stop.done)
-                if not self._running:
-                    return await self._send_stop(stop)
-                self._stop = stop
-                self._wake_event.set()
-                return await asyncio.shield(future)
-        except TimeoutError:
-            _log.error("radio %d: stop not finished after %.2f s", self.radio.info.index, timeout)
-            return progress.report(self._clock(), f"timed out after {timeout:.2f} s")
-
-    def resume_setpoints(self) -> None:
-        """Accept setpoints again after ``stop_all``."""
-        for link in self._order:
-            link.engine.halt_setpoints(False)
-
-    async def _send_stop(self, stop: _StopRequest) -> StopReport:
-        start = self._clock()
-        try:
-            return await send_stop(
-                self.radio, stop.links, repeats=stop.repeats, pipes=stop.pipes,
-                clock=self._clock, progress=stop.progress,
-            )  # fmt: skip
-        finally:
-            self._busy_s += self._clock() - start
 
 
 @asynccontextmanager

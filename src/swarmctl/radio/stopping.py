@@ -1,6 +1,6 @@
 """The safety path of a dongle: stop setpoints to its vehicles, and e-stop broadcasts.
 
-``send_stop`` is what ``RadioScheduler.stop_all`` and ``RadioScheduler.estop_broadcast`` run
+``send_stop`` is what ``RadioScheduler.stop_all`` and ``RadioScheduler.broadcast_estop`` run
 on the dongle's owner loop. It bypasses every queue: each vehicle gets the generic stop setpoint
 (type 0, crtp.md §4.2) and an all-zero RPYT setpoint (crtp.md §4.1) ``repeats`` times each — a
 Crazyflie otherwise holds its last command for up to 2 s (seed.md §4.3.1) — then, on the
