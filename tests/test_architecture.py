@@ -54,6 +54,7 @@ IO_SHELLS = (
     "swarmctl.sim.shim",  # sim exec: other programs' pyusb pointed at simulated dongles
     "swarmctl.sim.usb.backend",  # the pyusb backend
     "swarmctl.sim.vrpn_server",  # the asyncio VRPN server
+    "swarmctl.sim.vrpn_connections",  # its asyncio protocol objects, one per connection
     "swarmctl.sim.vrpn_replay",  # the same server replaying a recording on the loop's clock
     "swarmctl.sim.world",  # opens the two above
     "swarmctl.scripts.loader",  # YAML files

@@ -13,7 +13,8 @@ Poses come from a **pose source** called with the loop's time at each tick (see
 :data:`~swarmctl.sim.vrpn_reports.PoseSource`); what each tick says is decided by the pure
 :class:`~swarmctl.sim.vrpn_reports.ReportMaker`. All timers run on the event loop, so under
 ``swarmctl.runtime.VirtualTimeLoop`` the server follows virtual time; header timestamps are an
-injectable epoch offset plus loop time. This module and ``mocap.client`` are the only
+injectable epoch offset plus loop time. What asyncio calls back for each connection and for the
+UDP port is in ``sim.vrpn_connections``. This module and ``mocap.client`` are the only
 importers of ``socket``.
 """
 
@@ -28,17 +29,10 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from swarmctl.errors import DecodeError, MocapError
-from swarmctl.mocap.codec import (
-    POS_QUAT_TYPE,
-    VELOCITY_TYPE,
-    CookieReceived,
-    EndpointState,
-    LobRequest,
-    Ping,
-    VrpnEndpoint,
-)
+from swarmctl.mocap.codec import EndpointState, LobRequest
 from swarmctl.mocap.frames import IDENTITY_QUAT, AxisMap
 from swarmctl.runtime.service import run_service
+from swarmctl.sim.vrpn_connections import ClientConnection, LobListener
 from swarmctl.sim.vrpn_reports import Dropout, ReportMaker, ServerStop, VrpnFaults
 
 if TYPE_CHECKING:
@@ -69,88 +63,6 @@ class SimVrpnStatistics:
     connect_back_failures: int
     pings_answered: int
     stopped: bool
-
-
-class _Connection(asyncio.Protocol):
-    """One client connection: a VRPN endpoint in the server role over a TCP transport."""
-
-    def __init__(self, server: SimVrpnServer, *, tcp_only: bool) -> None:
-        self.server = server
-        self.endpoint = VrpnEndpoint(tcp_only=tcp_only)
-        for device in server._devices:
-            self.endpoint.register_sender(device)
-        self.endpoint.register_type(POS_QUAT_TYPE)
-        if server.send_velocity:
-            self.endpoint.register_type(VELOCITY_TYPE)
-        self.transport: asyncio.Transport | None = None
-
-    def connection_made(self, transport: asyncio.BaseTransport) -> None:
-        assert isinstance(transport, asyncio.Transport)
-        self.transport = transport
-        if self.server.stopped:
-            transport.abort()
-            return
-        self.server._connections.add(self)
-        self.server._connections_total += 1
-        transport.write(self.endpoint.data_to_send())  # our cookie, without waiting (§2.1)
-
-    def data_received(self, data: bytes) -> None:
-        server = self.server
-        try:
-            events = self.endpoint.receive_data(data)
-        except DecodeError:
-            self.abort()  # a broken stream is dropped, as the real library does (§4)
-            return
-        now = server.header_time()
-        for event in events:
-            if isinstance(event, CookieReceived):
-                udp = None
-                if not self.endpoint.tcp_only and self.transport is not None:
-                    udp = (str(self.transport.get_extra_info("sockname")[0]), server.port)
-                self.endpoint.send_setup(now, udp_address=udp)
-                server._client_ready()
-            elif isinstance(event, Ping) and event.device in server._devices:
-                self.endpoint.send_pong(event.device, now)
-                server._pings_answered += 1
-        self.flush()
-
-    def flush(self) -> None:
-        """Write queued TCP bytes and send queued datagrams to the client's UDP port."""
-        transport = self.transport
-        if transport is None or transport.is_closing():
-            return
-        out = self.endpoint.data_to_send()
-        if out:
-            transport.write(out)
-        datagrams = self.endpoint.datagrams_to_send()
-        peer = self.endpoint.peer_udp_address
-        udp = self.server._udp
-        if datagrams and peer is not None and udp is not None:
-            for datagram in datagrams:
-                udp.sendto(datagram, peer)
-
-    def abort(self) -> None:
-        """Drop the connection at once (a stopped or killed server)."""
-        if self.transport is not None:
-            self.transport.abort()
-        self.server._connections.discard(self)
-
-    def connection_lost(self, exc: Exception | None) -> None:
-        self.server._connections.discard(self)
-
-
-class _LobListener(asyncio.DatagramProtocol):
-    """The server's UDP port: lob requests in (vrpn.md §2.1), our reports out."""
-
-    def __init__(self, server: SimVrpnServer) -> None:
-        self.server = server
-
-    def datagram_received(self, data: bytes, addr: tuple[str | bytes | int, ...]) -> None:
-        self.server._on_lob(data)
-
-    def error_received(self, exc: Exception) -> None:
-        # ICMP errors for reports to a client that went away; the TCP side will notice.
-        return
 
 
 class SimVrpnServer:
@@ -188,7 +100,7 @@ class SimVrpnServer:
         self._start = self._loop.time()
         self._epoch_offset = time.time() - self._start if epoch_offset is None else epoch_offset
         self._devices: dict[str, None] = {}  # an ordered set: ids follow first appearance
-        self._connections: set[_Connection] = set()
+        self._connections: set[ClientConnection] = set()
         self._listener: asyncio.Server | None = None
         self._udp: asyncio.DatagramTransport | None = None
         self._scheduled_stops = sorted(faults.stops, key=lambda stop: stop.start_s)
@@ -288,7 +200,7 @@ class SimVrpnServer:
         for _ in range(20):
             try:
                 listener = await self._loop.create_server(
-                    lambda: _Connection(self, tcp_only=True),
+                    lambda: ClientConnection(self, tcp_only=True),
                     self.host,
                     self._port,
                     family=socket.AF_INET,
@@ -301,7 +213,7 @@ class SimVrpnServer:
             port = int(listener.sockets[0].getsockname()[1])
             try:
                 self._udp, _ = await self._loop.create_datagram_endpoint(
-                    lambda: _LobListener(self), local_addr=(self.host, port), family=socket.AF_INET
+                    lambda: LobListener(self), local_addr=(self.host, port), family=socket.AF_INET
                 )
             except OSError as exc:
                 listener.close()
@@ -337,7 +249,7 @@ class SimVrpnServer:
         try:
             async with asyncio.timeout(CONNECT_BACK_TIMEOUT_S):
                 await self._loop.create_connection(
-                    lambda: _Connection(self, tcp_only=False), request.host, request.port
+                    lambda: ClientConnection(self, tcp_only=False), request.host, request.port
                 )
         except (OSError, TimeoutError):
             self._connect_back_failures += 1
