@@ -2,35 +2,24 @@
 
 from __future__ import annotations
 
-import importlib.util
 import re
-import sys
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pytest
 
 from swarmctl.flight.trajectory import parse_trajectory_csv
+from tests.tool_scripts import TOOLS, load_tool
 
 if TYPE_CHECKING:
     from swarmctl.flight.trajectory import Trajectory
 
 ROOT = Path(__file__).resolve().parents[1]
-TOOL = ROOT / "tools" / "figure8.py"
+TOOL = TOOLS / "figure8.py"
 SHIPPED = ROOT / "configs" / "trajectories" / "figure8.csv"
 #: The fit must follow the curve to well under the tracking error of any real vehicle (cm).
 MAX_FIT_ERROR_MM = 1.0
-
-
-def _tool() -> Any:
-    spec = importlib.util.spec_from_file_location("figure8", TOOL)
-    assert spec is not None
-    assert spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["figure8"] = module  # dataclasses look their module up by name
-    spec.loader.exec_module(module)
-    return module
 
 
 def _values(trajectory: Trajectory) -> list[float]:
@@ -43,7 +32,7 @@ def test_the_shipped_figure8_is_what_the_tool_writes_and_its_error_is_small(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     output = tmp_path / "figure8.csv"
-    assert _tool().main(["--output", str(output)]) == 0
+    assert load_tool(TOOL).main(["--output", str(output)]) == 0
     fresh = parse_trajectory_csv(output.read_text(encoding="utf-8"), str(output))
     shipped = parse_trajectory_csv(SHIPPED.read_text(encoding="utf-8"), str(SHIPPED))
     assert len(fresh.pieces) == len(shipped.pieces) == 8
@@ -79,7 +68,7 @@ def test_the_figure8_starts_and_ends_at_rest_at_the_origin_and_is_continuous() -
 
 
 def test_the_fit_error_grows_when_the_pieces_are_too_few() -> None:
-    tool = _tool()
+    tool = load_tool(TOOL)
     curve = tool.Figure8()
     coarse = tool.fit_error(curve, tool.fit(curve, 2))
     fine = tool.fit_error(curve, tool.fit(curve, 8))

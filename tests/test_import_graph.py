@@ -2,24 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-from typing import Any
+from tests.tool_scripts import TOOLS, load_tool
 
-TOOL = Path(__file__).resolve().parents[1] / "tools" / "import_graph.py"
-
-
-def _tool() -> Any:
-    spec = importlib.util.spec_from_file_location("import_graph", TOOL)
-    assert spec is not None
-    assert spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+TOOL = TOOLS / "import_graph.py"
 
 
 def test_cycles_are_found_and_only_cycles() -> None:
-    tool = _tool()
+    tool = load_tool(TOOL)
     graph = {
         "a": {"b": False},
         "b": {"c": False},
@@ -32,7 +21,7 @@ def test_cycles_are_found_and_only_cycles() -> None:
 
 
 def test_the_package_graph_of_the_tree_has_no_cycle() -> None:
-    tool = _tool()
+    tool = load_tool(TOOL)
     graph = tool.package_graph()
     assert "station" in graph["cli"]
     assert graph["ui"]["scripts"] is True  # only imported for type checking

@@ -2,27 +2,16 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from pathlib import Path
-from typing import Any
+
+from tests.tool_scripts import TOOLS, load_tool
 
 ROOT = Path(__file__).resolve().parents[1]
-TOOL = ROOT / "tools" / "layer_table.py"
-
-
-def _tool() -> Any:
-    spec = importlib.util.spec_from_file_location("layer_table", TOOL)
-    assert spec is not None
-    assert spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["layer_table"] = module  # dataclasses look their module up by name
-    spec.loader.exec_module(module)
-    return module
+TOOL = TOOLS / "layer_table.py"
 
 
 def test_the_architecture_page_has_the_current_layer_table() -> None:
-    tool = _tool()
+    tool = load_tool(TOOL)
     block = tool.current_block(tool.DOC.read_text(encoding="utf-8"))
     assert block is not None, "docs/architecture.md lost its layer table markers"
     fresh = tool.render("2000-01-01")
@@ -32,7 +21,7 @@ def test_the_architecture_page_has_the_current_layer_table() -> None:
 
 
 def test_every_package_of_the_tree_is_in_the_contract() -> None:
-    tool = _tool()
+    tool = load_tool(TOOL)
     layers, edges = tool.contract()
     listed = {package for layer in layers for package in layer.packages}
     on_disk = {

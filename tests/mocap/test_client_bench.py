@@ -3,36 +3,27 @@
 from __future__ import annotations
 
 import asyncio
-import importlib.util
-from pathlib import Path
 
-BENCH = Path(__file__).resolve().parents[2] / "tools" / "bench" / "bench_vrpn_client.py"
+from tests.tool_scripts import TOOLS, load_tool
 
-
-def _bench() -> object:
-    spec = importlib.util.spec_from_file_location("bench_vrpn_client", BENCH)
-    assert spec is not None
-    assert spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+BENCH = TOOLS / "bench" / "bench_vrpn_client.py"
 
 
 def test_the_encoded_stream_holds_what_it_says() -> None:
-    bench = _bench()
-    head, chunk, poses = bench.encode_stream(3, 10)  # type: ignore[attr-defined]
+    bench = load_tool(BENCH)
+    head, chunk, poses = bench.encode_stream(3, 10)
     assert poses == 30
     assert head.startswith(b"vrpn: ver. 07.")
     assert len(chunk) == 30 * 88  # one 24 + 64 byte Pos_Quat message per pose
 
 
 def test_both_measurements_run_on_a_tiny_load() -> None:
-    bench = _bench()
-    poses, elapsed = asyncio.run(bench.blast(2, 0.05))  # type: ignore[attr-defined]
+    bench = load_tool(BENCH)
+    poses, elapsed = asyncio.run(bench.blast(2, 0.05))
     assert poses > 0
     assert elapsed >= 0.05
     for tcp in (True, False):
-        received, wall, rate = bench.sim(3, 100.0, 0.5, tcp=tcp)  # type: ignore[attr-defined]
+        received, wall, rate = bench.sim(3, 100.0, 0.5, tcp=tcp)
         assert received >= 3 * 48
         assert wall > 0
         assert abs(rate - 100.0) < 1.0

@@ -2,18 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
+from tests.tool_scripts import TOOLS, load_tool
 
-BENCH = Path(__file__).resolve().parents[2] / "tools" / "bench" / "bench_vrpn_decode.py"
+BENCH = TOOLS / "bench" / "bench_vrpn_decode.py"
 
 
 def test_benchmark_decoders_agree_on_a_small_stream() -> None:
-    spec = importlib.util.spec_from_file_location("bench_vrpn_decode", BENCH)
-    assert spec is not None
-    assert spec.loader is not None
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
+    bench = load_tool(BENCH)
     ticks, count = bench.build_stream(bodies=4, rate=100.0, seconds=0.2)
     assert count == 80
     for chunk in (0, 1, 100, 1448):

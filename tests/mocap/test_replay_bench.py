@@ -4,26 +4,15 @@ one replay is measured frame for frame with nothing lost (the timing target is t
 from __future__ import annotations
 
 import asyncio
-import importlib.util
-from pathlib import Path
-from typing import Any
 
 from swarmctl.mocap.replay import parse_recording
+from tests.tool_scripts import TOOLS, load_tool
 
-BENCH = Path(__file__).resolve().parents[2] / "tools" / "bench" / "bench_vrpn_replay.py"
-
-
-def _bench() -> Any:
-    spec = importlib.util.spec_from_file_location("bench_vrpn_replay", BENCH)
-    assert spec is not None
-    assert spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+BENCH = TOOLS / "bench" / "bench_vrpn_replay.py"
 
 
 def test_the_synthetic_recording_is_about_100_hz_with_jitter() -> None:
-    script = parse_recording(_bench().synthetic_recording(3, 2.0))
+    script = parse_recording(load_tool(BENCH).synthetic_recording(3, 2.0))
     assert script.devices == ("Body00", "Body01", "Body02")
     steps = [b.at_s - a.at_s for a, b in zip(script.frames, script.frames[1:], strict=False)]
     assert all(0.0101 < step < 0.0410 for step in steps[1:])
@@ -32,7 +21,7 @@ def test_the_synthetic_recording_is_about_100_hz_with_jitter() -> None:
 
 
 def test_one_replay_is_measured_for_every_frame() -> None:
-    bench = _bench()
+    bench = load_tool(BENCH)
     script = parse_recording(bench.synthetic_recording(2, 0.3))
     errors = asyncio.run(bench.replay_once(script, 0.0))
     assert len(errors) == len(script.frames) - 1

@@ -2,29 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-from typing import TYPE_CHECKING
+from tests.tool_scripts import TOOLS, load_tool
 
-if TYPE_CHECKING:
-    from types import ModuleType
-
-BENCH = Path(__file__).resolve().parents[2] / "tools" / "bench" / "bench_onboard.py"
-
-
-def _bench() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("bench_onboard", BENCH)
-    assert spec is not None
-    assert spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # its dataclasses look their module up by name
-    spec.loader.exec_module(module)
-    return module
+BENCH = TOOLS / "bench" / "bench_onboard.py"
 
 
 def test_the_onboard_run_counts_frames_telemetry_and_misdeliveries() -> None:
-    bench = _bench()
+    bench = load_tool(BENCH)
     result = bench.run_onboard([3, 2], "PA", "positions", 0.2)
     assert result.vehicles == 5
     assert result.frames == 20
@@ -37,7 +21,7 @@ def test_the_onboard_run_counts_frames_telemetry_and_misdeliveries() -> None:
 
 
 def test_the_pose_limit_is_computed_and_printed() -> None:
-    bench = _bench()
+    bench = load_tool(BENCH)
     limit, computation = bench.largest_cr2_swarm(dongles=3)
     per_dongle = limit // 3
     assert limit == 3 * per_dongle
@@ -50,7 +34,7 @@ def test_the_pose_limit_is_computed_and_printed() -> None:
 
 
 def test_the_offboard_baseline_measures_setpoint_latency() -> None:
-    bench = _bench()
+    bench = load_tool(BENCH)
     latencies = bench.run_offboard([2], "PA", 0.2)
     assert 0 < len(latencies) <= 2 * 20
     assert all(latency > 0 for latency in latencies)

@@ -2,29 +2,18 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
 from typing import TYPE_CHECKING
 
+from tests.tool_scripts import TOOLS, load_tool
+
 if TYPE_CHECKING:
-    from types import ModuleType
+    from pathlib import Path
 
-BENCH = Path(__file__).resolve().parents[2] / "tools" / "bench" / "bench_ui.py"
-
-
-def load_bench() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("bench_ui", BENCH)
-    assert spec is not None
-    assert spec.loader is not None
-    bench = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("bench_ui", bench)
-    spec.loader.exec_module(bench)
-    return bench
+BENCH = TOOLS / "bench" / "bench_ui.py"
 
 
 def test_every_frame_the_benchmark_times_fits_its_terminal() -> None:
-    bench = load_bench()
+    bench = load_tool(BENCH)
     costs = bench.frame_costs(sizes=(4, 49), terminals=((80, 24), (120, 40)), frames=2)
     assert [(c.vehicles, c.width, c.height) for c in costs] == [
         (4, 80, 24),
@@ -40,7 +29,7 @@ def test_every_frame_the_benchmark_times_fits_its_terminal() -> None:
 
 
 def test_the_benchmark_swarm_has_49_vehicles_on_three_dongles(tmp_path: Path) -> None:
-    bench = load_bench()
+    bench = load_tool(BENCH)
     path = tmp_path / "swarm49.yaml"
     path.write_text(bench.swarm49_yaml(), encoding="utf-8")
     from swarmctl.config import load
