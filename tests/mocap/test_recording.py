@@ -41,6 +41,25 @@ def _static(_now: float) -> Iterable[tuple[str, Any, Any]]:
     return [(name, pos, quat) for name, (pos, quat) in POSES.items()]
 
 
+async def _record_static_bodies(
+    path: Path, frames: int, *, frame_bound_s: float | None = 10.0
+) -> RecordingWriter:
+    """Record ``frames`` frames of :data:`POSES` from a simulated server through our client.
+
+    ``frame_bound_s`` bounds the wait for each frame (None: no bound, for virtual time).
+    """
+    async with open_sim_vrpn_server(_static, rate_hz=100.0) as server:
+        config = MocapConfig(f"tcp://{server.address}", server.host, server.port, tcp_only=True)
+        writer = RecordingWriter(path)
+        async with open_vrpn(config, tap=writer) as client:
+            stream = client.frames()
+            for _ in range(frames):
+                async with asyncio.timeout(frame_bound_s):
+                    await anext(stream)
+        writer.close()
+    return writer
+
+
 def _captured_user_messages(name: str) -> list[tuple[str, str, dict[str, Any]]]:
     """(sender, type, record) of every server message messages.jsonl lists, pongs left out."""
     return [
@@ -72,15 +91,7 @@ def test_a_recorded_session_holds_every_server_message_in_order(name: str) -> No
 
 async def test_a_recording_through_our_client_replays_the_bodies(tmp_path: Path) -> None:
     path = tmp_path / "bodies.vrpn"
-    async with open_sim_vrpn_server(_static, rate_hz=100.0) as server:
-        config = MocapConfig(f"tcp://{server.address}", server.host, server.port, tcp_only=True)
-        writer = RecordingWriter(path)
-        async with open_vrpn(config, tap=writer) as client:
-            stream = client.frames()
-            for _ in range(20):
-                async with asyncio.timeout(10.0):
-                    await anext(stream)
-        writer.close()
+    writer = await _record_static_bodies(path, 20)
     assert writer.error is None
     assert path.stat().st_size == writer.bytes_written
     script = read_recording(path)
@@ -186,15 +197,7 @@ def _read_with_motioncapture(hostname: str, bodies: set[str], deadline_s: float)
 async def test_libmotioncapture_reads_a_replayed_recording(tmp_path: Path) -> None:
     pytest.importorskip("motioncapture")
     path = tmp_path / "bodies.vrpn"
-    async with open_sim_vrpn_server(_static, rate_hz=100.0) as server:
-        config = MocapConfig(f"tcp://{server.address}", server.host, server.port, tcp_only=True)
-        writer = RecordingWriter(path)
-        async with open_vrpn(config, tap=writer) as client:
-            stream = client.frames()
-            for _ in range(30):
-                async with asyncio.timeout(10.0):
-                    await anext(stream)
-        writer.close()
+    await _record_static_bodies(path, 30)
     script = read_recording(path)
     async with open_replay_vrpn_server(script, loop=True) as replay:
         seen = await asyncio.to_thread(
@@ -212,19 +215,8 @@ def test_the_real_vrpn_library_replays_our_recording_as_a_file_connection(
     ``vrpn_File_Connection``: our recording is a VRPN log file it can play."""
     motioncapture = pytest.importorskip("motioncapture")
 
-    async def record() -> Path:
-        path = tmp_path / "bodies.vrpn"
-        async with open_sim_vrpn_server(_static, rate_hz=100.0) as server:
-            config = MocapConfig(f"tcp://{server.address}", server.host, server.port, tcp_only=True)
-            writer = RecordingWriter(path)
-            async with open_vrpn(config, tap=writer) as client:
-                stream = client.frames()
-                for _ in range(50):
-                    await anext(stream)
-            writer.close()
-        return path
-
-    path = run_lockstep(record())
+    path = tmp_path / "bodies.vrpn"
+    run_lockstep(_record_static_bodies(path, 50, frame_bound_s=None))
     mocap = motioncapture.connect("vrpn", {"hostname": f"file:{path}"})
     seen: dict[str, tuple[float, ...]] = {}
     end = time.monotonic() + 15.0
