@@ -2,31 +2,15 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pytest
 
 from swarmctl import __version__
-from tests.children import CHILD_BOUND_S
+from tests.cli.commands import FOUR, swarmctl
 
-ROOT = Path(__file__).resolve().parents[2]
-FOUR = ROOT / "configs" / "four.yaml"
-
-
-def swarmctl(*args: str | Path) -> subprocess.CompletedProcess[str]:
-    env = {**os.environ, "COLUMNS": "100", "NO_COLOR": "1"}
-    return subprocess.run(
-        [sys.executable, "-m", "swarmctl", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        env=env,
-        timeout=CHILD_BOUND_S,
-        check=False,
-    )
+if TYPE_CHECKING:
+    from pathlib import Path
 
 
 def test_version() -> None:

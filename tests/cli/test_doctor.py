@@ -5,17 +5,16 @@ from __future__ import annotations
 
 import json
 import os
-import subprocess
-import sys
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pytest
 
 from swarmctl.cli.numba_cache import numba_cache_directory
-from tests.children import CHILD_BOUND_S
+from tests.cli.commands import FOUR, swarmctl
 
-ROOT = Path(__file__).resolve().parents[2]
-FOUR = ROOT / "configs" / "four.yaml"
+if TYPE_CHECKING:
+    import subprocess
+    from pathlib import Path
 
 
 def doctor(config: Path, cache: Path, *extra: str) -> subprocess.CompletedProcess[str]:
@@ -26,15 +25,7 @@ def doctor(config: Path, cache: Path, *extra: str) -> subprocess.CompletedProces
         "NUMBA_CACHE_DIR": str(numba_cache_directory(os.environ)),
         "COLUMNS": "100",
     }
-    return subprocess.run(
-        [sys.executable, "-m", "swarmctl", "doctor", str(config), "--sim", *extra],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        env=env,
-        timeout=CHILD_BOUND_S,
-        check=False,
-    )
+    return swarmctl("doctor", config, "--sim", *extra, env=env)
 
 
 def with_faults(tmp_path: Path, *faults: str) -> Path:

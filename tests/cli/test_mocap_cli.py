@@ -7,82 +7,23 @@ machine's load, so they are checked here only for sense (never above the configu
 
 from __future__ import annotations
 
-import contextlib
-import json
-import os
 import signal
 import socket
-import subprocess
-import sys
 import threading
-from pathlib import Path
-from typing import TYPE_CHECKING
 
 import pytest
 
 from swarmctl.cli.mocap_cmd import mocap_config_for_server
 from swarmctl.errors import ConfigError
-from tests.children import CHILD_BOUND_S, reap_process
-
-if TYPE_CHECKING:
-    from collections.abc import Iterator
-
-ROOT = Path(__file__).resolve().parents[2]
-FOUR = ROOT / "configs" / "four.yaml"
-ENV = {**os.environ, "COLUMNS": "100", "NO_COLOR": "1"}
-STARTS = {
-    "cf1": (-0.5, -0.5, 0.0),
-    "cf2": (0.5, -0.5, 0.0),
-    "cf3": (-0.5, 0.5, 0.0),
-    "cf4": (0.5, 0.5, 0.0),
-    "hand": (0.0, -1.5, 1.0),
-}
-
-
-def swarmctl(*args: str | Path, timeout: float = CHILD_BOUND_S) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "swarmctl", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        env=ENV,
-        timeout=timeout,
-        check=False,
-    )
-
-
-@contextlib.contextmanager
-def _sim_vrpn(*extra: str) -> Iterator[tuple[subprocess.Popen[str], str]]:
-    """Run ``swarmctl sim vrpn`` on a free port: the process and the address it prints.
-
-    The process is reaped on the way out, whatever happened inside.
-    """
-    process = subprocess.Popen(
-        [sys.executable, "-m", "swarmctl", "sim", "vrpn", str(FOUR), "--port", "0", *extra],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        cwd=ROOT,
-        env=ENV,
-    )
-    try:
-        assert process.stdout is not None
-        banner = process.stdout.readline()  # blocks until the server is up
-        assert banner.startswith("simulated VRPN server on 127.0.0.1:"), banner
-        yield process, banner.split()[4]
-    finally:
-        reap_process(process)
-
-
-def _json_bodies(stdout: str) -> dict[str, dict[str, object]]:
-    return {record["name"]: record for record in map(json.loads, stdout.splitlines())}
+from tests.children import CHILD_BOUND_S
+from tests.cli.commands import FOUR, STARTS, json_bodies, sim_vrpn, swarmctl
 
 
 def test_mocap_sim_json_reports_every_body() -> None:
     result = swarmctl("mocap", FOUR, "--sim", "--duration", "2", "--json")
     assert result.returncode == 0, result.stderr
     assert result.stderr == ""
-    bodies = _json_bodies(result.stdout)
+    bodies = json_bodies(result.stdout)
     assert list(bodies) == list(STARTS)
     for name, start in STARTS.items():
         body = bodies[name]
@@ -177,7 +118,7 @@ def test_bad_arguments_are_one_clear_line(args: list[str], message: str) -> None
 
 
 def test_sim_vrpn_serves_other_programs_until_ctrl_c() -> None:
-    with _sim_vrpn() as (process, address):
+    with sim_vrpn(str(FOUR)) as (process, address):
         watched = swarmctl(
             "mocap", "--server", f"tcp://{address}", "--body", "cf2", "--body", "hand",
             "--duration", "1", "--json",
@@ -186,18 +127,18 @@ def test_sim_vrpn_serves_other_programs_until_ctrl_c() -> None:
         process.send_signal(signal.SIGINT)  # the way a user stops it
         out, err = process.communicate(timeout=CHILD_BOUND_S)
     assert watched.returncode == 0, watched.stderr
-    bodies = _json_bodies(watched.stdout)
+    bodies = json_bodies(watched.stdout)
     assert list(bodies) == ["cf2", "hand"]  # only what --body asked for
     assert bodies["hand"]["position"] == pytest.approx(STARTS["hand"], abs=0.005)
     assert classic.returncode == 0, classic.stderr
-    assert sorted(_json_bodies(classic.stdout)) == sorted(STARTS)  # all it announces
+    assert sorted(json_bodies(classic.stdout)) == sorted(STARTS)  # all it announces
     assert process.returncode == 0
     assert err == ""
     assert out.startswith("served 2 connections, ")
 
 
 def test_sim_vrpn_ends_after_its_duration() -> None:
-    with _sim_vrpn("--duration", "0.3") as (process, _):
+    with sim_vrpn(str(FOUR), "--duration", "0.3") as (process, _):
         out, err = process.communicate(timeout=CHILD_BOUND_S)
     assert process.returncode == 0
     assert err == ""

@@ -4,8 +4,6 @@ output (``tests.children``), never by fixed sleeps."""
 
 from __future__ import annotations
 
-import contextlib
-import json
 import subprocess
 import sys
 import time
@@ -16,42 +14,15 @@ import pytest
 from swarmctl.cli import main
 from swarmctl.mocap.recording_file import read_recording
 from tests.children import CHILD_BOUND_S, reap_process
-from tests.cli.test_mocap_cli import ENV, FOUR, ROOT, STARTS, swarmctl
+from tests.cli.commands import ENV, FOUR, ROOT, STARTS, json_bodies, sim_vrpn, swarmctl
 
 if TYPE_CHECKING:
-    from collections.abc import Iterator
     from pathlib import Path
-
-
-@contextlib.contextmanager
-def _server(*args: str) -> Iterator[tuple[subprocess.Popen[str], str]]:
-    """Run ``swarmctl sim vrpn ARGS --port 0``: the process and the address it prints."""
-    process = subprocess.Popen(
-        [sys.executable, "-m", "swarmctl", "sim", "vrpn", *args, "--port", "0"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        cwd=ROOT,
-        env=ENV,
-    )
-    try:
-        assert process.stdout is not None
-        banner = process.stdout.readline()  # blocks until the server is up
-        words = banner.split()
-        address = next((w for w in words if w.startswith("127.0.0.1:")), None)
-        assert address is not None, banner + (process.stderr.read() if process.stderr else "")
-        yield process, address
-    finally:
-        reap_process(process)
-
-
-def _json_bodies(stdout: str) -> dict[str, dict[str, object]]:
-    return {record["name"]: record for record in map(json.loads, stdout.splitlines())}
 
 
 def test_record_then_replay_the_recording_to_the_client(tmp_path: Path) -> None:
     recording = tmp_path / "four.vrpn"
-    with _server(str(FOUR), "--duration", "60") as (_, address):
+    with sim_vrpn(str(FOUR), "--duration", "60") as (_, address):
         recorded = swarmctl(
             "mocap", "--server", f"tcp://{address}", "--duration", "1", "--json",
             "--record", recording,
@@ -60,12 +31,12 @@ def test_record_then_replay_the_recording_to_the_client(tmp_path: Path) -> None:
     assert f"to {recording}" in recorded.stderr
     script = read_recording(recording)
     assert set(script.devices) == set(STARTS)
-    with _server("--replay", str(recording), "--loop") as (process, address):
+    with sim_vrpn("--replay", str(recording), "--loop") as (process, address):
         replayed = swarmctl("mocap", "--server", address, "--duration", "1.5", "--json")
         process.terminate()  # Ctrl-C's cousin; the replay ends cleanly
         process.communicate(timeout=60)
     assert replayed.returncode == 0, replayed.stderr
-    bodies = _json_bodies(replayed.stdout)
+    bodies = json_bodies(replayed.stdout)
     assert sorted(bodies) == sorted(STARTS)
     for name, start in STARTS.items():
         assert bodies[name]["position"] == pytest.approx(start, abs=0.005)
@@ -74,13 +45,13 @@ def test_record_then_replay_the_recording_to_the_client(tmp_path: Path) -> None:
 
 def test_a_replay_ends_after_its_last_frame(tmp_path: Path) -> None:
     hand = ROOT / "configs" / "recordings" / "hand-gesture.vrpn"
-    with _server("--replay", str(hand), "--speed", "20") as (process, address):
+    with sim_vrpn("--replay", str(hand), "--speed", "20") as (process, address):
         watched = swarmctl("mocap", "--server", f"tcp://{address}", "--duration", "1.5", "--json")
         out, err = process.communicate(timeout=60)
     assert process.returncode == 0, err
     assert "frames, 1 passes" in out
     assert watched.returncode == 0, watched.stderr
-    (hand_body,) = _json_bodies(watched.stdout).values()
+    (hand_body,) = json_bodies(watched.stdout).values()
     assert hand_body["position"] == pytest.approx([0.0, -1.5, 0.2])  # the recording's end
 
 
@@ -126,7 +97,7 @@ def test_fly_records_the_mocap_stream_beside_its_csv(
 
 def test_a_killed_recorder_leaves_a_recording_of_whole_records(tmp_path: Path) -> None:
     recording = tmp_path / "killed.vrpn"
-    with _server(str(FOUR), "--duration", "100") as (_, address):
+    with sim_vrpn(str(FOUR), "--duration", "100") as (_, address):
         command = [sys.executable, "-m", "swarmctl", "mocap", "--server", f"tcp://{address}"]
         recorder = subprocess.Popen(
             [*command, "--json", "--record", str(recording)],
