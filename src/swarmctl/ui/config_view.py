@@ -146,22 +146,34 @@ def _gesture(config: StationConfig) -> Text | None:
     return text
 
 
-def _budget(budgets: Sequence[BudgetRow]) -> Table:
-    table = _table("Radio budget (estimate)")
-    for header in ("radio", "model", "vehicles", "packets/s", "capacity/s", "load", "fit"):
+def _budget_table(title: str, headers: Sequence[str]) -> Table:
+    """A budget table: radio, model and vehicles, then ``headers``, then load and fit."""
+    table = _table(title)
+    for header in ("radio", "model", "vehicles", *headers, "load", "fit"):
         table.add_column(header, justify="left" if header in ("radio", "model") else "right")
+    return table
+
+
+def _add_budget_row(table: Table, budget: BudgetRow, *cells: str) -> None:
+    """One dongle's row of a ``_budget_table``: ``cells`` go under its own ``headers``."""
+    load = Text(f"{budget.utilisation:.0%}")
+    if budget.warning:
+        load.stylize("bold yellow")
+    table.add_row(
+        str(budget.radio_index),
+        budget.model,
+        str(len(budget.vehicles)),
+        *cells,
+        load,
+        str(budget.vehicles_that_fit),
+    )
+
+
+def _budget(budgets: Sequence[BudgetRow]) -> Table:
+    table = _budget_table("Radio budget (estimate)", ("packets/s", "capacity/s"))
     for budget in budgets:
-        load = Text(f"{budget.utilisation:.0%}")
-        if budget.warning:
-            load.stylize("bold yellow")
-        table.add_row(
-            str(budget.radio_index),
-            budget.model,
-            str(len(budget.vehicles)),
-            f"{budget.packets_per_s:.0f}",
-            f"{budget.capacity_packets_per_s:.0f}",
-            load,
-            str(budget.vehicles_that_fit),
+        _add_budget_row(
+            table, budget, f"{budget.packets_per_s:.0f}", f"{budget.capacity_packets_per_s:.0f}"
         )
     return table
 
@@ -169,29 +181,23 @@ def _budget(budgets: Sequence[BudgetRow]) -> Table:
 def _onboard_budget(budgets: Sequence[BudgetRow], rate_hz: float) -> Table:
     """Onboard mode: the broadcasts per frame and second, and what is left for unicast."""
     payload = next((b.onboard.payload for b in budgets if b.onboard is not None), "positions")
-    table = _table(f"Radio budget (estimate, onboard: {rate_hz:g} Hz broadcasts of {payload})")
-    headers = ("radio", "model", "vehicles", "pkts/frame", "pkts/s", "broadcast", "left")
-    for header in (*headers, "polls/s", "each", "load", "fit"):
-        table.add_column(header, justify="left" if header in ("radio", "model") else "right")
+    table = _budget_table(
+        f"Radio budget (estimate, onboard: {rate_hz:g} Hz broadcasts of {payload})",
+        ("pkts/frame", "pkts/s", "broadcast", "left", "polls/s", "each"),
+    )
     for budget in budgets:
         split = budget.onboard
         if split is None:
             continue
-        load = Text(f"{budget.utilisation:.0%}")
-        if budget.warning:
-            load.stylize("bold yellow")
-        table.add_row(
-            str(budget.radio_index),
-            budget.model,
-            str(len(budget.vehicles)),
+        _add_budget_row(
+            table,
+            budget,
             str(split.packets_per_frame),
             f"{split.broadcast_packets_per_s:.0f}",
             f"{split.broadcast_share:.0%}",
             f"{max(split.unicast_share, 0.0):.0%}",
             f"{split.polls_per_s:.0f}",
             f"{split.telemetry_hz:.1f} Hz",
-            load,
-            str(budget.vehicles_that_fit),
         )
     return table
 
