@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from swarmctl.errors import ConfigError, DecodeError, MocapError
-from swarmctl.mocap.codec import POS_QUAT_TYPE, EndpointState
+from swarmctl.mocap.codec import POS_QUAT_TYPE
 from swarmctl.mocap.frames import AxisMap
 from swarmctl.mocap.recording_file import read_recording
 from swarmctl.mocap.replay import LOW_LATENCY_TYPES, BodyTrack
@@ -158,10 +158,8 @@ class ReplayVrpnServer(SimVrpnServer):
         self._ticks += 1
         speed = self.speed
         reports = sum(1 for m in frame.messages if m.type_name == POS_QUAT_TYPE)
-        for connection in list(self._connections):
+        for connection in self._connected():
             endpoint = connection.endpoint
-            if endpoint.state is not EndpointState.CONNECTED:
-                continue
             for message in frame.messages:
                 endpoint.send_message(
                     message.device,

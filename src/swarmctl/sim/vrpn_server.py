@@ -286,15 +286,17 @@ class SimVrpnServer:
             stop: ServerStop = self._scheduled_stops.pop(0)
             self.stop_for(stop.duration_s)
 
+    def _connected(self) -> list[ClientConnection]:
+        """The connections whose handshake is done: those a tick's reports go to."""
+        return [c for c in self._connections if c.endpoint.state is EndpointState.CONNECTED]
+
     def _send(self, stamp: float, samples: list[TrackerSample], period: float) -> None:
         for sample in samples:
             self._devices.setdefault(sample.device)
         # The usual case: one batch of Pos_Quat messages per frame (the same bytes).
         reports = [(s.device, s.sensor, s.position, s.quaternion) for s in samples]
-        for connection in list(self._connections):
+        for connection in self._connected():
             endpoint = connection.endpoint
-            if endpoint.state is not EndpointState.CONNECTED:
-                continue
             if not self.send_velocity:
                 endpoint.send_tracker_reports(reports, stamp)
             else:
