@@ -50,11 +50,14 @@ def flight() -> Flight:
     return fly_takeoff_and_figure8()
 
 
-def fly_takeoff_and_figure8() -> Flight:
-    """Take off to 1 m in 2 s, hover, then fly the shipped figure-8 relative to the hover point."""
+def fly_takeoff_and_figure8(controller: int = 1) -> Flight:
+    """Take off to 1 m in 2 s, hover, then fly the shipped figure-8 relative to the hover point,
+    with ``stabilizer.controller`` written to ``controller`` first unless it is the default 1."""
     figure8 = parse_trajectory_csv(FIGURE8.read_text(encoding="utf-8"), str(FIGURE8))
     swarm = SimSwarm(PARAMS, np.zeros((1, 3)))
     link = HostLink(SimCrazyflie(swarm, 0, PIPE), step=0.0025)
+    if controller != 1:
+        write_param(link, "stabilizer.controller", p.ParamType.U8, controller)
     upload = plan_upload(figure8, 1)
     for write in upload.writes:  # no decks: the trajectory memory is id 1
         reply = link.request(
@@ -92,6 +95,14 @@ def fly_takeoff_and_figure8() -> Flight:
     fly(figure8.duration_s + 1.0)
     assert ground.finished(link.t)
     return record
+
+
+def write_param(link: HostLink, name: str, kind: p.ParamType, value: p.ParamValue) -> None:
+    """Write one parameter over the param port, as cflib does, and wait for the reply."""
+    # TOC info v2 first: it switches the param port to 16-bit ids, as cflib's connect does.
+    link.request(packet(p.Port.PARAM, 0, b"\x03"), port=p.Port.PARAM, channel=0)
+    ident = next(i.ident for i in link.vehicle.params.toc_items if i.complete_name == name)
+    link.request(p.ParamWrite.of(ident, kind, value), port=p.Port.PARAM, channel=2)
 
 
 def firmware_z_climb(setpoint_z: list[float], dt: float) -> list[float]:

@@ -59,7 +59,14 @@ if TYPE_CHECKING:
     from swarmctl.model import Vec3
     from swarmctl.protocol import HighLevelMessage
 
-__all__ = ["Estimate", "HlPlanner", "PlannerState", "plan_segment", "poly7_no_jerk"]
+__all__ = [
+    "Estimate",
+    "HlPlanner",
+    "PlannerState",
+    "plan_segment",
+    "poly7_no_jerk",
+    "yaw_rate_about_thrust",
+]
 
 _ZERO: Vec3 = (0.0, 0.0, 0.0)
 
@@ -128,8 +135,11 @@ def plan_segment(
     return Trajectory((PolyPiece(max(duration_s, 0.0), axes[0], axes[1], axes[2], yaw),))
 
 
-def _yaw_rate_about_thrust(point: TrajectoryPoint) -> float:
-    """The yaw rate the firmware hands on: dyaw times the thrust axis' z (FW ``omega.z``)."""
+def yaw_rate_about_thrust(point: TrajectoryPoint) -> float:
+    """The yaw rate the firmware hands on: dyaw times the thrust axis' z (FW ``omega.z``).
+
+    A go-to starts from it, and the HL setpoint carries it as its yaw rate (in rad/s).
+    """
     ax, ay, az = point.acceleration
     thrust = math.sqrt(ax * ax + ay * ay + (az + GRAVITY) ** 2)
     return point.yaw_rate_rad_s * (az + GRAVITY) / thrust if thrust > 0.0 else 0.0
@@ -208,7 +218,7 @@ class HlPlanner:
                 start.velocity,
                 start.acceleration,
                 start.yaw_rad,
-                _yaw_rate_about_thrust(start),
+                yaw_rate_about_thrust(start),
             )
         else:  # the firmware starts from the estimate's position and velocity, at rest otherwise
             start = TrajectoryPoint(start.position, start.velocity, _ZERO, start.yaw_rad, 0.0)

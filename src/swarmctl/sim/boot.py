@@ -80,7 +80,7 @@ def power_on(s: FloatArray, p: FloatArray, lanes: npt.NDArray[np.intp]) -> None:
     (the firmware's settles within about a second of lying still).
     """
     rows_cleared = (st.ESTIMATE_ROWS, st.CONTROL_ROWS, st.SETPOINT_ROWS, st.SUPERVISOR_ROWS)
-    for rows in (*rows_cleared, st.LOGGED_ROWS):
+    for rows in (*rows_cleared, st.LOGGED_ROWS, st.MELLINGER_ROWS):
         s[rows, lanes] = 0.0
     s[st.SP_MODE, lanes] = MODE_NONE
     s[st.ALT_VEL, lanes] = 0.0

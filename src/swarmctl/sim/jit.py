@@ -29,7 +29,7 @@ import numba
 import numpy as np
 from numba.extending import overload, register_jitable
 
-__all__ = ["Lanes", "any_lane", "compile_kernel", "jitable", "select"]
+__all__ = ["Lanes", "any_lane", "compile_kernel", "jitable", "lanes_where", "select"]
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -66,8 +66,27 @@ def _any_lane_compiled(condition: Any) -> Callable[..., Any]:
     return impl
 
 
+def lanes_where(ix: Lanes, condition: Lanes) -> Lanes:
+    """The lanes of ``ix`` where ``condition`` holds, as an index (NumPy: an index array).
+
+    Lets lane code run a step on some vehicles only (those flying another controller). When
+    compiled, ``ix`` is one vehicle and the caller only asks where ``condition`` holds, so it
+    is ``ix`` itself.
+    """
+    lanes = np.arange(condition.shape[0]) if isinstance(ix, slice) else np.asarray(ix)
+    return lanes[condition]
+
+
+def _lanes_where_compiled(ix: Any, condition: Any) -> Callable[..., Any]:
+    def impl(ix: Any, condition: Any) -> Any:
+        return ix
+
+    return impl
+
+
 overload(select)(_select_compiled)
 overload(any_lane)(_any_lane_compiled)
+overload(lanes_where)(_lanes_where_compiled)
 
 
 def compile_kernel(func: F, modules: Iterable[ModuleType]) -> F:

@@ -51,9 +51,14 @@ __all__ = ["ROWS", "biquad_coefficients", "pack", "pack_column", "schedule", "ta
 # estimator's posEstAlt parameters; EST_DT is the attitude estimator's period.
 (BARO_NOISE, BARO_DRIFT_STEP, BARO_GROUND) = range(92, 95)
 (ALT_ALPHA, ALT_VEL_FACTOR, ALT_DEADBAND, ALT_VZ_ALPHA, EST_DT) = range(95, 100)
+# The Mellinger controller's ctrlMel gains (position, mass, attitude), VehicleParams.mel_*.
+(MEL_KP_XY, MEL_KD_XY, MEL_KI_XY, MEL_I_RANGE_XY) = range(100, 104)
+(MEL_KP_Z, MEL_KD_Z, MEL_KI_Z, MEL_I_RANGE_Z, MEL_MASS, MEL_MASS_THRUST) = range(104, 110)
+(MEL_KR_XY, MEL_KW_XY, MEL_KI_M_XY, MEL_I_RANGE_M_XY) = range(110, 114)
+(MEL_KR_Z, MEL_KW_Z, MEL_KI_M_Z, MEL_I_RANGE_M_Z, MEL_KD_OMEGA_RP) = range(114, 119)
 
 #: Number of rows.
-ROWS = 100
+ROWS = 119
 
 
 def biquad_coefficients(
@@ -179,6 +184,25 @@ def pack_column(params: VehicleParams) -> FloatArray:
         ALT_DEADBAND: params.alt_vacc_deadband_g,
         ALT_VZ_ALPHA: params.alt_velz_alpha,
         EST_DT: dt * sched.estimator_every,
+        MEL_KP_XY: params.mel_kp_xy,
+        MEL_KD_XY: params.mel_kd_xy,
+        MEL_KI_XY: params.mel_ki_xy,
+        MEL_I_RANGE_XY: params.mel_i_range_xy,
+        MEL_KP_Z: params.mel_kp_z,
+        MEL_KD_Z: params.mel_kd_z,
+        MEL_KI_Z: params.mel_ki_z,
+        MEL_I_RANGE_Z: params.mel_i_range_z,
+        MEL_MASS: params.mel_mass_kg,
+        MEL_MASS_THRUST: params.mel_mass_thrust,
+        MEL_KR_XY: params.mel_kr_xy,
+        MEL_KW_XY: params.mel_kw_xy,
+        MEL_KI_M_XY: params.mel_ki_m_xy,
+        MEL_I_RANGE_M_XY: params.mel_i_range_m_xy,
+        MEL_KR_Z: params.mel_kr_z,
+        MEL_KW_Z: params.mel_kw_z,
+        MEL_KI_M_Z: params.mel_ki_m_z,
+        MEL_I_RANGE_M_Z: params.mel_i_range_m_z,
+        MEL_KD_OMEGA_RP: params.mel_kd_omega_rp,
     }
     column = np.full(ROWS, np.nan)
     for row, value in values.items():

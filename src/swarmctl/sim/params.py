@@ -206,6 +206,27 @@ class VehicleParams:
     alt_vacc_deadband_g: float = 0.04  # vAccDeadband: vertical acceleration deadband (g)
     alt_velz_alpha: float = 0.995  # velZAlpha: decay of the integrated vertical speed
 
+    # --- Mellinger controller, ctrlMel.* (FW controller_mellinger.c defaults, 2025) ---
+    mel_kp_xy: float = 0.4  # position P (N/m), x and y
+    mel_kd_xy: float = 0.2  # velocity D (N/(m/s))
+    mel_ki_xy: float = 0.05  # position I (N/(m·s))
+    mel_i_range_xy: float = 2.0  # clamp of the x, y position integral (m·s)
+    mel_kp_z: float = 1.25
+    mel_kd_z: float = 0.4
+    mel_ki_z: float = 0.05
+    mel_i_range_z: float = 0.4
+    mel_mass_kg: float = 0.029  # ctrlMel.mass: FW CF_MASS, like mass_kg (the firmware's belief)
+    mel_mass_thrust: float = 132000.0  # ctrlMel.massThrust: thrust counts per newton
+    mel_kr_xy: float = 70000.0  # attitude P, roll and pitch (counts per unit eR)
+    mel_kw_xy: float = 20000.0  # body-rate D, roll and pitch (counts per rad/s)
+    mel_ki_m_xy: float = 0.0
+    mel_i_range_m_xy: float = 1.0
+    mel_kr_z: float = 60000.0  # yaw
+    mel_kw_z: float = 12000.0
+    mel_ki_m_z: float = 500.0
+    mel_i_range_m_z: float = 1500.0
+    mel_kd_omega_rp: float = 200.0  # D on the roll/pitch rate's change (counts per rad/s²)
+
     # --- supervisor (sim.md §3; FW supervisor.c, platform_defaults.h) ---
     setpoint_levelout_s: float = 0.5  # COMMANDER_WDT_TIMEOUT_STABILIZE
     setpoint_shutdown_s: float = 2.0  # COMMANDER_WDT_TIMEOUT_SHUTDOWN → Locked

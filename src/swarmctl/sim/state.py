@@ -24,6 +24,7 @@ __all__ = [
     "ESTIMATE_ROWS",
     "FIELDS",
     "LOGGED_ROWS",
+    "MELLINGER_ROWS",
     "SETPOINT_ROWS",
     "SUPERVISOR_ROWS",
     "FloatArray",
@@ -77,9 +78,16 @@ TERMS = 133
 ACC_SIGMA = 185  # σ of the accelerometer noise (g)
 # --- barometer: reported altitude and its drift (m); the altitude estimator's vertical speed
 (BARO_ASL, BARO_DRIFT, ALT_VEL) = range(186, 189)
+# --- the Mellinger controller (controller_mellinger.c): on/off (1 = flying it), the
+# setpoint's acceleration (world, m/s²), position and attitude integrals, previous body rates
+(MEL_ON, SP_AX, SP_AY, SP_AZ) = range(189, 193)
+(MEL_IX, MEL_IY, MEL_IZ, MEL_IMX, MEL_IMY, MEL_IMZ, MEL_PREV_WR, MEL_PREV_WP) = range(193, 201)
+# what its ``ctrlMel`` log group reports: desired z axis, commands, body rates (rad/s), acc.z
+(MEL_ZDX, MEL_ZDY, MEL_ZDZ, MEL_CMD_THRUST, MEL_CMD_ROLL, MEL_CMD_PITCH) = range(201, 207)
+(MEL_CMD_YAW, MEL_R_ROLL, MEL_R_PITCH, MEL_R_YAW, MEL_ACCELZ) = range(207, 212)
 
 #: Number of rows.
-FIELDS = 189
+FIELDS = 212
 
 #: Row ranges the firmware reboot clears (everything but body, IMU, battery charge, faults).
 ESTIMATE_ROWS = slice(EST_ROLL, EXT_PENDING + 1)
@@ -88,6 +96,8 @@ SETPOINT_ROWS = slice(SP_MODE, SP_TIME + 1)
 SUPERVISOR_ROWS = slice(SUP_STATE, ESTOP_LAST + 1)
 BATTERY_ROWS = slice(SOC, PM_STATE + 1)
 LOGGED_ROWS = slice(TERMS, REQ4 + 1)
+#: The Mellinger rows, which a reboot clears too (the PID controller is active again).
+MELLINGER_ROWS = slice(MEL_ON, MEL_ACCELZ + 1)
 
 
 class Tables(NamedTuple):

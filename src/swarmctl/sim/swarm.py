@@ -196,18 +196,23 @@ class SimSwarm:
         yaw_deg: float,
         now: float,
         velocity: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        acceleration: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        yawrate_dps: float = 0.0,
     ) -> None:
         """Onboard position hold at world (x, y, z) with absolute yaw (estimator frame, deg).
 
-        ``velocity`` (world, m/s) is the setpoint's velocity field, which the high-level
-        commander and full-state setpoints fill and the others leave 0. The firmware's PID
-        position controller does not read it in absolute mode (position_controller_pid.c),
-        and neither does the simulated one: it is what ``ctrltarget.vx``…``vz`` log.
+        ``velocity`` (world, m/s), ``acceleration`` (m/s²) and the yaw rate are the fields
+        the high-level commander and full-state setpoints fill and the others leave 0. The
+        firmware's PID position controller reads none of them in absolute mode
+        (position_controller_pid.c), and neither does the simulated one: ``ctrltarget`` logs
+        them. The Mellinger controller (:meth:`set_controller`) flies them.
         """
         self._setpoint(i, MODE_POSITION, now)
         s = self._s
         s[st.SP_X, i], s[st.SP_Y, i], s[st.SP_Z, i], s[st.SP_YAW, i] = x, y, z, yaw_deg
         s[st.SP_VX, i], s[st.SP_VY, i], s[st.SP_VZ, i] = velocity
+        s[st.SP_AX, i], s[st.SP_AY, i], s[st.SP_AZ, i] = acceleration
+        s[st.SP_YAWRATE, i] = yawrate_dps
 
     def set_velocity_setpoint(
         self, i: int, vx: float, vy: float, vz: float, yawrate_dps: float, now: float
@@ -225,6 +230,28 @@ class SimSwarm:
         self._setpoint(i, MODE_HOVER, now)
         s = self._s
         s[st.SP_VX, i], s[st.SP_VY, i], s[st.SP_YAWRATE, i], s[st.SP_Z, i] = vx, vy, yawrate_dps, z
+
+    def set_controller(self, i: int, mellinger: bool) -> None:
+        """Fly vehicle i with the Mellinger controller (True) or the PID cascade (False).
+
+        As ``stabilizer.controller`` in the firmware: a change initialises the controller
+        taken over, so the Mellinger integrals restart at 0, or every PID is reset; choosing
+        the active one again changes nothing.
+        """
+        self._check(i)
+        s = self._s
+        if bool(s[st.MEL_ON, i]) == mellinger:
+            return
+        s[st.MEL_ON, i] = float(mellinger)
+        if mellinger:
+            s[st.MEL_IX : st.MEL_IMZ + 1, i] = 0.0
+        else:
+            s[st.RESET, i] = 1.0
+
+    def flies_mellinger(self, i: int) -> bool:
+        """Whether vehicle i flies the Mellinger controller (else the PID cascade)."""
+        self._check(i)
+        return bool(self._s[st.MEL_ON, i])
 
     def set_stop(self, i: int, now: float) -> None:
         """The generic "stop" setpoint: motors off and the controller reset (crtp.md §4.2)."""

@@ -82,6 +82,24 @@ _ROWS: dict[str, int] = {
     "ctrltarget.roll": st.SP_ROLL,
     "ctrltarget.pitch": st.SP_PITCH,
     "ctrltarget.yaw": st.SP_YAWRATE,
+    "ctrltarget.ax": st.SP_AX,
+    "ctrltarget.ay": st.SP_AY,
+    "ctrltarget.az": st.SP_AZ,
+    # controller_mellinger.c's log group (frozen while the PID controller flies)
+    "ctrlMel.cmd_thrust": st.MEL_CMD_THRUST,
+    "ctrlMel.cmd_roll": st.MEL_CMD_ROLL,
+    "ctrlMel.cmd_pitch": st.MEL_CMD_PITCH,
+    "ctrlMel.cmd_yaw": st.MEL_CMD_YAW,
+    "ctrlMel.r_roll": st.MEL_R_ROLL,
+    "ctrlMel.r_pitch": st.MEL_R_PITCH,
+    "ctrlMel.r_yaw": st.MEL_R_YAW,
+    "ctrlMel.accelz": st.MEL_ACCELZ,
+    "ctrlMel.zdx": st.MEL_ZDX,
+    "ctrlMel.zdy": st.MEL_ZDY,
+    "ctrlMel.zdz": st.MEL_ZDZ,
+    "ctrlMel.i_err_x": st.MEL_IX,
+    "ctrlMel.i_err_y": st.MEL_IY,
+    "ctrlMel.i_err_z": st.MEL_IZ,
     # position_controller_pid.c: desired values and the estimate in the heading frame
     "posCtl.targetX": st.TGT_X,
     "posCtl.targetY": st.TGT_Y,
@@ -124,12 +142,12 @@ def _add_terms(names: dict[str, int]) -> None:
 
 
 _add_terms(_ROWS)
-#: Feed-forward terms: the simulated controller has none, so they are exactly 0 (docs/sim.md).
+#: The PID feed-forward terms (every kff gain is 0) and the charge current: exactly 0 (docs/sim.md).
 _ZERO = frozenset(
     [f"pid_attitude.{a}_outFF" for a in ("roll", "pitch", "yaw")]
     + [f"pid_rate.{a}_outFF" for a in ("roll", "pitch", "yaw")]
     + [f"posCtl.{a}ff" for a in ("X", "Y", "Z", "VX", "VY", "VZ")]
-    + ["ctrltarget.ax", "ctrltarget.ay", "ctrltarget.az", "pm.chargeCurrent"]
+    + ["pm.chargeCurrent"]
 )
 
 
@@ -248,8 +266,9 @@ def _compressed(s: FloatArray, i: int, group: str, item: str) -> float:
         return float(round(math.radians(float(gyro[item])) * 1000.0))
     axis = "xyz".index(item[-1])
     if item.startswith("a"):
-        acc = _world_acc(s, i) if group == "stateEstimateZ" else (0.0, 0.0, 0.0)
-        return float(round(acc[axis] * 9.81 * 1000.0))
+        if group == "ctrltargetZ":
+            return float(round(float(s[st.SP_AX + axis, i]) * 1000.0))  # mm/s²
+        return float(round(_world_acc(s, i)[axis] * 9.81 * 1000.0))
     if group == "stateEstimateZ":
         row = (st.EST_VX if item.startswith("v") else st.EST_X) + axis
     else:

@@ -11,8 +11,9 @@ ever sees setpoints in the firmware's internal convention (``sim.onboard``):
   (x = −pitch, y = roll, z = thrust/1000, absolute yaw), as crtp_commander_rpyt.c does.
 - generic: stop; velocity world (legacy type 1 negates the yaw rate, type 8 does not); hover
   (5 negates, 10 does not); position (yaw in degrees); full state → a position setpoint with the
-  quaternion's heading and its velocity (which only ``ctrltarget`` logs: the PID controller
-  reads neither velocity nor acceleration in absolute mode); manual (type
+  quaternion's heading, its velocity, acceleration and yaw rate (which ``ctrltarget`` logs and
+  only the Mellinger controller flies: the PID controller reads neither velocity nor
+  acceleration in absolute mode); manual (type
   11, thrust raw, no lock); CPPM emulation in self-level mode (±50°, ±400 °/s, thrust over
   1000-2000 µs). Z-distance, alt-hold and the rate-mode variants have no onboard mode in the
   simulator: they are counted as unsupported and do not refresh the watchdog.
@@ -192,8 +193,11 @@ class Commander:
         if isinstance(sp, FullStateSetpoint):
             x, y, z = sp.position
             yaw = heading_deg(*sp.orientation)
-            velocity = sp.velocity
-            return lambda now: swarm.set_position_setpoint(i, x, y, z, yaw, now, velocity=velocity)
+            velocity, acceleration = sp.velocity, sp.acceleration
+            yawrate = math.degrees(sp.angular_rate[2])
+            return lambda now: swarm.set_position_setpoint(
+                i, x, y, z, yaw, now, velocity, acceleration, yawrate
+            )
         if isinstance(sp, ManualSetpoint):
             if sp.rate:
                 return None

@@ -14,7 +14,10 @@ names say so, after param_logic.c's callbacks and the modules that read them:
 - ``supervisor.infdmp`` ≠ 0 prints the supervisor state on the console and falls back to 0;
 - ``stabilizer.estimator`` and ``stabilizer.controller`` read back the active type: 0 selects
   the default (Kalman with a Flow deck, else complementary; the PID controller), a type the
-  simulator does not have is refused and the active one stays;
+  simulator does not have is refused and the active one stays; controller 2 switches the
+  vehicle to the Mellinger controller and 1 back to PID (``SimSwarm.set_controller``), each
+  initialised as the firmware's controllerInit does;
+- the ``ctrlMel`` gains retune the Mellinger controller like the PID gains above;
 - ``system.taskDump`` ≠ 0 answers on the console and falls back to 0.
 
 Everything else (``crtpsrv.echoDelay``, ``hlCommander.groupmask``, ``commander.enHighLevel``,
@@ -68,6 +71,13 @@ def apply_param_effects(
         elif name == "kalman.resetEstimation" and value:
             swarm.reset_estimator(index)
             store.set(name, 0)  # the estimator clears the flag once it has reset
+        elif name == "stabilizer.controller":
+            active, note = _controller(int(value), 2 if swarm.flies_mellinger(index) else 1)
+            swarm.set_controller(index, active == _MELLINGER)
+            if active != value:
+                store.set(name, active)
+                console += note
+                refused += 1
         elif name in _SELECTORS:
             active, note = _SELECTORS[name](int(value), spec.default)
             if active != value:
@@ -95,14 +105,18 @@ def _estimator(value: int, default: ParamValue) -> tuple[int, str]:
     return int(default), "ESTIMATOR: only complementary (1) and Kalman (2) are simulated\n"
 
 
-def _controller(value: int, default: ParamValue) -> tuple[int, str]:
-    """stabilizer.controller: the simulated vehicle flies the PID controller (1) only."""
-    if value in (0, 1):
+def _controller(value: int, active: int) -> tuple[int, str]:
+    """stabilizer.controller: 0 picks the default (PID, 1), PID and Mellinger (2) are
+    simulated; another type is refused and the ``active`` one stays (controllerInit)."""
+    if value == 0:
         return 1, ""
-    return 1, "CONTROLLER: only the PID controller (1) is simulated\n"
+    if value in (1, _MELLINGER):
+        return value, ""
+    return active, "CONTROLLER: only the PID (1) and Mellinger (2) controllers are simulated\n"
 
 
-_SELECTORS = {"stabilizer.estimator": _estimator, "stabilizer.controller": _controller}
+_MELLINGER = 2
+_SELECTORS = {"stabilizer.estimator": _estimator}
 _TASK_DUMP = (
     "SYS: Task dump: the simulated firmware runs its services as one event loop; "
     "it has no FreeRTOS tasks to list\n"

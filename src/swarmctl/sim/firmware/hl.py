@@ -6,9 +6,11 @@ commands through to log what the vehicle commands: **disabled** at boot (no setp
 is the firmware's degree-7 piece from the planner's current setpoint — or the state estimate
 when it was not flying — to the target, held once reached; a landing segment stops the planner
 when it ends. :meth:`HighLevelCommander.tick` runs at 100 Hz (RATE_HL_COMMANDER)
-and hands position setpoints — with the plan's velocity, which the firmware's PID controller
-logs but does not fly (docs/sim.md) — to the swarm at the high-level priority, so a streamed CRTP
-setpoint overrides it and stops the planner, and notify-setpoint-stop hands control back.
+and hands position setpoints — with the plan's velocity, acceleration and yaw rate (omega.z),
+which the firmware's PID controller logs but does not fly and its Mellinger controller flies
+(docs/sim.md) — to the swarm at the high-level priority, so a streamed CRTP setpoint overrides
+it and stops the planner, and notify-setpoint-stop hands control back. The planner's roll and
+pitch rates (omega.x, omega.y, from the jerk) are not computed: the setpoint carries 0.
 
 Replies are the firmware's: ``[cmd, byte1, byte2, errno]`` for every command — 0, EBUSY while
 the supervisor is locked or crashed, ENOEXEC for a command the firmware does not know. A
@@ -31,7 +33,7 @@ import struct
 from typing import TYPE_CHECKING
 
 from swarmctl.errors import DecodeError
-from swarmctl.flight.hl_planner import Estimate, HlPlanner, PlannerState
+from swarmctl.flight.hl_planner import Estimate, HlPlanner, PlannerState, yaw_rate_about_thrust
 from swarmctl.protocol import (
     ALL_GROUPS,
     Errno,
@@ -277,7 +279,15 @@ class HighLevelCommander:
             return
         x, y, z = point.position
         self._swarm.set_position_setpoint(
-            self._index, x, y, z, point.yaw_deg, t, velocity=point.velocity
+            self._index,
+            x,
+            y,
+            z,
+            point.yaw_deg,
+            t,
+            velocity=point.velocity,
+            acceleration=point.acceleration,
+            yawrate_dps=math.degrees(yaw_rate_about_thrust(point)),
         )
 
 

@@ -3,9 +3,10 @@
 The rows themselves are data (``toc_params.PARAM_ROWS``, the firmware's own TOC). This module
 turns them into :class:`ParamSpec` entries for one vehicle and build:
 
-- controller gains and limits, ``pm`` thresholds and ``powerDist.idleThrust`` take their
-  defaults from the vehicle's :class:`~swarmctl.sim.params.VehicleParams` (``VEHICLE_FIELDS``),
-  so a config override shows up in the TOC, and a write retunes the model (``effects``);
+- controller gains and limits (the PID cascade's and ``ctrlMel``), ``pm`` thresholds and
+  ``powerDist.idleThrust`` take their defaults from the vehicle's
+  :class:`~swarmctl.sim.params.VehicleParams` (``VEHICLE_FIELDS``), so a config override
+  shows up in the TOC, and a write retunes the model (``effects``);
 - build options (:class:`FirmwareBuild`) change the TOC the way Kconfig does: no HL commander,
   the fitted decks (``deck.bcFlow2`` reads 1 with the Flow deck v2), and the ``sim`` group of
   one parameter per wire type, which no firmware has and which is only there when asked for;
@@ -83,7 +84,14 @@ def _vehicle_fields() -> dict[str, str]:
         "posEstAlt.velFactor": "alt_vel_factor",
         "posEstAlt.vAccDeadband": "alt_vacc_deadband_g",
         "posEstAlt.velZAlpha": "alt_velz_alpha",
+        "ctrlMel.mass": "mel_mass_kg",
+        "ctrlMel.massThrust": "mel_mass_thrust",
     }
+    for gain in ("kp_xy", "kd_xy", "ki_xy", "i_range_xy", "kp_z", "kd_z", "ki_z", "i_range_z"):
+        fields[f"ctrlMel.{gain}"] = f"mel_{gain}"
+    for gain in ("kR_xy", "kw_xy", "ki_m_xy", "i_range_m_xy", "kR_z", "kw_z", "ki_m_z"):
+        fields[f"ctrlMel.{gain}"] = f"mel_{gain.lower()}"
+    fields |= {"ctrlMel.i_range_m_z": "mel_i_range_m_z", "ctrlMel.kd_omega_rp": "mel_kd_omega_rp"}
     return fields
 
 

@@ -20,6 +20,10 @@ DIFFERENT = {
         "reads back the active estimator: 1 (complementary) without a positioning deck, 2 "
         "(Kalman) with the Flow deck; the reference build forced Kalman"
     ),
+    "ctrlMel.mass": (
+        "the simulated platform's CF_MASS, 0.029 kg as in mainline 2026 (the reference build "
+        "had 0.027 kg)"
+    ),
 }
 
 PARAM_ROWS = """
@@ -29,6 +33,25 @@ cpu.id0                          u32  RO C     4325443
 cpu.id1                          u32  RO C     1297289780
 cpu.id2                          u32  RO C     0
 crtpsrv.echoDelay                u16  RW       0
+ctrlMel.i_range_m_xy             f    RW P     1.0
+ctrlMel.i_range_m_z              f    RW P     1500.0
+ctrlMel.i_range_xy               f    RW P     2.0
+ctrlMel.i_range_z                f    RW P     0.4
+ctrlMel.kd_omega_rp              f    RW P C   200.0
+ctrlMel.kd_xy                    f    RW P C   0.2
+ctrlMel.kd_z                     f    RW P C   0.4
+ctrlMel.ki_m_xy                  f    RW P C   0.0
+ctrlMel.ki_m_z                   f    RW P C   500.0
+ctrlMel.ki_xy                    f    RW P C   0.05
+ctrlMel.ki_z                     f    RW P C   0.05
+ctrlMel.kp_xy                    f    RW P C   0.4
+ctrlMel.kp_z                     f    RW P C   1.25
+ctrlMel.kR_xy                    f    RW P C   70000.0
+ctrlMel.kR_z                     f    RW P C   60000.0
+ctrlMel.kw_xy                    f    RW P C   20000.0
+ctrlMel.kw_z                     f    RW P C   12000.0
+ctrlMel.mass                     f    RW P C   0.027
+ctrlMel.massThrust               f    RW P C   132000.0
 deck.bcActiveMarker              u8   RO C     0
 deck.bcAI                        u8   RO C     0
 deck.bcBuzzer                    u8   RO C     0
