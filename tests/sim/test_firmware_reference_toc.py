@@ -33,6 +33,7 @@ CORE_GROUPS = frozenset(
         "kalman",
         "ctrltarget",
         "controller",
+        "ctrlMel",
         "posCtl",
         "posCtlPid",
         "velCtlPid",

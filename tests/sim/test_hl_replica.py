@@ -53,9 +53,11 @@ class RecordingSwarm(SimSwarm):
         yaw_deg: float,
         now: float,
         velocity: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        acceleration: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        yawrate_dps: float = 0.0,
     ) -> None:
         self.sent.positions.append((now, x, y, z, yaw_deg))
-        super().set_position_setpoint(i, x, y, z, yaw_deg, now, velocity)
+        super().set_position_setpoint(i, x, y, z, yaw_deg, now, velocity, acceleration, yawrate_dps)
 
     def set_stop(self, i: int, now: float) -> None:
         self.sent.stops.append(now)

@@ -69,11 +69,10 @@ def test_the_figure8_is_tracked_to_centimetres(flight: Flight) -> None:
 def test_the_take_off_ends_in_a_hover_over_the_start(flight: Flight) -> None:
     """After the 2 s take-off it holds 1 m within 2 cm and x, y within 1 cm (the z integral
     makes up for massThrust giving 3 % less than the weight)."""
-    hover = [xyz for t, xyz in zip(flight.t, flight.position, strict=True) if t > TAKEOFF_S + 3.0]
-    hover = hover[: flight.figure8_from]
-    heights = np.array([z for _, _, z in hover[: flight.figure8_from]])
-    assert np.all(np.abs(heights - 1.0) < 0.02)
-    assert np.all(np.abs(np.array([xy[:2] for xy in hover])) < 0.01)
+    rows = range(flight.figure8_from)
+    hover = np.array([flight.position[k] for k in rows if flight.t[k] > TAKEOFF_S + 3.0])
+    assert np.all(np.abs(hover[:, 2] - 1.0) < 0.02)
+    assert np.all(np.abs(hover[:, :2]) < 0.01)
 
 
 def test_a_position_hold_stays_put_and_logs_its_integrals() -> None:
