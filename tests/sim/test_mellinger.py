@@ -45,7 +45,7 @@ def _hold(link: HostLink, where: tuple[float, float, float], seconds: float) -> 
 
 def test_the_figure8_is_tracked_to_centimetres(flight: Flight) -> None:
     """With feed-forward the path is the planned one, not a late copy: p95 error < 10 cm
-    (3.5 cm when measured; PID: 0.45 m), the figure's size and end point kept. The 2ω y
+    (3.9 cm when measured; PID: 0.46 m), the figure's size and end point kept. The 2ω y
     swing comes out a few centimetres wide each side: the thrust vector turns with the
     attitude loop's lag and body drag is not fed forward."""
     rows = range(flight.figure8_from, len(flight.t))
@@ -110,6 +110,14 @@ def test_writing_the_active_controller_again_keeps_its_integrals() -> None:
     write_param(link, "stabilizer.controller", p.ParamType.U8, 1)
     write_param(link, "stabilizer.controller", p.ParamType.U8, 2)  # a switch: init resets them
     assert abs(swarm.log_value(0, "ctrlMel.i_err_z")) < 2e-3
+
+
+def test_a_reboot_brings_back_the_pid_controller() -> None:
+    link = _hovering_link(2)
+    link.send(p.CrtpPacket(p.Port.LINK, 3, b"\xfe\xf0\x01"))  # F3 FE F0 01: reboot
+    assert not link.vehicle.swarm.flies_mellinger(0)
+    assert link.vehicle.parameter("stabilizer.controller") == 1
+    assert link.vehicle.swarm.log_value(0, "ctrlMel.i_err_z") == 0.0
 
 
 def test_a_controller_the_simulator_lacks_is_refused_and_the_active_one_stays() -> None:
