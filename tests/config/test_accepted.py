@@ -215,3 +215,29 @@ def test_control_mode_onboard_with_full_poses() -> None:
 def test_control_mode_refuses_unknown_spellings(key: str, value: str) -> None:
     with pytest.raises(ConfigError, match=rf"{key}: '{value}' is not one of"):
         load_data(build({key: value}))
+
+
+def test_firmware_params_are_read_as_numbers() -> None:
+    config = load_data(
+        build({"control.firmware_params": {"stabilizer.controller": 2, "ctrlMel.kp_xy": 0.5}})
+    )
+    assert dict(config.control.firmware_params) == {
+        "stabilizer.controller": 2.0,
+        "ctrlMel.kp_xy": 0.5,
+    }
+
+
+@pytest.mark.parametrize(
+    ("params", "message"),
+    [
+        (
+            {"controller": 2},
+            r"control\.firmware_params\.controller: 'controller' is not a parameter",
+        ),
+        ({"stabilizer.controller": True}, r"stabilizer\.controller: expected a number, got"),
+        ({"stabilizer.controller": "two"}, r"stabilizer\.controller: "),
+    ],
+)
+def test_firmware_params_refuse_bad_entries(params: dict[str, object], message: str) -> None:
+    with pytest.raises(ConfigError, match=message):
+        load_data(build({"control.firmware_params": params}))

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import TYPE_CHECKING
 
-from swarmctl.config._node import Table, Where, as_mapping, suggest
+from swarmctl.config._node import Table, Where, as_mapping, as_number, describe, suggest
 from swarmctl.config.profiles import (
     BUILTIN_PROFILES,
     DEFAULT_PROFILE_NAME,
@@ -41,7 +41,8 @@ if TYPE_CHECKING:
 
 __all__ = ["Profiles", "check_bodies", "read_control_mode", "read_profiles", "read_vehicles"]
 
-_CONTROL_KEYS = ("profile", "profiles", "mode", "broadcast")
+_CONTROL_KEYS = ("profile", "profiles", "mode", "broadcast", "firmware_params")
+_PARAM_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\.[A-Za-z_][A-Za-z0-9_]*")
 _PROFILE_KEYS = ("base", *LOOP_NAMES, "hover_thrust")
 _GAINS_KEYS = ("profile", *LOOP_NAMES, "hover_thrust")
 _VEHICLE_KEYS = ("name", "uri", "body", "start", "yaw_deg", "gains")
@@ -70,7 +71,21 @@ def read_control_mode(top: Table) -> ControlModeConfig:
     mode = control.choice("mode", [m.value for m in ControlMode], ControlMode.OFFBOARD.value)
     payloads = [p.value for p in BroadcastPayload]
     broadcast = control.choice("broadcast", payloads, BroadcastPayload.POSITIONS.value)
-    return ControlModeConfig(mode=ControlMode(mode), broadcast=BroadcastPayload(broadcast))
+    where = control.at("firmware_params")
+    params: dict[str, float] = {}
+    for name, value in as_mapping(control.optional("firmware_params") or {}, where).items():
+        if not _PARAM_NAME.fullmatch(name):
+            raise where.key(name).error(
+                f"{name!r} is not a parameter name; write group.name, e.g. stabilizer.controller"
+            )
+        if isinstance(value, bool):
+            raise where.key(name).error(f"expected a number, got {describe(value)}")
+        params[name] = as_number(value, where.key(name))
+    return ControlModeConfig(
+        mode=ControlMode(mode),
+        broadcast=BroadcastPayload(broadcast),
+        firmware_params=MappingProxyType(params),
+    )
 
 
 def _unknown_profile(name: str, known: Collection[str], where: Where) -> ConfigError:

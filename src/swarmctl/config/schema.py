@@ -288,6 +288,9 @@ class ControlModeConfig:
 
     mode: ControlMode = ControlMode.OFFBOARD
     broadcast: BroadcastPayload = BroadcastPayload.POSITIONS
+    firmware_params: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
+    """``control.firmware_params``: parameters written to every vehicle once it has connected,
+    before it may take off (``stabilizer.controller: 2`` selects the Mellinger controller)."""
 
 
 @dataclass(frozen=True, slots=True)
