@@ -102,6 +102,7 @@ class RadioScheduler(SchedulerSafetyPath):
         self._busy_s = 0.0
         self._warned_at = float("-inf")
         self._held_until: float | None = None
+        self._ended = asyncio.Event()
         self.error: SwarmctlError | None = None
         """Why the scheduler ended (``RadioUnplugged`` …), None while it runs or if closed."""
 
@@ -370,6 +371,7 @@ class RadioScheduler(SchedulerSafetyPath):
                     )  # fmt: skip
 
     def _end(self, error: SwarmctlError) -> None:
+        self._ended.set()
         self._frames.clear()
         for link in self._order:
             link.engine.close(error)

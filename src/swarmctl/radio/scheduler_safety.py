@@ -5,6 +5,13 @@ get a report back within a bound even when the dongle hangs or has gone. This mo
 hand-over — a request waits in one slot that the owner loop checks before anything else, and
 the caller waits on it under a timeout — apart from the queueing of everything else in
 ``radio.scheduler``. What a stop sends is ``radio.stopping``'s business.
+
+A stop may also be for vehicles this dongle does not serve (``stop_adopted``): those of a dongle
+that was unplugged, whose vehicles would otherwise keep their last thrust until the firmware's
+2 s watchdog (crtp.md §4.3). The owner loop aims at their channel, rate and address like at any
+other target, with a safelink state of its own for each (the counters belong to a dongle and an
+address, crtp.md §2.5). ``wait_ended`` is how the station learns that a dongle has gone;
+``radio.takeover`` picks which remaining dongle adopts its vehicles.
 """
 
 from __future__ import annotations
@@ -14,14 +21,14 @@ import logging
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from swarmctl.radio.link import VehicleLink
 from swarmctl.radio.stopping import StopProgress, StopReport, pipe_of, send_stop
 
 if TYPE_CHECKING:
-    from collections.abc import Callable, Collection
+    from collections.abc import Callable, Collection, Mapping
 
     from swarmctl.errors import SwarmctlError
-    from swarmctl.radio.base import RadioLink
-    from swarmctl.radio.link import VehicleLink
+    from swarmctl.radio.base import RadioLink, RadioTarget
     from swarmctl.radio.link.config import LinkConfig
     from swarmctl.radio.stopping import Pipe
 
@@ -39,6 +46,7 @@ class StopRequest:
     repeats: int
     progress: StopProgress
     done: asyncio.Future[StopReport]
+    estop_if_unreached: tuple[Pipe, ...] = ()
 
 
 class SchedulerSafetyPath:
@@ -57,6 +65,12 @@ class SchedulerSafetyPath:
     _stop: StopRequest | None
     _running: bool
     _busy_s: float
+    _ended: asyncio.Event
+
+    async def wait_ended(self) -> SwarmctlError | None:
+        """Wait until ``run()`` has ended; its error (``RadioUnplugged`` …), None if closed."""
+        await self._ended.wait()
+        return self.error
 
     async def stop_all(
         self,
@@ -80,6 +94,29 @@ class SchedulerSafetyPath:
             tuple(self._order), pipes if estop_broadcast else (), repeats, timeout
         )
 
+    async def stop_adopted(
+        self,
+        targets: Mapping[str, RadioTarget],
+        *,
+        estop_if_unreached: Collection[Pipe] = (),
+        repeats: int | None = None,
+        timeout: float | None = None,  # noqa: ASYNC109 - a bound that ends in a report
+    ) -> StopReport:
+        """Stop vehicles this dongle does not serve (name → target) now; never raises.
+
+        Each gets the stop setpoints ``repeats`` times on its own channel, rate and address,
+        so its acks confirm the stop vehicle by vehicle; then the e-stops are broadcast on
+        each pipe of ``estop_if_unreached`` where one of them did not ack. This dongle's own
+        vehicles keep their setpoints (they only wait for the few ms the stop takes).
+        """
+        guests = tuple(
+            VehicleLink(name, target, config=self.config, clock=self._clock, wake=_no_wake)
+            for name, target in targets.items()
+        )
+        return await self._request_stop(
+            guests, (), repeats, timeout, tuple(dict.fromkeys(estop_if_unreached))
+        )
+
     async def broadcast_estop(
         self,
         pipes: Collection[Pipe],
@@ -101,6 +138,7 @@ class SchedulerSafetyPath:
         pipes: tuple[Pipe, ...],
         repeats: int | None,
         timeout: float | None,  # noqa: ASYNC109 - a bound that ends in a report
+        estop_if_unreached: tuple[Pipe, ...] = (),
     ) -> StopReport:
         repeats = self.config.stop_repeats if repeats is None else repeats
         timeout = self.config.stop_timeout_s if timeout is None else timeout
@@ -108,7 +146,7 @@ class SchedulerSafetyPath:
         if self.error is not None:
             return progress.report(self._clock(), str(self.error))
         future: asyncio.Future[StopReport] = asyncio.get_running_loop().create_future()
-        stop = StopRequest(links, pipes, repeats, progress, future)
+        stop = StopRequest(links, pipes, repeats, progress, future, estop_if_unreached)
         try:
             async with asyncio.timeout(timeout):
                 while self._stop is not None:  # one already waiting: let it go first
@@ -133,6 +171,11 @@ class SchedulerSafetyPath:
             return await send_stop(
                 self.radio, stop.links, repeats=stop.repeats, pipes=stop.pipes,
                 clock=self._clock, progress=stop.progress,
+                estop_if_unreached=stop.estop_if_unreached,
             )  # fmt: skip
         finally:
             self._busy_s += self._clock() - start
+
+
+def _no_wake() -> None:
+    """An adopted vehicle's link has no queue for the owner loop to wake up for."""

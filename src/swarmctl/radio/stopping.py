@@ -6,7 +6,9 @@ on the dongle's owner loop. It bypasses every queue: each vehicle gets the gener
 Crazyflie otherwise holds its last command for up to 2 s (seed.md §4.3.1) — then, on the
 channel/rate pipes asked for, the supervisor and the legacy emergency stop go to the broadcast
 address (crtp.md §1.7, §4.4). The e-stop latches a Crazyflie in its Locked state until it is
-power-cycled, so it is sent only where needed (``swarmctl.station.stop_plan`` decides where).
+power-cycled, so it is sent only where needed: on the pipes asked for (at the end of a flight
+``swarmctl.station.stop_plan`` decides where), and on those of ``estop_if_unreached`` where a
+vehicle just stopped did not ack (a gone dongle's vehicles, ``swarmctl.radio.takeover``).
 
 A vehicle that does not answer costs its ARC retries and nothing more; only an unplug stops the
 sequence. The report names only what was confirmed: a vehicle is ``reached`` when one of its
@@ -154,8 +156,10 @@ async def send_stop(
     pipes: Collection[Pipe],
     clock: Callable[[], float],
     progress: StopProgress | None = None,
+    estop_if_unreached: Collection[Pipe] = (),
 ) -> StopReport:
-    """Stop setpoints to ``links``, then the e-stop broadcasts on ``pipes`` (module docstring).
+    """Stop setpoints to ``links``, then the e-stop broadcasts on ``pipes`` (module docstring),
+    and on each pipe of ``estop_if_unreached`` where one of ``links`` did not ack.
 
     ``progress`` collects the confirmations as they come (the caller reads it if it gives up
     waiting). An unplug ends the sequence early, in the report. Never raises a ``RadioError``.
@@ -168,6 +172,8 @@ async def send_stop(
                 done.reached.append(link.name)
             else:
                 done.why[link.name] = why
+        unreached = {pipe_of(link.target) for link in links if link.name in done.why}
+        pipes = [*pipes, *(pipe for pipe in estop_if_unreached if pipe in unreached)]
         for channel, datarate in dict.fromkeys(pipes):
             target = RadioTarget.broadcast(channel, datarate)
             try:
