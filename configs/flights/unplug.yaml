@@ -1,5 +1,6 @@
-# Dongle 1 (cf3 and cf4) is unplugged mid-hover: those two lose their link and stop, while cf1
-# and cf2 on dongle 0 keep hovering and land on command.
+# Dongle 1 (cf3 and cf4) is unplugged mid-hover: dongle 0 switches to their channel and stops
+# them at once (acked), so they are on the floor with their motors off within a second, while
+# cf1 and cf2 on dongle 0 keep hovering and land on command.
 description: one dongle unplugged mid-hover
 config: ../four.yaml
 duration_s: 14
@@ -10,8 +11,10 @@ steps:
   - {at: 10, land: all}
 expect:
   - {state_change: EMERGENCY, vehicles: [cf3, cf4], from: 7, until: 7.5}
+  - {stop_confirmed: true, vehicles: [cf3, cf4], from: 7, until: 7.2}
+  - {on_floor: true, vehicles: [cf3, cf4], from: 8, until: 14}
   - {no_crash: true, vehicles: [cf1, cf2]}
   - {max_tracking_error_below: 0.10, vehicles: [cf1, cf2], from: 6.5, until: 10}
   - {state_change: LANDING, vehicles: [cf1, cf2], from: 10, until: 10.2}
   - {all_landed: true, vehicles: [cf1, cf2]}
-  - {stopped_before_exit: true, vehicles: [cf1, cf2]}
+  - {stopped_before_exit: true}

@@ -23,13 +23,15 @@ if TYPE_CHECKING:
     from pathlib import Path
 
 
-def _write_log(folder: Path) -> Path:
-    """cf1 hovers at 0.5 m and steps to z = 1.0 at t = 2 s (first order, τ = 0.4 s)."""
+def _write_log(folder: Path, *, floor_from: float = math.inf) -> Path:
+    """cf1 hovers at 0.5 m and steps to z = 1.0 at t = 2 s (first order, τ = 0.4 s); its motors
+    stop at 5 s (another dongle acks a stop at 5.5 s); it lies on the floor from ``floor_from``."""
     ticks = []
     for i in range(600):
         t = i * 0.01
         sp_z = 0.5 if t < 2.0 else 1.0
         z = 0.5 if t < 2.0 else 1.0 - 0.5 * math.exp(-(t - 2.0) / 0.4)
+        z = 0.01 if t >= floor_from else z
         state = "HOVER" if t < 5.0 else "GROUNDED"
         ticks.append(
             TickRecord(
@@ -41,6 +43,8 @@ def _write_log(folder: Path) -> Path:
     events = [
         EventRecord(0.5, "cf1", EventKind.STATE, "TAKEOFF -> HOVER (done)"),
         EventRecord(5.0, "cf1", EventKind.STATE, "LANDING -> GROUNDED (landed)"),
+        EventRecord(5.5, None, EventKind.NOTE, "radio 1 gone: cf1: stopped by radio 0 (acked)"),
+        EventRecord(5.7, None, EventKind.NOTE, "radio 1 gone: cf2: stopped by radio 0 (acked)"),
         EventRecord(6.0, None, EventKind.NOTE, "stopped cf1 in 0.002 s"),
     ]
     tick_path = folder / "flight-1.csv"
@@ -84,11 +88,30 @@ def test_analysis_of_a_first_order_step(tmp_path: Path) -> None:
         (Expectation("no_stale_data", 6.0), True),
         (Expectation("no_stale_data", 4.0), False),
         (Expectation("stopped_before_exit", True), True),
+        (Expectation("stop_confirmed", True, window=(5.4, 5.6)), True),
+        (Expectation("stop_confirmed", True, window=(5.6, 5.8)), False),  # that one is cf2's
+        (Expectation("stop_confirmed", True, window=(5.9, 6.1)), True),  # the safety stop's
+        (Expectation("stop_confirmed", True, window=(1.0, 2.0)), False),
     ],
 )
 def test_expectations(tmp_path: Path, expectation: Expectation, passed: bool) -> None:
     result = check_expectation(expectation, load_flight_log(_write_log(tmp_path)))
     assert result.passed is passed, result.measured
+
+
+@pytest.mark.parametrize(
+    ("window", "passed", "measured"),
+    [
+        ((5.5, 6.0), True, "cf1 max z 0.010 m"),
+        ((5.2, 6.0), False, "cf1 max z 1.000 m"),  # not down yet
+        ((4.5, 5.0), False, "cf1 max z 1.000 m, thrust command at 4.50 s"),  # motors running
+        ((7.0, 8.0), False, "cf1 no measured position in the window"),  # no rows there
+    ],
+)
+def test_on_floor(tmp_path: Path, window: tuple[float, float], passed: bool, measured: str) -> None:
+    log = load_flight_log(_write_log(tmp_path, floor_from=5.5))
+    result = check_expectation(Expectation("on_floor", True, window=window), log)
+    assert (result.passed, result.measured) == (passed, measured)
 
 
 def test_report_command_prints_and_plots(

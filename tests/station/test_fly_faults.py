@@ -129,7 +129,9 @@ def test_unplugged_dongle_stops_its_vehicle_and_the_other_flies_on(tmp_path: Pat
     flight, samples = watched_flight(tmp_path, f"[{{kind: unplug, radio: 1, at_s: {FAULT_AT_S}}}]")
     lost = state_change_at(flight, "cf2", "HOVER -> EMERGENCY")
     assert "lost" in flight.event_texts("link", "cf2")
-    # The simulated firmware's setpoint watchdog cuts cf2's motors (it hears no one any more).
+    # Dongle 0 switches to cf2's channel and address and stops it (acked), long before the
+    # firmware's 2 s commander watchdog would have.
+    assert "radio 1 gone: cf2: stopped by radio 0 (acked)" in flight.event_texts("note")
     motors_off = first_motors_off(samples[1], FAULT_AT_S)
     on_floor = next(s.t_s for s in samples[1] if s.t_s > FAULT_AT_S and s.z_m < 0.05)
     print(
@@ -137,11 +139,10 @@ def test_unplugged_dongle_stops_its_vehicle_and_the_other_flies_on(tmp_path: Pat
         f"{motors_off - FAULT_AT_S:.2f} s, on the floor after {on_floor - FAULT_AT_S:.2f} s"
     )
     assert lost - FAULT_AT_S < 0.5
-    assert motors_off - FAULT_AT_S < 2.5
+    assert motors_off - FAULT_AT_S < 0.5
     # cf1, on the other dongle, kept hovering and landed on command.
     assert flight.states("cf1") == ["GROUNDED", "TAKEOFF", "HOVER", "LANDING", "GROUNDED"]
     assert flight.hover_error_m("cf1", FAULT_AT_S - 1.0, flight.marks["land"]) < 0.05
-    assert flight.reached() == {"cf1"}
-    unplugged = next(r for r in flight.result.stop_reports if r.unreached)  # type: ignore[union-attr]
-    assert unplugged.unreached == ("cf2",)
-    assert any("unplugged" in e for e in unplugged.errors)
+    # The safety stop reaches cf2 through dongle 0 as well: no e-stop, nothing to power-cycle.
+    assert flight.reached() == {"cf1", "cf2"}
+    assert all(not r.unreached for r in flight.result.stop_reports)  # type: ignore[union-attr]

@@ -16,7 +16,7 @@ from swarmctl.station.safety_stop import run_safety_stop
 from swarmctl.station.stop_plan import VehicleAtStop
 
 if TYPE_CHECKING:
-    from collections.abc import Collection, Coroutine
+    from collections.abc import Collection, Coroutine, Mapping
 
     from swarmctl.radio.stopping import Pipe
 
@@ -40,6 +40,7 @@ class FakeScheduler:
     error: Exception | None = None
     broadcasts: list[Pipe] = field(default_factory=list)
     stops: int = 0
+    adopted: list[str] = field(default_factory=list)
 
     async def stop_all(self, *, estop_broadcast: bool, timeout: float) -> StopReport:  # noqa: ASYNC109
         assert not estop_broadcast
@@ -50,6 +51,20 @@ class FakeScheduler:
         why = tuple((n, "no ack to 6 stop packets") for n in names if n not in reached)
         unreached = tuple(n for n, _ in why)
         return StopReport(reached, unreached, False, self.delay_s, (), why)
+
+    async def stop_adopted(
+        self,
+        targets: Mapping[str, RadioTarget],
+        *,
+        estop_if_unreached: Collection[Pipe],
+        timeout: float | None,  # noqa: ASYNC109
+    ) -> StopReport:
+        assert not estop_if_unreached  # the end-of-flight plan decides the e-stop
+        await asyncio.sleep(self.delay_s)
+        self.adopted.extend(targets)
+        reached = tuple(n for n in targets if n in self.acking)
+        why = tuple((n, "no ack to 12 stop packets") for n in targets if n not in reached)
+        return StopReport(reached, tuple(n for n, _ in why), False, self.delay_s, (), why)
 
     async def broadcast_estop(self, pipes: Collection[Pipe], *, timeout: float) -> StopReport:  # noqa: ASYNC109
         await asyncio.sleep(self.delay_s)
@@ -122,4 +137,21 @@ def test_an_estop_for_a_dead_dongles_channel_goes_out_from_one_that_still_runs()
     assert dead.broadcasts == []
     assert report.plan.pipes == (B,)
     assert report.broadcast_pipes == (B,)
-    assert report.unreached == (("cf2", "no ack to 6 stop packets"),)
+    assert alive.adopted == ["cf2"]  # the adopter tried the stop setpoints first
+    assert report.unreached == (("cf2", "no ack to 12 stop packets"),)
+
+
+def test_a_dead_dongles_vehicle_acked_by_the_adopter_needs_no_estop() -> None:
+    alive = FakeScheduler((link("cf1", A),), {"cf1", "cf2"})
+    dead = FakeScheduler((link("cf2", B),), set(), error=RuntimeError("unplugged"))
+    fleet = [
+        VehicleAtStop("cf1", S.GROUNDED, True, A),
+        VehicleAtStop("cf2", S.EMERGENCY, True, B),
+    ]
+    report = run(run_safety_stop({0: alive, 1: dead}, fleet))  # type: ignore[dict-item]
+    assert alive.adopted == ["cf2"]
+    assert dead.stops == 0  # a gone dongle is not asked
+    assert report.acked == ("cf1", "cf2")
+    assert not report.plan.needed
+    assert alive.broadcasts == dead.broadcasts == []
+    assert report.confirmed

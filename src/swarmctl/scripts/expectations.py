@@ -106,6 +106,42 @@ def _stop_reached(events: Sequence[EventRecord]) -> set[str]:
     return reached
 
 
+_TAKEN_OVER = ": stopped by radio "
+#: Measured z at or below which a vehicle is on the floor (the mocap marker sits a little up).
+ON_FLOOR_M = 0.05
+
+
+def _stops_confirmed(events: Sequence[EventRecord], name: str) -> list[tuple[float, str]]:
+    """(time, by whom) of every stop ``name`` acked: another dongle's after an unplug (``radio
+    1 gone: cf3, cf4: stopped by radio 0 (acked)``, ``radio.takeover``) or the safety stop's."""
+    confirmed = []
+    for event in events:
+        if event.kind is not EventKind.NOTE:
+            continue
+        text = event.text
+        if _TAKEN_OVER in text and text.endswith(" (acked)"):
+            names = text[: text.index(_TAKEN_OVER)].rsplit(": ", 1)[-1].split(", ")
+            by = "radio " + text[text.index(_TAKEN_OVER) + len(_TAKEN_OVER) :].split(" ")[0]
+            if name in names:
+                confirmed.append((event.t_s, by))
+        elif name in _stop_reached([event]):
+            confirmed.append((event.t_s, "the safety stop"))
+    return confirmed
+
+
+def _on_floor(rows: Sequence[TickRecord], start: float, end: float) -> tuple[bool, str]:
+    inside = [r for r in rows if start <= r.t_s <= end]
+    heights = [r.z_m for r in inside if r.z_m is not None]
+    if not heights:
+        return False, "no measured position in the window"
+    running = [r.t_s for r in inside if r.thrust_cmd != 0]
+    highest = max(heights)
+    text = f"max z {highest:.3f} m"
+    if running:
+        text += f", thrust command at {running[0]:.2f} s"
+    return highest <= ON_FLOOR_M and not running, text
+
+
 def check_expectation(
     expectation: Expectation, log: FlightLog, origin: float = 0.0
 ) -> ExpectationResult:
@@ -147,6 +183,15 @@ def check_expectation(
             worst_age = max(ages, default=0.0)
             # Stale means older than the threshold (the failsafe fires at "> 100 ms").
             return worst_age <= float(value), f"max {worst_age:.1f} ms"
+        if kind == "on_floor":
+            return _on_floor(rows, start, end)
+        if kind == "stop_confirmed":
+            stops = _stops_confirmed(log.events, name)
+            acked = [(t, by) for t, by in stops if start <= t <= end]
+            if acked:
+                return True, f"acked {acked[0][1]}'s stop at {acked[0][0] - origin:.2f} s"
+            seen = f"first at {stops[0][0] - origin:.2f} s" if stops else "never"
+            return False, f"no acked stop in the window ({seen})"
         reached = name in _stop_reached(log.events)
         motors_off = rows[-1].thrust_cmd == 0
         text = f"{'reached' if reached else 'NOT reached'}, last thrust {rows[-1].thrust_cmd}"

@@ -98,6 +98,8 @@ EXPECTATION_KINDS: Mapping[str, str] = MappingProxyType(
         "state_change": "a change into state `value` between `from` and `until`",
         "no_stale_data": "mocap age while tracking stays below `value` ms",
         "stopped_before_exit": "the safety stop reached every named vehicle and the motors are off",
+        "stop_confirmed": "a stop the vehicle acked (a takeover or the safety stop) in the window",
+        "on_floor": "from `from` to `until`, measured z at most 0.05 m and thrust command 0",
     }
 )
 

@@ -3,10 +3,11 @@
 ``run_safety_stop(radios, vehicles)`` runs the two steps of the stop as a task of its own:
 
 1. stop setpoints to every vehicle on every dongle at once (``RadioScheduler.stop_all``
-   without the broadcast), each dongle bounded by ``SETPOINTS_TIMEOUT_S``;
+   without the broadcast), each dongle bounded by ``SETPOINTS_TIMEOUT_S``; the vehicles of a
+   dongle that is gone get theirs from the adopter (``radio.takeover``), acked as well;
 2. the e-stop broadcast only where ``stop_plan.plan_estop`` says it is needed, each pipe from a
-   dongle that serves it (or, when that dongle is gone, from any dongle still running), bounded
-   by ``BROADCAST_TIMEOUT_S``.
+   dongle that serves it (or, when that dongle is gone, from the adopter), bounded by
+   ``BROADCAST_TIMEOUT_S``.
 
 A cancellation of the caller — a signal that got through, a sibling task failing, a test
 harness — does not reach that task: it is counted and held off until the stop has finished
@@ -22,6 +23,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from swarmctl.radio.stopping import pipe_of
+from swarmctl.radio.takeover import adopter, take_over
 from swarmctl.station.stop_plan import (
     SafetyStopReport,
     VehicleAtStop,
@@ -45,6 +47,7 @@ __all__ = [
     "TIMEOUT_S",
     "run_safety_stop",
     "stop_and_record",
+    "stop_when_gone",
     "vehicles_at_stop",
 ]
 
@@ -92,23 +95,32 @@ class _Progress:
 def _broadcasters(
     radios: Mapping[int, RadioScheduler], pipes: Sequence[Pipe]
 ) -> dict[int, list[Pipe]]:
-    """Which dongle broadcasts on which pipe: one that serves it, else any that still runs."""
+    """Which dongle broadcasts on which pipe: one that serves it, else the adopter."""
     chosen: dict[int, list[Pipe]] = {}
     for pipe in pipes:
         serving = [i for i, s in radios.items() if any(pipe_of(k.target) == pipe for k in s.links)]
         alive = [i for i in serving if radios[i].error is None]
-        others = [i for i, s in radios.items() if s.error is None]
-        candidates = alive or others or serving
-        if candidates:
-            chosen.setdefault(candidates[0], []).append(pipe)
+        speaker = alive[0] if alive else adopter(radios)
+        if speaker is None and serving:
+            speaker = serving[0]  # its report says the dongle has gone
+        if speaker is not None:
+            chosen.setdefault(speaker, []).append(pipe)
     return chosen
 
 
+async def _adopted(radios: Mapping[int, RadioScheduler], gone: int) -> StopReport:
+    """A gone dongle's vehicles stopped by the adopter (the plan decides the e-stop)."""
+    return (await take_over(radios, gone, estop=False, timeout=SETPOINTS_TIMEOUT_S)).report
+
+
 async def _stop(radios: Mapping[int, RadioScheduler], progress: _Progress) -> None:
-    schedulers = list(radios.values())
     setpoints = [
-        asyncio.ensure_future(s.stop_all(estop_broadcast=False, timeout=SETPOINTS_TIMEOUT_S))
-        for s in schedulers
+        asyncio.ensure_future(
+            s.stop_all(estop_broadcast=False, timeout=SETPOINTS_TIMEOUT_S)
+            if s.error is None
+            else _adopted(radios, i)
+        )
+        for i, s in radios.items()
     ]
     for future in asyncio.as_completed(setpoints):
         progress.setpoints.append(await future)
@@ -189,3 +201,23 @@ async def stop_and_record(
         note(f"safety stop: {line}")
         _log.log(level, "safety stop: %s", line)
     return report
+
+
+async def stop_when_gone(
+    radios: Mapping[int, RadioScheduler], index: int, note: Callable[[str], None]
+) -> None:
+    """Once dongle ``index`` is gone mid-flight, have another dongle stop its vehicles now.
+
+    Without this they would keep their last thrust until the firmware's 2 s watchdog
+    (``radio.takeover``). Each fact is a ``note`` (and a log line); returns without a word when
+    the dongle was closed at the end of the flight.
+    """
+    error = await radios[index].wait_ended()
+    if error is None:
+        return
+    names = ", ".join(link.name for link in radios[index].links)
+    note(f"radio {index} gone ({error}): stopping {names} from another dongle")
+    report = await take_over(radios, index)
+    for line in report.lines():
+        note(f"radio {index} gone: {line}")
+        _log.warning("radio %d gone: %s", index, line)

@@ -6,7 +6,9 @@ cannot tell) and runs every long-lived task in one ``asyncio.TaskGroup``: a sess
 the mocap frames, the fallback timer, the command and script queues, the status poll, the UI.
 Each task only turns what it hears into an event for ``SwarmCore.handle`` (core/), and
 ``_feed`` sends every output where it goes: setpoints to the links, records to the recorder,
-snapshots to the UI. Whatever ends the flight — ``q``, ``--duration``, a signal, a dongle
+snapshots to the UI. A dongle unplugged mid-flight has its vehicles stopped at once by
+another dongle (``station.safety_stop.stop_when_gone``, ``radio.takeover``).
+Whatever ends the flight — ``q``, ``--duration``, a signal, a dongle
 unplugged, a bug — the ``finally`` runs the safety stop before the radios close: stop setpoints
 to every vehicle, and the e-stop broadcast only where a vehicle is not confirmed landed with its
 motors stopped (``station.stop_plan``, from the core's ``at_stop()``), shielded from
@@ -48,7 +50,7 @@ from swarmctl.recording.records import EventRecord
 from swarmctl.station.backends import Backends, StationResult, UiRunner
 from swarmctl.station.handle import StationHandle
 from swarmctl.station.inputs import new_telemetry, poll, problems, watch_recording
-from swarmctl.station.safety_stop import stop_and_record, vehicles_at_stop
+from swarmctl.station.safety_stop import stop_and_record, stop_when_gone, vehicles_at_stop
 from swarmctl.station.vehicles import VehicleRuntime
 
 if TYPE_CHECKING:
@@ -180,6 +182,8 @@ class Station:
                         group.create_task(extra(self.handle))
                     group.create_task(self._finish_when_done())
                     group.create_task(watch_recording(self.sink, self._feed))
+                    for index in radios:
+                        group.create_task(stop_when_gone(radios, index, self._note_radio))
             except* _Finished:
                 pass
             finally:
@@ -278,6 +282,9 @@ class Station:
             self.done.set()
 
         self._quit_deadline = loop.call_later(limit, expired)
+
+    def _note_radio(self, text: str) -> None:
+        self._feed(Note(text))
 
     def _note(self, text: str) -> None:
         if self.core is not None:
