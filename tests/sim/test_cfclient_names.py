@@ -4,13 +4,16 @@ A missing name raises inside cfclient (``KeyError: 'deck'`` in the flight and li
 connect handlers, a refused log configuration in the tuning tab), so the simulated vehicle must
 answer each of them, with and without the Flow deck. The list is written from what cfclient's
 tabs use: the flight tab (decks, assist modes, attitude, battery, motors), the sensors list
-(``imu_sensors``), the console tab's task dump, the LED-ring tab and the PID-tuning tab.
+(``imu_sensors``), the console tab's buttons, the LED-ring tab and the PID-tuning tab. What
+cfclient writes must also be writable: a read-only parameter's write gets no reply, and cflib
+waits for it. ``tools/cfclient_probe.py`` runs cfclient itself against the simulation.
 """
 
 from __future__ import annotations
 
 import pytest
 
+from swarmctl.protocol import ParamTypeByte
 from swarmctl.sim.firmware.param_table import FirmwareBuild
 from tests.sim._firmware_host import make_vehicle
 
@@ -29,8 +32,15 @@ PARAMS = (
     "cpu.id0",
     "cpu.id1",
     "cpu.id2",
-    # console tab
+    # console tab: its buttons write these (task dump, assert info, propeller and battery
+    # tests, storage statistics)
     "system.taskDump",
+    "system.assertInfo",
+    "health.startPropTest",
+    "health.startBatTest",
+    "system.storageStats",
+    # flight tab: the altitude-hold assist mode writes it
+    "flightmode.althold",
     # LED-ring tab
     "ring.effect",
     "ring.neffect",
@@ -49,6 +59,7 @@ LOGS = (
     # flight tab
     *(f"stabilizer.{n}" for n in ("roll", "pitch", "yaw", "thrust")),
     *(f"motor.m{n}" for n in range(1, 5)),
+    "sys.canfly",  # in the flight tab's motor block: without it, no command-based flight
     "pm.vbat",
     "pm.state",
     "pm.batteryLevel",
@@ -66,6 +77,21 @@ LOGS = (
     "ring.effect",
 )
 FLOW_LOGS = ("motion.deltaX", "motion.deltaY", "motion.squal", "range.zrange")
+# What cfclient writes from its tabs. A write to a read-only parameter gets no reply from the
+# firmware, so cflib would wait for it forever: each of these must be writable.
+WRITTEN = (
+    "system.taskDump",
+    "system.assertInfo",
+    "health.startPropTest",
+    "health.startBatTest",
+    "system.storageStats",
+    "flightmode.althold",
+    "commander.enHighLevel",
+    "ring.effect",
+    "ring.headlightEnable",
+    "led.bitmask",
+    "pid_attitude.yaw_kp",  # the Parameters tab's Set, as tools/cfclient_probe.py does it
+)
 
 
 @pytest.mark.parametrize("decks", [(), ("bcFlow2",)], ids=["stock", "flow-deck"])
@@ -79,5 +105,11 @@ def test_every_name_cfclient_reads_is_answered(decks: tuple[str, ...]) -> None:
     for name in expected_logs:
         vehicle._read(name)  # every one has a value
     assert vehicle.parameter("deck.bcFlow2") == (1 if decks else 0)
+    read_only = {
+        item.complete_name
+        for item in vehicle.params.toc_items
+        if ParamTypeByte.from_byte(item.type_byte).read_only
+    }
+    assert [name for name in WRITTEN if name in read_only] == []
     sensors = [i.complete_name for i in vehicle.params.toc_items if i.group == "imu_sensors"]
     assert any(vehicle.parameter(name) for name in sensors)  # "Sensors found" is not empty
