@@ -47,10 +47,12 @@ class Recorder:
 
     problems: list[str] = field(default_factory=list)
     qt_warnings: list[str] = field(default_factory=list)
+    echo: bool = False
 
     def add(self, text: str) -> None:
         self.problems.append(text)
-        print(f"problem: {text}", flush=True)
+        if self.echo:  # at once, so the output shows which step it came with
+            print(f"problem: {text}", flush=True)
 
 
 class _ProblemHandler(logging.Handler):
@@ -125,7 +127,12 @@ class Probe:
             print(f"note (startup, not counted) {text}", flush=True)
         startup.problems = []
         startup.qt_warnings = []
+        startup.echo = True
         self.recorder = startup
+        # Every tab open, not only the default Flight Control, so that each tab's connect
+        # handlers run as they would for a user who opened it.
+        for tab in self.window.loaded_tab_toolboxes.values():
+            self.window._tab_toolbox_show_as_tab(tab)
         self.cf = self.window.cf
         self.tabs = self.window.loaded_tab_toolboxes
 
@@ -161,10 +168,13 @@ class Probe:
         started = time.monotonic()
         window.connectButton.click()
         connected = self.wait(lambda: self.cf.is_connected() and self.cf.param.is_updated)
+        toc = self.cf.param.toc.toc
+        known = sum(len(self.cf.param.values.get(group, {})) for group in toc)
+        total = sum(len(names) for names in toc.values())
         self.check(
             "connect completes (TOCs and all parameter values)",
             connected,
-            f"{time.monotonic() - started:.1f} s",
+            f"{time.monotonic() - started:.1f} s, {known}/{total} values",
         )
         self.pump(2.0)  # the tabs' connect handlers and first log packets
 
@@ -310,6 +320,14 @@ class Probe:
         added = tab.console.toPlainText()[before:]
         self.check("console tab: Task dump", enabled and grew, repr(added[:120]))
 
+    def visit_tabs(self) -> None:
+        names = []
+        for name, tab in self.tabs.items():
+            self.window.tab_widget.setCurrentWidget(tab)
+            self.pump(0.5)
+            names.append(name)
+        self.check("every tab shown while connected", bool(names), ", ".join(names))
+
     def problems(self) -> None:
         seen = self.recorder.problems
         self.check(
@@ -346,6 +364,7 @@ def main() -> int:
         probe.about_box(args.expect_flow_deck)
         probe.log_configs()
         probe.console_tab()
+        probe.visit_tabs()
     probe.problems()
     probe.close()
     failed = [name for name, ok, _ in probe.results if not ok]
