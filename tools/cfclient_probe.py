@@ -13,9 +13,10 @@ Nothing in the test suite or CI imports this file. It opens cfclient's real main
 for the parameters to be read, then checks what issue #13 listed: no exception, warning or
 error dialog anywhere in cfclient; every Value cell of the Parameters tab filled and a Set
 round trip through the tab's own widgets; the flight tab's assist modes and command-based
-flight buttons; the about box's decks and sensors; each log configuration cfclient ships
-started and delivering data; console text and the task dump. One line per check, then the
-exit status is the number of failed checks.
+flight buttons (with a positioning deck: Take off, then Land, followed in cfclient's pose
+logger); the about box's decks and sensors; each log configuration cfclient ships
+started and delivering data; console text and the task dump; every tab shown while
+connected. One line per check; the exit status is the number of failed checks.
 
 Modal message boxes would block an offscreen run forever, so ``QMessageBox``'s static
 dialogs are replaced by recorders: each one cfclient opens counts as a failure with its text.
@@ -265,8 +266,29 @@ class Probe:
             on == flow_deck,
             f"enabled={on}" + (f", tooltip {tip!r}" if tip else ""),
         )
+        if on:
+            self._take_off_and_land(tab)
         motors = tab.estimateThrust.text()
         self.check("flight tab: motor/thrust log shown", motors != "", f"thrust label {motors!r}")
+
+    def _take_off_and_land(self, tab: Any) -> None:
+        """Click Take off, then Land, and follow the height in cfclient's own pose logger."""
+
+        def height() -> float:
+            return float(tab._helper.pose_logger.position[2])
+
+        tab.commanderTakeOffButton.click()  # to 0.5 m above where it is, in 1 s
+        up = self.wait(lambda: height() > 0.4, 15.0)
+        self.pump(2.0)
+        hover = height()
+        tab.commanderLandButton.click()
+        down = self.wait(lambda: height() < 0.05, 15.0)
+        self.pump(1.0)
+        self.check(
+            "flight tab: Take off then Land fly",
+            up and down,
+            f"height after take-off {hover:.2f} m, after landing {height():.2f} m",
+        )
 
     def about_box(self, flow_deck: bool) -> None:
         about = self.window._about_dialog
