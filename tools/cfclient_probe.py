@@ -9,8 +9,8 @@ installed separately, in a throwaway venv together with this checkout::
         --no-vrpn -- /tmp/cfcvenv/bin/python tools/cfclient_probe.py --expect-flow-deck
 
 Nothing in the test suite or CI imports this file. It opens cfclient's real main window
-(offscreen), connects to the URI as a person would (scan, pick the interface, Connect), waits
-for the parameters to be read, then checks what issue #13 listed: no exception, warning or
+(offscreen), connects as a person would (its start-up scan, pick the interface, Connect),
+waits for the parameters to be read, then checks what issue #13 listed: no exception, warning or
 error dialog anywhere in cfclient; every Value cell of the Parameters tab filled and a Set
 round trip through the tab's own widgets; the flight tab's assist modes and command-based
 flight buttons (with a positioning deck: Take off, then Land, followed in cfclient's pose
@@ -158,7 +158,9 @@ class Probe:
 
     def connect(self) -> None:
         window = self.window
-        window._scan(int(self.uri.rsplit("/", 1)[-1], 16))
+        # cfclient scans once by itself at start; Connect is clicked once that scan has listed
+        # the vehicle. (A link opened while a scan still sweeps the vehicle's channel stalls:
+        # docs/sim.md, "cfclient".)
         combo = window.interfaceCombo
         # cflib's scan leaves the factory address out of the URIs it lists.
         wanted = {self.uri, self.uri.removesuffix("/E7E7E7E7E7")}
