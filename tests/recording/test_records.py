@@ -39,7 +39,8 @@ GOLDEN_TICK_HEADER = (
     "x_p_deg,x_i_deg,x_d_deg,y_p_deg,y_i_deg,y_d_deg,z_p_counts,z_i_counts,z_d_counts,"
     "yaw_p_dps,yaw_i_dps,yaw_d_dps,"
     "cf_roll_deg,cf_pitch_deg,cf_yaw_deg,yaw_offset_deg,tick_period_ms,compute_us,"
-    "link_acked,link_retries,mocap_seq,mocap_skipped"
+    "link_acked,link_retries,mocap_seq,mocap_skipped,"
+    "est_x_m,est_y_m,est_z_m,ctrl_x_m,ctrl_y_m,ctrl_z_m"
 )
 GOLDEN_EVENT_HEADER = "t_s,vehicle,kind,text"
 

@@ -6,6 +6,8 @@ shell that feeds it and carries out what it answers; tests drive it with plain n
 """
 
 from swarmctl.core.events import (
+    BroadcastCommand,
+    BroadcastFrame,
     DongleSaturated,
     Event,
     Finish,
@@ -20,6 +22,7 @@ from swarmctl.core.events import (
     RaiseAlert,
     RecordingStopped,
     ScriptStep,
+    SendCommands,
     SendSetpoints,
     SnapshotDue,
     Telemetry,
@@ -42,6 +45,8 @@ __all__ = [
     "ALERT_HISTORY",
     "FALLBACK_PERIODS",
     "MIN_TICK_SPACING",
+    "BroadcastCommand",
+    "BroadcastFrame",
     "Decision",
     "DongleSaturated",
     "Event",
@@ -60,6 +65,7 @@ __all__ = [
     "RaiseAlert",
     "RecordingStopped",
     "ScriptStep",
+    "SendCommands",
     "SendSetpoints",
     "SnapshotDue",
     "SwarmCore",

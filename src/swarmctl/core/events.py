@@ -18,11 +18,13 @@ if TYPE_CHECKING:
     from swarmctl.commands import Command
     from swarmctl.flight.gestures import HandPose
     from swarmctl.mocap.bodies import BodyPose, BodyStatistics
-    from swarmctl.model import Alert, SwarmSnapshot
+    from swarmctl.model import Alert, DataRate, SwarmSnapshot, Vec3
     from swarmctl.protocol import CrtpPacket
     from swarmctl.recording.records import Record
 
 __all__ = [
+    "BroadcastCommand",
+    "BroadcastFrame",
     "DongleSaturated",
     "Event",
     "Finish",
@@ -37,6 +39,7 @@ __all__ = [
     "RaiseAlert",
     "RecordingStopped",
     "ScriptStep",
+    "SendCommands",
     "SendSetpoints",
     "SnapshotDue",
     "Telemetry",
@@ -97,6 +100,10 @@ class TelemetryReading:
     supervisor_info: int | None = None
     """The sample's ``supervisor.info`` bitfield (crtp.md §4.4; None where not logged): a
     firmware that heard an e-stop is locked until power-cycled, and may not take off."""
+    estimate: Vec3 | None = None
+    """The vehicle's own position estimate (``stateEstimate.x/y/z``; None where not logged)."""
+    target: Vec3 | None = None
+    """The position its own controller aims at (``ctrltarget.x/y/z``; None where not logged)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -229,4 +236,50 @@ class Finish:
     vehicle is on the floor after a first one."""
 
 
-Output: TypeAlias = SendSetpoints | WriteRecord | RaiseAlert | PublishSnapshot | Finish
+@dataclass(frozen=True, slots=True)
+class BroadcastFrame:
+    """Onboard mode: one mocap frame's poses, packed, for every vehicle on a channel/rate.
+
+    Dongle ``radio`` sends ``packets`` (packed external positions or poses, crtp.md §5) to
+    the broadcast address; a newer frame replaces one not sent yet (``stamp``: the frame's
+    time).
+    """
+
+    radio: int
+    channel: int
+    datarate: DataRate
+    packets: tuple[CrtpPacket, ...]
+    stamp: float
+
+
+@dataclass(frozen=True, slots=True)
+class BroadcastCommand:
+    """Onboard mode: one command for every vehicle on a channel/rate (a high-level command
+    with a group mask, or the emergency stop), sent by dongle ``radio`` without ack."""
+
+    radio: int
+    channel: int
+    datarate: DataRate
+    packet: CrtpPacket
+    emergency: bool = False
+    """Goes ahead of every other packet of that dongle (the e-stop)."""
+
+
+@dataclass(frozen=True, slots=True)
+class SendCommands:
+    """Onboard mode: commands for single vehicles, ``(vehicle index, packet)``, acked."""
+
+    packets: tuple[tuple[int, CrtpPacket], ...]
+    emergency: bool = False
+
+
+Output: TypeAlias = (
+    SendSetpoints
+    | WriteRecord
+    | RaiseAlert
+    | PublishSnapshot
+    | Finish
+    | BroadcastFrame
+    | BroadcastCommand
+    | SendCommands
+)

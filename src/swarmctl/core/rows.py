@@ -18,6 +18,7 @@ if TYPE_CHECKING:
     from swarmctl.flight.machine import FlightMachine
     from swarmctl.flight.pilot import PilotTick
     from swarmctl.mocap.bodies import BodyPose, BodyStatistics
+    from swarmctl.model import Vec3
 
 __all__ = ["tick_rows", "vehicle_snapshots"]
 
@@ -26,6 +27,8 @@ _TERMS = slice(OUT_TERMS, OUT_OUTPUT)
 _DEGREES = 180.0 / math.pi
 _NO_POSE: tuple[None, ...] = (None,) * 4
 _NO_SETPOINT: tuple[None, ...] = (None,) * 4
+_NO_TERMS: tuple[None, ...] = (None,) * (OUT_OUTPUT - OUT_TERMS)
+_NO_VECTOR: tuple[None, ...] = (None,) * 3
 
 
 def tick_rows(
@@ -37,11 +40,14 @@ def tick_rows(
     poses: Sequence[BodyPose | None],
     commands: Sequence[tuple[float, float, float, int]],
     outputs: Sequence[Sequence[float]],
+    goals: Sequence[tuple[Vec3, float | None] | None] | None = None,
 ) -> TickRows:
     """One row per vehicle of the tick at ``now``, in ``TICK_COLUMNS`` order.
 
     ``period`` is the time since the previous tick (nan for the first), ``compute_s`` the
     tick's own work; ``commands`` and ``outputs`` are the controller's block as plain numbers.
+    ``goals`` (onboard mode) replaces the setpoint by what each vehicle was commanded to, and
+    the PID terms by empty cells: the vehicles run their own controllers.
     """
     per_vehicle_us = compute_s * 1e6 / max(1, len(vehicles))
     period_ms = None if math.isnan(period) else period * 1e3
@@ -52,7 +58,13 @@ def tick_rows(
         pose = poses[i]
         setpoint = setpoints[i]
         readings = vehicle.telemetry
-        if type(setpoint) is PositionLoopSetpoint:
+        terms: Sequence[float | None] = outputs[i][_TERMS]
+        if goals is not None:
+            # The commanded goal; TODO(hl_planner): the planner's position at ``now`` instead.
+            goal = goals[i]
+            sp = _NO_SETPOINT if goal is None else (*goal[0], goal[1])
+            terms = _NO_TERMS
+        elif type(setpoint) is PositionLoopSetpoint:
             sp = (*setpoint.target, setpoint.yaw_deg)
         else:
             sp = _NO_SETPOINT
@@ -78,12 +90,14 @@ def tick_rows(
                 vehicle.ack_rate,
                 vehicle.latency_p95_ms,
                 age_ms,
-                *outputs[i][_TERMS],  # x_p_deg, x_i_deg, x_d_deg, … yaw_d_dps
+                *terms,  # x_p_deg, x_i_deg, x_d_deg, … yaw_d_dps
                 cf_roll, cf_pitch, cf_yaw, vehicle.yaw_offset_deg,
                 period_ms, per_vehicle_us,
                 None, None,  # link_acked, link_retries: not known at the tick
                 seq,
                 None,  # mocap_skipped
+                *(vehicle.estimate or _NO_VECTOR),  # est_x_m, est_y_m, est_z_m
+                *(vehicle.target or _NO_VECTOR),  # ctrl_x_m, ctrl_y_m, ctrl_z_m
             )
         )  # fmt: skip
     return TickRows(tuple(rows))

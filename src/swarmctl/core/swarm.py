@@ -21,7 +21,7 @@ from collections import deque
 from typing import TYPE_CHECKING, Any
 
 from swarmctl.alerts import AlertLimiter
-from swarmctl.commands import ToggleFollow
+from swarmctl.commands import EmergencyStop, ToggleFollow
 from swarmctl.core import rows
 from swarmctl.core.events import (
     DongleSaturated,
@@ -43,6 +43,7 @@ from swarmctl.core.events import (
     VehicleProblem,
     WriteRecord,
 )
+from swarmctl.core.onboard import OnboardCommander
 from swarmctl.core.operator import Operator, QuitMode
 from swarmctl.core.timing import LoopTimer, fallback_at, tick_due
 from swarmctl.core.vehicles import VehicleView
@@ -109,6 +110,8 @@ class SwarmCore:
         )
         self.operator = Operator([v.name for v in config.vehicles])
         self.timer = LoopTimer(self.period_s)
+        self.onboard = OnboardCommander(config) if config.onboard else None
+        """Onboard mode's broadcasts and high-level commands (None: offboard, ``core.onboard``)."""
         self.alerts: deque[Alert] = deque(maxlen=ALERT_HISTORY)
         """What the operator is shown: repeats coalesced (``swarmctl.alerts``); the log gets all."""
         self.shown = AlertLimiter()
@@ -149,6 +152,12 @@ class SwarmCore:
     def handle(self, event: Event, now: float) -> list[Output]:
         """Apply one event at ``now``; return what must be done about it, in order."""
         self._handlers[type(event)](event, now)
+        if self.onboard is not None:
+            self._out.extend(
+                self.onboard.commands(
+                    now, self.pilot.machines, [v.yaw_offset_deg for v in self.vehicles], self._z
+                )
+            )
         out, self._out = self._out, []
         return out
 
@@ -244,6 +253,7 @@ class SwarmCore:
         vehicle = self.vehicles[event.vehicle]
         vehicle.telemetry = event.values
         vehicle.supervisor_info = None if event.values is None else event.supervisor_info
+        vehicle.estimate, vehicle.target = event.estimate, event.target
         self._refresh_ready()
 
     def _on_link_status(self, event: LinkStatus, now: float) -> None:
@@ -260,6 +270,10 @@ class SwarmCore:
 
     def _refresh_ready(self) -> None:
         self._ready = all(not v.progress for v in self.vehicles)
+
+    def _z(self, index: int) -> float | None:
+        pose = self._poses.get(self._bodies[index])
+        return None if pose is None else pose.position[2]
 
     def _leader(self) -> Vec3 | None:
         """The leader body's position, if one is configured and tracked."""
@@ -289,6 +303,10 @@ class SwarmCore:
         decision = self.operator.apply(command, self._leader())
         for note in decision.notes:
             self._alert(now, "info", note)
+        if self.onboard is not None and isinstance(command, EmergencyStop):
+            every = decision.broadcast is not None
+            for index in [None] if every else [i for i, _ in decision.events]:
+                self._out.extend(self.onboard.emergency(index))
         if decision.broadcast is not None:
             self._swarm_event(decision.broadcast, now)
         for index, flight_event in decision.events:
@@ -376,6 +394,8 @@ class SwarmCore:
 
     def _on_frame(self, event: PoseFrame, now: float) -> None:
         self._poses.update(event.poses)
+        if self.onboard is not None:
+            self._out.extend(self.onboard.frame(event.poses, now))
         if tick_due(now, self._last_tick_t, self.period_s):
             self._tick(now)
 
@@ -408,7 +428,8 @@ class SwarmCore:
         poses = [latest(body) for body in self._bodies]
         vehicles = self.vehicles
         telemetry = [v.telemetry for v in vehicles]
-        result = self.pilot.tick(
+        onboard = self.onboard
+        result = (self.pilot.tick if onboard is None else self.pilot.tick_machines)(
             now,
             self._fresh_samples(poses),
             consecutive_misses=[v.misses for v in vehicles],
@@ -428,14 +449,17 @@ class SwarmCore:
             pose, readings = poses[i], telemetry[i]
             if pose is not None and readings is not None:
                 self._yaw_check(now, i, states[i] in airborne, pose.yaw_rad, readings)
-            flown = type(setpoints[i]) in _FLOWN
-            packets.append(rpyt_packet(*commands[i]) if flown else _STOP_PACKET)
-        self._out.append(SendSetpoints(tuple(packets)))
+            if onboard is None:
+                flown = type(setpoints[i]) in _FLOWN
+                packets.append(rpyt_packet(*commands[i]) if flown else _STOP_PACKET)
+        if onboard is None:
+            self._out.append(SendSetpoints(tuple(packets)))
         compute_s = self._stopwatch() - started
         self.timer.record(now, deadline, now + compute_s)
         period = now - self._logged_tick_t
+        goals = None if onboard is None else [onboard.goal(i) for i in range(len(vehicles))]
         record = rows.tick_rows(
-            now, self.vehicles, result, period, compute_s, poses, commands, outputs
+            now, self.vehicles, result, period, compute_s, poses, commands, outputs, goals
         )
         self._out.append(WriteRecord(record))
         self.last_tick, self._logged_tick_t = result, now

@@ -20,6 +20,7 @@ if TYPE_CHECKING:
     from swarmctl.config.schema import VehicleConfig
     from swarmctl.core.events import Telemetry
     from swarmctl.flight.machine import FlightMachine
+    from swarmctl.model import Vec3
 
 __all__ = ["VehicleView", "readiness"]
 
@@ -33,11 +34,13 @@ class VehicleView:
         "ack_rate",
         "body",
         "config",
+        "estimate",
         "latency_p95_ms",
         "link",
         "misses",
         "name",
         "supervisor_info",
+        "target",
         "telemetry",
         "waiting",
         "yaw_check",
@@ -55,6 +58,10 @@ class VehicleView:
         self.telemetry: Telemetry | None = None
         self.supervisor_info: int | None = None
         """The newest sample's ``supervisor.info`` (None: not logged, or no telemetry)."""
+        self.estimate: Vec3 | None = None
+        """Its own position estimate (``stateEstimate``), where logged."""
+        self.target: Vec3 | None = None
+        """Where its own controller aims (``ctrltarget``), where logged."""
         self.ack_rate: float | None = None
         self.latency_p95_ms: float | None = None
         self.misses = 0

@@ -190,6 +190,17 @@ class FlightMachine:
         return self._state
 
     @property
+    def plan(self) -> Plan:
+        """The current plan (a new object on every change; onboard mode turns each new plan
+        into a high-level command, ``swarmctl.core.onboard``)."""
+        return self._plan
+
+    @property
+    def yaw_deg(self) -> float:
+        """The yaw setpoint (degrees, CCW positive, like the mocap)."""
+        return self._yaw_deg
+
+    @property
     def pose(self) -> PoseSample | None:
         """The newest pose seen by ``update``."""
         return self._pose

@@ -23,6 +23,7 @@ from swarmctl.control.controller import CascadeController, ControlOutput
 from swarmctl.control.kernel import (
     IN_COLS,
     IN_DT,
+    OUT_COLS,
     OUT_PITCH,
     OUT_ROLL,
     OUT_THRUST,
@@ -76,7 +77,8 @@ class PilotTick:
     setpoints: tuple[Setpoint, ...]
     actions: tuple[tuple[Action, ...], ...]
     packed: FloatArray
-    control: ControlOutput
+    control: ControlOutput | None
+    """None in onboard mode: the vehicles run their own controllers (``tick_machines``)."""
     dt: FloatArray
     """The controller dt used per vehicle (0: no new sample, last command repeated)."""
 
@@ -150,6 +152,39 @@ class SwarmPilot:
             for index, machine in enumerate(self.machines)
             if machine.can_handle(event, now)
         }
+
+    def tick_machines(
+        self,
+        now: float,
+        poses: Sequence[PoseSample | None],
+        *,
+        consecutive_misses: Sequence[int] | None = None,
+        vbat_v: Sequence[float | None] | None = None,
+        leader: Vec3 | None = None,
+    ) -> PilotTick:
+        """``tick`` without the controller: onboard mode, where each vehicle flies its own.
+
+        The machines run their guards and progress checks as in ``tick``; the commands are
+        all zero (none is sent) and there are no PID terms.
+        """
+        n = self.n
+        if len(poses) != n:
+            raise ValueError(f"expected {n} poses, got {len(poses)}")
+        misses = consecutive_misses if consecutive_misses is not None else (0,) * n
+        volts = vbat_v if vbat_v is not None else (None,) * n
+        ticks = [
+            machine.tick(now, poses[i], misses[i], volts[i], leader)
+            for i, machine in enumerate(self.machines)
+        ]
+        return PilotTick(
+            t_s=now,
+            states=tuple(machine.state for machine in self.machines),
+            setpoints=tuple(setpoint for setpoint, _ in ticks),
+            actions=tuple(actions for _, actions in ticks),
+            packed=np.zeros((n, OUT_COLS)),
+            control=None,
+            dt=np.zeros(n),
+        )
 
     def tick(
         self,

@@ -172,6 +172,12 @@ class TickRecord:
     mocap_skipped: int | None = _column(
         "int", "count", "poses dropped since the last tick because a newer one came"
     )
+    est_x_m: float | None = _metres("x the vehicle estimates itself at (stateEstimate.x)")
+    est_y_m: float | None = _metres("y the vehicle estimates itself at (stateEstimate.y)")
+    est_z_m: float | None = _metres("z the vehicle estimates itself at (stateEstimate.z)")
+    ctrl_x_m: float | None = _metres("x its own controller aims at (ctrltarget.x)")
+    ctrl_y_m: float | None = _metres("y its own controller aims at (ctrltarget.y)")
+    ctrl_z_m: float | None = _metres("z its own controller aims at (ctrltarget.z)")
 
     def to_row(self) -> tuple[str, ...]:
         """The CSV cells of this record, in :data:`TICK_COLUMNS` order."""
@@ -328,9 +334,16 @@ def _parse_cell(text: str, name: str, column: Column) -> object:
 _R = TypeVar("_R", TickRecord, EventRecord)
 
 
+#: Columns appended after logs were already written without them: read as empty when absent.
+_LATER_COLUMNS = frozenset(("est_x_m", "est_y_m", "est_z_m", "ctrl_x_m", "ctrl_y_m", "ctrl_z_m"))
+
+
 def _from_row(cls: type[_R], row: Mapping[str, str]) -> _R:
     values: dict[str, Any] = {}
     for name, column in _COLUMNS[cls]:
+        if name in _LATER_COLUMNS and name not in row:
+            values[name] = None  # a log from before the column was added
+            continue
         if name not in row or row[name] is None:
             raise DecodeError(f"expected column {name!r}, got columns {sorted(row)}")
         values[name] = _parse_cell(row[name], name, column)

@@ -26,6 +26,8 @@ __all__ = ["ExpectationResult", "check_expectation", "check_expectations"]
 #: A step counts as "the step after t" when it starts no earlier than this before t (the
 #: command goes through the station's queue before the setpoint moves).
 _STEP_SLACK_S = 0.05
+#: ``on_floor``: a vehicle whose mocap z is at most this is on the floor (landed or fallen).
+FLOOR_M = 0.1
 _STEP_METRICS = {
     "rise_time_below": ("rise_time_s", "s"),
     "settling_time_below": ("settling_time_s", "s"),
@@ -106,6 +108,24 @@ def _stop_reached(events: Sequence[EventRecord]) -> set[str]:
     return reached
 
 
+def _on_floor(
+    rows: Sequence[TickRecord], start: float, end: float, origin: float
+) -> tuple[bool, str]:
+    """Airborne at ``start``, and on the floor (mocap) at every row from ``end`` on."""
+    tracked = [(r.t_s, r.z_m) for r in rows if r.z_m is not None]
+    before = [z for t, z in tracked if t <= start]
+    if not before or before[-1] <= FLOOR_M:
+        return False, "not airborne at the window's start"
+    airborne = [t for t, z in tracked if t >= start and z > FLOOR_M]
+    last_up = airborne[-1] if airborne else start
+    after = [z for t, z in tracked if t >= end]
+    if not after:
+        return False, "no pose after the window"
+    down = all(z <= FLOOR_M for z in after)
+    text = f"last above {FLOOR_M:g} m at {last_up - origin:.2f} s"
+    return down, text if down else f"{text} (too late)"
+
+
 def check_expectation(
     expectation: Expectation, log: FlightLog, origin: float = 0.0
 ) -> ExpectationResult:
@@ -129,6 +149,14 @@ def check_expectation(
                 return False, "never tracked a setpoint in the window"
             worst = max(errors)
             return worst < float(value), f"{worst:.3f} m"
+        if kind == "tracking_error_p95_below":
+            errors = sorted(tracking_errors(rows, TRACKING_STATES, start, end))
+            if not errors:
+                return False, "never tracked a setpoint in the window"
+            p95 = errors[min(len(errors) - 1, math.ceil(0.95 * len(errors)) - 1)]
+            return p95 < float(value), f"p95 {p95:.3f} m (max {errors[-1]:.3f} m)"
+        if kind == "on_floor":
+            return _on_floor(rows, start, end, origin)
         if kind in ("all_landed", "final_state"):
             wanted = "GROUNDED" if kind == "all_landed" else str(value)
             return rows[-1].state == wanted, rows[-1].state

@@ -97,6 +97,8 @@ EXPECTATION_KINDS: Mapping[str, str] = MappingProxyType(
         "state_change": "a change into state `value` between `from` and `until`",
         "no_stale_data": "mocap age while tracking stays below `value` ms",
         "stopped_before_exit": "the safety stop reached every named vehicle and the motors are off",
+        "on_floor": "airborne (mocap z above 0.1 m) at `from`, on the floor from `until` on",
+        "tracking_error_p95_below": "metres, 95th percentile in HOVER/GOTO/FOLLOW in the window",
     }
 )
 

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any
 
 from swarmctl.commands import Quit
 from swarmctl.core import (
+    BroadcastFrame,
     Finish,
     Note,
     OperatorCommand,
@@ -49,16 +50,17 @@ from swarmctl.station.backends import Backends, StationResult, UiRunner
 from swarmctl.station.handle import StationHandle
 from swarmctl.station.inputs import new_telemetry, poll, problems, watch_recording
 from swarmctl.station.safety_stop import stop_and_record, vehicles_at_stop
+from swarmctl.station.sending import send_onboard
 from swarmctl.station.vehicles import VehicleRuntime
 
 if TYPE_CHECKING:
-    from collections.abc import Callable, Coroutine, Sequence
+    from collections.abc import Callable, Coroutine, Mapping, Sequence
 
     from swarmctl.commands import Command
     from swarmctl.config.schema import StationConfig
     from swarmctl.core import Event, ScriptStep
     from swarmctl.mocap.client import VrpnClient
-    from swarmctl.radio.scheduler import StopReport
+    from swarmctl.radio.scheduler import RadioScheduler, StopReport
     from swarmctl.recording.csv_sink import CsvSink
     from swarmctl.recording.records import Record
     from swarmctl.station.stop_plan import SafetyStopReport
@@ -97,6 +99,7 @@ class Station:
         self._wake = asyncio.Event()
         self._fallback: asyncio.TimerHandle | None = None
         self._vehicles: list[VehicleRuntime] = []
+        self._radios: Mapping[int, RadioScheduler] = {}
         self._records: asyncio.Queue[Record | None] = asyncio.Queue()
         self._snapshot: SwarmSnapshot | None = None
         self._quit_deadline: asyncio.TimerHandle | None = None
@@ -157,8 +160,10 @@ class Station:
         async with self.backends.open_mocap() as mocap, self.backends.open_radios() as radios:
             links = {link.name: link for sched in radios.values() for link in sched.links}
             vehicles = [
-                VehicleRuntime(i, v, links[v.name]) for i, v in enumerate(self.config.vehicles)
+                VehicleRuntime(i, v, links[v.name], onboard=self.config.onboard)
+                for i, v in enumerate(self.config.vehicles)
             ]
+            self._radios = radios
             self._vehicles = vehicles
             self.core = core = SwarmCore(self.config, loop.time(), time.perf_counter)
             self._feed(Note("station started"))
@@ -218,6 +223,10 @@ class Station:
                 self._snapshot = output.snapshot
             elif isinstance(output, Finish):
                 self.done.set()
+            elif not self._stopping or (
+                not isinstance(output, BroadcastFrame) and output.emergency
+            ):
+                send_onboard(output, self._radios, self._vehicles)
         if self._stopping:
             return  # the flight's tasks are gone: no fallback tick, no quit timer
         deadline = core.next_deadline()

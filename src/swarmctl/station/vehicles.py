@@ -19,7 +19,8 @@ from swarmctl.core.events import LinkReading, LinkStatus, TelemetryReading
 from swarmctl.errors import SwarmctlError
 from swarmctl.radio.link import LinkState
 from swarmctl.vehicle.connect import VehicleConnection
-from swarmctl.vehicle.telemetry import open_telemetry
+from swarmctl.vehicle.telemetry import DEFAULT_VARIABLES, ONBOARD_VARIABLES, open_telemetry
+from swarmctl.vehicle.watchdog import keep_watchdog
 
 if TYPE_CHECKING:
     from swarmctl.config.schema import VehicleConfig
@@ -58,8 +59,14 @@ def link_health(counters: LinkCounters) -> LinkHealth:
 class VehicleRuntime:
     """One vehicle's connection and telemetry tasks, and what the swarm core is told of them."""
 
-    def __init__(self, index: int, config: VehicleConfig, link: VehicleLink) -> None:
+    def __init__(
+        self, index: int, config: VehicleConfig, link: VehicleLink, *, onboard: bool = False
+    ) -> None:
         self.index = index
+        self.onboard = onboard
+        """Onboard mode: log the vehicle's own estimate and target too, and keep its e-stop
+        watchdog armed (``vehicle.watchdog``) while connected."""
+        self.watchdog_armed = False
         self.config = config
         self.name = config.name
         self.link = link
@@ -88,7 +95,9 @@ class VehicleRuntime:
         if sample is None:
             return TelemetryReading(self.index, None)
         values = (sample.vbat_v, sample.roll_deg, sample.pitch_deg, sample.yaw_deg)
-        return TelemetryReading(self.index, values, sample.supervisor_info)
+        return TelemetryReading(
+            self.index, values, sample.supervisor_info, sample.estimate, sample.target
+        )
 
     def status_change(self) -> LinkStatus | None:
         """The link status if the core has not been told of it yet, else None."""
@@ -120,6 +129,9 @@ class VehicleRuntime:
         misses = lost_after if lost else counters.consecutive_failures
         return LinkReading(self.index, health.ack_rate, health.latency_p95_ms, misses)
 
+    def _armed(self) -> None:
+        self.watchdog_armed = True
+
     # -- the task ---------------------------------------------------------------------------------
 
     async def run(self, cache: TocCache) -> None:
@@ -146,8 +158,15 @@ class VehicleRuntime:
     async def _session(self, cache: TocCache) -> None:
         self.connection = VehicleConnection(self.link, cache)
         vehicle = await self.connection.connect()
-        async with open_telemetry(vehicle, period_ms=TELEMETRY_PERIOD_MS) as telemetry:
+        variables = ONBOARD_VARIABLES if self.onboard else DEFAULT_VARIABLES
+        async with open_telemetry(vehicle, variables, period_ms=TELEMETRY_PERIOD_MS) as telemetry:
             self.telemetry = telemetry
             await telemetry.wait_first_sample()
-            await self.link.wait_state(LinkState.LOST)
+            if not self.onboard:
+                await self.link.wait_state(LinkState.LOST)
+            else:
+                async with asyncio.TaskGroup() as group:
+                    kicks = group.create_task(keep_watchdog(vehicle, self._armed))
+                    await self.link.wait_state(LinkState.LOST)
+                    kicks.cancel()
         self.telemetry = None

@@ -55,6 +55,7 @@ _log = logging.getLogger("swarmctl.vehicle")
 
 __all__ = [
     "DEFAULT_VARIABLES",
+    "ONBOARD_VARIABLES",
     "Telemetry",
     "TelemetrySample",
     "TimestampUnwrapper",
@@ -69,6 +70,14 @@ DEFAULT_VARIABLES: tuple[tuple[str, LogType | None], ...] = (
     ("pm.vbat", LogType.FP16),
     ("supervisor.info", None),
     ("stabilizer.thrust", LogType.FLOAT),
+)
+
+#: Onboard mode adds the vehicle's own position estimate and its controller's target, as FP16
+#: (≈1 mm at 1-2 m, ≈2 mm at 2-4 m): all 26 bytes of the block.
+ONBOARD_VARIABLES: tuple[tuple[str, LogType | None], ...] = (
+    *DEFAULT_VARIABLES,
+    *((f"stateEstimate.{axis}", LogType.FP16) for axis in "xyz"),
+    *((f"ctrltarget.{axis}", LogType.FP16) for axis in "xyz"),
 )
 
 
@@ -111,6 +120,23 @@ class TelemetrySample:
     def thrust(self) -> float | None:
         """``stabilizer.thrust``."""
         return self._get("stabilizer.thrust")
+
+    def _vector(self, group: str) -> tuple[float, float, float] | None:
+        values = [self._get(f"{group}.{axis}") for axis in "xyz"]
+        x, y, z = values
+        if x is None or y is None or z is None:
+            return None
+        return (x, y, z)
+
+    @property
+    def estimate(self) -> tuple[float, float, float] | None:
+        """``stateEstimate.x/y/z``: where the vehicle thinks it is (None: not logged)."""
+        return self._vector("stateEstimate")
+
+    @property
+    def target(self) -> tuple[float, float, float] | None:
+        """``ctrltarget.x/y/z``: where its own controller aims (None: not logged)."""
+        return self._vector("ctrltarget")
 
     @property
     def supervisor_info(self) -> int | None:

@@ -1,0 +1,64 @@
+"""Where the onboard mode's outputs go: frame broadcasts, broadcast commands, unicast commands.
+
+``send_onboard`` hands each to the right dongle or link without waiting: a frame to its
+scheduler's ``broadcast_frame`` (a newer frame replaces one not sent yet), a command for every
+vehicle of a channel to ``broadcast_nowait``, a command for one vehicle to its link's queue
+(acked, retried by the link). A dongle that is gone or a full queue drops what it cannot take:
+the next frame or command follows, and a vehicle its dongle no longer reaches stops by its own
+e-stop watchdog (``vehicle.watchdog``).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+from typing import TYPE_CHECKING
+
+from swarmctl.core import BroadcastCommand, BroadcastFrame, SendCommands
+from swarmctl.errors import SwarmctlError
+from swarmctl.radio.link import LinkState, Priority
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping, Sequence
+
+    from swarmctl.radio.scheduler import RadioScheduler
+    from swarmctl.station.vehicles import VehicleRuntime
+
+__all__ = ["send_onboard"]
+
+_log = logging.getLogger("swarmctl.station")
+
+
+def send_onboard(
+    output: BroadcastFrame | BroadcastCommand | SendCommands,
+    radios: Mapping[int, RadioScheduler],
+    vehicles: Sequence[VehicleRuntime],
+) -> None:
+    """Queue one onboard-mode output on its dongle or links (see the module docstring)."""
+    try:
+        if isinstance(output, BroadcastFrame):
+            scheduler = radios.get(output.radio)
+            if scheduler is not None and scheduler.error is None:
+                scheduler.broadcast_frame(
+                    output.channel, output.datarate, output.packets, stamp=output.stamp
+                )
+            return
+        priority = Priority.EMERGENCY if output.emergency else Priority.SETPOINT
+        if isinstance(output, BroadcastCommand):
+            scheduler = radios.get(output.radio)
+            if scheduler is not None and scheduler.error is None:
+                scheduler.broadcast_nowait(
+                    output.channel, output.datarate, output.packet, priority=priority
+                )
+            return
+    except (asyncio.QueueFull, SwarmctlError) as exc:
+        _log.debug("onboard broadcast dropped: %s", exc)
+        return
+    for index, packet in output.packets:
+        link = vehicles[index].link
+        if link.state is LinkState.LOST:
+            continue
+        try:
+            link.send_nowait(packet, priority)
+        except (asyncio.QueueFull, SwarmctlError) as exc:
+            _log.debug("%s: command dropped: %s", link.name, exc)
