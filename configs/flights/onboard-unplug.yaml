@@ -5,18 +5,18 @@
 # keep hovering and land on command.
 description: onboard, one dongle unplugged mid-hover
 config: ../four-onboard.yaml
-duration_s: 14
+duration_s: 16
 seed: 4
 steps:
-  - {at: 2.5, takeoff: all}
-  - {at: 7, unplug: 1}
-  - {at: 10, land: all}
+  - {at: 4.5, takeoff: all}   # after connect: four vehicles download the whole TOC first
+  - {at: 9, unplug: 1}
+  - {at: 12, land: all}
 expect:
-  - {state_change: EMERGENCY, vehicles: [cf3, cf4], from: 7, until: 7.5}
+  - {state_change: EMERGENCY, vehicles: [cf3, cf4], from: 9, until: 9.5}
   # Still flying 0.7 s after the unplug; down within the 1 s watchdog plus a 0.5 m fall.
-  - {on_floor: true, vehicles: [cf3, cf4], from: 7.7, until: 8.6}
+  - {on_floor: true, vehicles: [cf3, cf4], from: 9.7, until: 10.6}
   - {no_crash: true, vehicles: [cf1, cf2]}
-  - {max_tracking_error_below: 0.08, vehicles: [cf1, cf2], from: 6.5, until: 10}
-  - {state_change: LANDING, vehicles: [cf1, cf2], from: 10, until: 10.1}
+  - {max_tracking_error_below: 0.08, vehicles: [cf1, cf2], from: 8.5, until: 12}
+  - {state_change: LANDING, vehicles: [cf1, cf2], from: 12, until: 12.1}
   - {all_landed: true, vehicles: [cf1, cf2]}
   - {stopped_before_exit: true, vehicles: [cf1, cf2]}

@@ -60,7 +60,11 @@ __all__ = ["MIN_MOVE_S", "STREAM_PERIOD_S", "OnboardCommander", "Route", "routes
 STREAM_PERIOD_S = 0.1
 #: Each streamed go-to is planned over this long: the vehicle reaches a moving target about
 #: this much later, with no jerk at the joins.
-STREAM_LEAD_S = 0.2
+STREAM_LEAD_S = 0.1
+#: A streamed follow target leads the follow setpoint by its velocity times this: a
+#: Crazyflie's position loop without velocity feed-forward lags a moving setpoint by about
+#: this much (measured on the simulated firmware at 0.2 m/s: 0.38 s behind ``ctrltarget``).
+FOLLOW_LEAD_S = 0.4
 #: The shortest go-to the station plans (a small nudge must not be a jump).
 MIN_MOVE_S = 0.5
 #: Moves shorter than this are not worth a command (a follow target that did not move).
@@ -124,6 +128,8 @@ class OnboardCommander:
         self._goal_yaw_deg: list[float | None] = [None] * n
         self._flown = [False] * n
         self._streamed_at = [-math.inf] * n
+        self._followed: list[tuple[float, Vec3] | None] = [None] * n
+        """Per vehicle: the follow setpoint at the last stream, for its velocity."""
 
     def goal(self, index: int) -> tuple[Vec3, float | None] | None:
         """The position (and yaw, degrees) vehicle ``index`` was last commanded to."""
@@ -252,18 +258,32 @@ class OnboardCommander:
             duration = math.dist(here, plan.target) / flight.goto_max_speed_mps
             return self._go_to(i, machine, plan.target, duration, offset_deg)
         if isinstance(plan, FollowPlan):
-            if now - self._streamed_at[i] < STREAM_PERIOD_S - 1e-9:
-                return None
-            if goal is not None and math.dist(goal, plan.current) < _STILL_M:
-                return None
-            self._streamed_at[i] = now
-            return self._go_to(i, machine, plan.current, STREAM_LEAD_S, offset_deg)
+            return self._stream(i, machine, plan.current, now, offset_deg)
         # No plan: on the floor or stopped. Stop the motors of a vehicle that flew.
         self._goals[i] = None
         if not self._flown[i]:
             return None
         self._flown[i] = False
         return HlStop(ALL_GROUPS)
+
+    def _stream(
+        self, i: int, machine: FlightMachine, current: Vec3, now: float, offset_deg: float | None
+    ) -> HlGoTo | None:
+        """A follow setpoint, streamed as go-tos to where it will be ``FOLLOW_LEAD_S`` on."""
+        if now - self._streamed_at[i] < STREAM_PERIOD_S - 1e-9:
+            return None
+        before, self._followed[i] = self._followed[i], (now, current)
+        self._streamed_at[i] = now
+        lead = current
+        if before is not None and now > before[0] and self._goals[i] is not None:
+            scale = FOLLOW_LEAD_S / (now - before[0])
+            lead = tuple(c + (c - b) * scale for c, b in zip(current, before[1], strict=True))
+        goal = self._goals[i]
+        if goal is not None and math.dist(goal, lead) < _STILL_M:
+            return None
+        command = self._go_to(i, machine, (lead[0], lead[1], lead[2]), STREAM_LEAD_S, offset_deg)
+        self._goals[i] = current  # the setpoint the vehicle should be at now (``sp_*``)
+        return command
 
     def _aim(self, i: int, goal: Vec3, yaw_deg: float | None) -> None:
         self._goals[i], self._goal_yaw_deg[i] = goal, yaw_deg
