@@ -277,11 +277,12 @@ class OnboardCommander:
         lead = current
         if before is not None and now > before[0] and self._goals[i] is not None:
             scale = FOLLOW_LEAD_S / (now - before[0])
-            lead = tuple(c + (c - b) * scale for c, b in zip(current, before[1], strict=True))
+            (x, y, z), (bx, by, bz) = current, before[1]
+            lead = (x + (x - bx) * scale, y + (y - by) * scale, z + (z - bz) * scale)
         goal = self._goals[i]
         if goal is not None and math.dist(goal, lead) < _STILL_M:
             return None
-        command = self._go_to(i, machine, (lead[0], lead[1], lead[2]), STREAM_LEAD_S, offset_deg)
+        command = self._go_to(i, machine, lead, STREAM_LEAD_S, offset_deg)
         self._goals[i] = current  # the setpoint the vehicle should be at now (``sp_*``)
         return command
 
