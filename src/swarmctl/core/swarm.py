@@ -106,7 +106,10 @@ class SwarmCore:
         self.period_s = 1.0 / config.mocap.rate_hz
         self.vehicles = tuple(VehicleView(v) for v in config.vehicles)
         self.pilot = SwarmPilot(
-            [v.name for v in config.vehicles], [v.gains for v in config.vehicles], config.flight
+            [v.name for v in config.vehicles],
+            [v.gains for v in config.vehicles],
+            config.flight,
+            onboard=config.onboard,
         )
         self.operator = Operator([v.name for v in config.vehicles])
         self.timer = LoopTimer(self.period_s)

@@ -128,11 +128,17 @@ FAILSAFE_THRUST_FACTOR = 0.97
 #: A goto has arrived when its setpoint is at the target and the vehicle within this distance.
 ARRIVE_TOLERANCE_M = 0.1
 
+#: Onboard mode: a vehicle that left the geofence lands (its own controller still flies it well);
+#: one still outside this long after the landing began is stopped (GeofenceBreach → EMERGENCY).
+BREACH_LANDING_S = 1.0
+
 #: Seconds the landing setpoint may sit on the floor before the motors are cut anyway (a vehicle
 #: landing on a box never gets below the cut-off height and would otherwise buzz forever).
 FLOOR_TIMEOUT_S = 3.0
 
 _OFF = OffSetpoint()
+#: What an onboard geofence breach becomes: a landing.
+_BREACH_LANDING = LandRequested()
 _NOWHERE = (math.nan, math.nan, math.nan)
 
 _EMERGENCY_REASONS: dict[type[FlightEvent], str] = {
@@ -165,8 +171,13 @@ class FlightMachine:
         hover_thrust: the vehicle's hover base, for the FAILSAFE descent thrust.
     """
 
-    def __init__(self, name: str, flight: FlightConfig, hover_thrust: int) -> None:
+    def __init__(
+        self, name: str, flight: FlightConfig, hover_thrust: int, *, onboard: bool = False
+    ) -> None:
         self.name = name
+        self.onboard = onboard
+        """Onboard mode: a geofence breach lands first (``BREACH_LANDING_S``)."""
+        self._breach_landing_t: float | None = None
         self.flight = flight
         self.failsafe_thrust = round(hover_thrust * FAILSAFE_THRUST_FACTOR)
         self._state = FlightState.GROUNDED
@@ -259,6 +270,8 @@ class FlightMachine:
         old = self._state
         new = TRANSITIONS[(old, type(event))]
         plan, yaw_deg, actions = self._entry(new, event, now)
+        if new is not S.LANDING:
+            self._breach_landing_t = None
         self._state = new  # the only assignment of a flight state in the code base
         self._accepts = _ACCEPTS[new]
         self._plan = plan
@@ -416,6 +429,14 @@ class FlightMachine:
                     kind = MocapResumed
             elif kind is LowBattery:
                 self._battery_low = True
+            elif kind is GeofenceBreach and self.onboard:
+                replaced = self._onboard_breach(now, event)
+                if replaced is None:
+                    continue  # landing already; not yet long enough outside to stop
+                if replaced is not event and kind in self._accepts:
+                    text = "left the geofence: landing"
+                    actions.append(self._alert(now, "warning", text))
+                event, kind = replaced, type(replaced)
             if kind in self._accepts:
                 actions.extend(self._fire(event, now))
         progress = self._progress(now)
@@ -427,6 +448,21 @@ class FlightMachine:
         if self._plan is not plan:
             target = self._plan.target_at(now)
         return self._setpoint(target), tuple(actions)
+
+    def _onboard_breach(self, now: float, breach: FlightEvent) -> FlightEvent | None:
+        """Onboard mode: land on a geofence breach; stop only if it goes on while landing.
+
+        None: the vehicle is landing and has been outside for less than ``BREACH_LANDING_S``.
+        """
+        if self._state in (S.TAKEOFF, S.HOVER, S.GOTO, S.FOLLOW):
+            self._breach_landing_t = now
+            return _BREACH_LANDING
+        started = self._breach_landing_t
+        if self._state is S.LANDING and (started is None or now - started < BREACH_LANDING_S):
+            if started is None:
+                self._breach_landing_t = now
+            return None
+        return breach
 
     def _progress(self, now: float) -> FlightEvent | None:
         """The progress event due at ``now``, if any (none in HOVER: the common case first)."""

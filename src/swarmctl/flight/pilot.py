@@ -118,13 +118,18 @@ class SwarmPilot:
     """
 
     def __init__(
-        self, names: Sequence[str], profiles: Sequence[GainProfile], flight: FlightConfig
+        self,
+        names: Sequence[str],
+        profiles: Sequence[GainProfile],
+        flight: FlightConfig,
+        *,
+        onboard: bool = False,
     ) -> None:
         if len(names) != len(profiles):
             raise ValueError(f"{len(names)} names but {len(profiles)} gain profiles")
         self.names = tuple(names)
         self.machines = tuple(
-            FlightMachine(name, flight, profile.hover_thrust)
+            FlightMachine(name, flight, profile.hover_thrust, onboard=onboard)
             for name, profile in zip(names, profiles, strict=True)
         )
         self.controller = CascadeController(profiles)

@@ -112,7 +112,12 @@ def _on_floor(
     rows: Sequence[TickRecord], start: float, end: float, origin: float
 ) -> tuple[bool, str]:
     """Airborne at ``start``, and on the floor (mocap) at every row from ``end`` on."""
-    tracked = [(r.t_s, r.z_m) for r in rows if r.z_m is not None]
+    tracked = []  # fresh poses only: a hidden body's last pose is repeated in its rows
+    seen = None
+    for row in rows:
+        if row.z_m is not None and row.mocap_seq != seen:
+            tracked.append((row.t_s, row.z_m))
+            seen = row.mocap_seq
     before = [z for t, z in tracked if t <= start]
     if not before or before[-1] <= FLOOR_M:
         return False, "not airborne at the window's start"
