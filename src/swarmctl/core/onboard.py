@@ -122,6 +122,7 @@ class OnboardCommander:
             self._frame_pipes.setdefault((route.radio, route.channel, route.datarate), []).append(i)
             pipe = (route.channel, route.datarate)
             self._command_pipes.setdefault(pipe, (route.radio, []))[1].append(i)
+        self._frames = 0
         n = len(self.routes)
         self._plans: list[object] = [None] * n
         self._goals: list[Vec3 | None] = [None] * n
@@ -138,21 +139,33 @@ class OnboardCommander:
 
     # -- mocap -------------------------------------------------------------------------------
 
-    def frame(self, poses: Mapping[str, BodyPose], now: float) -> list[Output]:
-        """The broadcasts of one mocap frame: its fresh vehicle poses, per dongle and channel."""
+    def frame(
+        self, poses: Mapping[str, BodyPose], now: float, connected: Sequence[bool]
+    ) -> list[Output]:
+        """The broadcasts of one mocap frame: its fresh vehicle poses, per dongle and channel.
+
+        Only the poses of ``connected`` vehicles go out: until a vehicle is connected nothing
+        flies on them, and the air time is the connect's (a TOC download shares the dongle).
+        """
         fresh: dict[int, BodyPose] = {}
         index_of = self._index_of_body
         for name, pose in poses.items():
             index = index_of.get(name)
-            if index is not None and now - pose.received_at <= self._stale_s:
+            if index is not None and connected[index] and now - pose.received_at <= self._stale_s:
                 fresh[index] = pose
         if not fresh:
             return []
+        self._frames += 1
         out: list[Output] = []
         for (radio, channel, datarate), members in self._frame_pipes.items():
             ours = [(i, fresh[i]) for i in members if i in fresh]
             if not ours:
                 continue
+            # The packing starts one vehicle further each frame: when a dongle cannot send a
+            # whole frame before the next one replaces it, the packets cut off are not always
+            # the same vehicles' (each then misses some frames, none misses all).
+            turn = self._frames % len(ours)
+            ours = ours[turn:] + ours[:turn]
             packets: list[CrtpPacket]
             if self._poses:
                 items = [

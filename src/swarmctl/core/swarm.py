@@ -398,7 +398,8 @@ class SwarmCore:
     def _on_frame(self, event: PoseFrame, now: float) -> None:
         self._poses.update(event.poses)
         if self.onboard is not None:
-            self._out.extend(self.onboard.frame(event.poses, now))
+            connected = [v.link == "ready" for v in self.vehicles]
+            self._out.extend(self.onboard.frame(event.poses, now, connected))
         if tick_due(now, self._last_tick_t, self.period_s):
             self._tick(now)
 

@@ -261,10 +261,31 @@ class VehicleConnection:
         for kind, port, info in wanted:
             toc = cached[kind]
             if toc is None:
-                toc = Toc(kind, info.crc, await self._fetch(port, info.count))
-                self.cache.store(toc)
+                toc = await self._shared_fetch(kind, port, info.crc, info.count)
             tocs.append(toc)
         return tocs[0], tocs[1]
+
+    async def _shared_fetch(self, kind: str, port: Port, crc: int, count: int) -> Toc:
+        """Fetch a TOC, or wait for the download another vehicle already runs of the same one
+        (``TocCache.fetching``); fetch it after all when that one fails."""
+        fetching = self.cache.fetching
+        running = fetching.get((kind, crc))
+        if running is not None:
+            shared = await asyncio.shield(running)
+            if shared is not None and len(shared.items) == count:
+                self.toc_done += count
+                return shared
+        future: asyncio.Future[Toc | None] = asyncio.get_running_loop().create_future()
+        fetching[(kind, crc)] = future
+        toc = None
+        try:
+            toc = Toc(kind, crc, await self._fetch(port, count))
+            self.cache.store(toc)
+        finally:
+            future.set_result(toc)
+            if fetching.get((kind, crc)) is future:
+                del fetching[(kind, crc)]
+        return toc
 
     async def _fetch(self, port: Port, count: int) -> tuple[TocItem, ...]:
         """Fetch items 0..count-1 with ``window`` requests in flight."""

@@ -20,6 +20,7 @@ from swarmctl.errors import EncodeError
 from swarmctl.protocol import TocItem
 
 if TYPE_CHECKING:
+    import asyncio
     from collections.abc import Iterator, Mapping, Sequence
 
 __all__ = ["CACHE_FORMAT", "Toc", "TocCache"]
@@ -88,6 +89,10 @@ class TocCache:
         self.directory = Path(directory) if directory is not None else None
         self.hits = 0
         self.misses = 0
+        self.fetching: dict[tuple[str, int], asyncio.Future[Toc | None]] = {}
+        """TOCs one vehicle is downloading now, by (kind, CRC): another vehicle that reports
+        the same waits for that download instead of fetching the same items again (49
+        vehicles on three dongles otherwise spend 20 s on one table). None: it failed."""
 
     def _path(self, kind: str, crc: int) -> Path | None:
         if self.directory is None:
