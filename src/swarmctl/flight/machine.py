@@ -302,7 +302,11 @@ class FlightMachine:
             return NoPlan(), yaw, [SendStop("landed")]
         if new is S.FAILSAFE:
             self._resume_target = self._resume_point(now)
-            text = "mocap stale: holding level and descending"
+            text = (
+                "mocap stale: landing on its own estimate"
+                if self.onboard
+                else "mocap stale: holding level and descending"
+            )
             return NoPlan(), yaw, [self._alert(now, "warning", text)]
         if isinstance(event, MocapResumed):
             assert pose is not None
