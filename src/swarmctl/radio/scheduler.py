@@ -126,7 +126,6 @@ class RadioScheduler:
         self._broadcasts: deque[Broadcast] = deque()
         self._frames = FrameQueue(inline=radio.info.inline)
         self._broadcast_count = 0
-        self._frame_jobs: dict[tuple[int, DataRate], list[Broadcast]] = {}
         self._stop: _StopRequest | None = None
         self._running = False
         self._closing = False
@@ -232,33 +231,6 @@ class RadioScheduler:
         job = self._queue_broadcast(channel, datarate, packet, repeat, priority, done=True)
         assert job.done is not None
         await job.done
-
-    def broadcast_frame(
-        self,
-        channel: int,
-        datarate: DataRate,
-        packets: Sequence[CrtpPacket],
-        *,
-        stamp: float,
-    ) -> None:
-        """Queue one mocap frame's packed poses for every Crazyflie on a channel/rate (§5).
-
-        Each packet goes out once, at setpoint priority; ``stamp`` is the frame's time. A
-        minimal form: every packet is queued as a broadcast of its own, and the unsent packets
-        of an older frame on the same channel and rate are dropped.
-
-        Raises:
-            asyncio.QueueFull: when ``queue_size`` broadcasts are already waiting.
-            SwarmctlError: the scheduler's error once it ended.
-        """
-        pipe = (channel, datarate)
-        for old in self._frame_jobs.pop(pipe, ()):
-            if old in self._broadcasts:
-                self._broadcasts.remove(old)
-        self._frame_jobs[pipe] = [
-            self._queue_broadcast(channel, datarate, packet, 1, Priority.SETPOINT, done=False)
-            for packet in packets
-        ]
 
     def _queue_broadcast(
         self,
