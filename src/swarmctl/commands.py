@@ -19,6 +19,7 @@ __all__ = [
     "Nudge",
     "Quit",
     "Select",
+    "StartTrajectory",
     "Takeoff",
     "ToggleFollow",
     "parse_key",
@@ -89,7 +90,27 @@ class Quit:
     immediate: bool = False
 
 
-Command = Takeoff | Land | GoTo | Nudge | EmergencyStop | ToggleFollow | Select | Quit
+@dataclass(frozen=True, slots=True)
+class StartTrajectory:
+    """Upload a trajectory (Crazyswarm2-style CSV, docs/trajectories.md) and fly it.
+
+    ``csv_text`` is the file's text and ``source`` its name (for messages and the log): the
+    station parses it and, in onboard mode, uploads it to each vehicle's trajectory memory
+    before the start. ``relative``: from where each vehicle hovers; ``reversed``: backwards;
+    ``time_scale``: that many times slower.
+    """
+
+    csv_text: str
+    source: str
+    vehicle: str | None = None
+    relative: bool = True
+    reversed: bool = False
+    time_scale: float = 1.0
+
+
+Command = (
+    Takeoff | Land | GoTo | Nudge | EmergencyStop | ToggleFollow | Select | Quit | StartTrajectory
+)
 
 #: The key map shown in the UI footer and in the user guide.
 KEY_HELP: tuple[tuple[str, str], ...] = (

@@ -10,6 +10,8 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
+import pytest
+
 from swarmctl.commands import EmergencyStop, GoTo, Land, Select, Takeoff
 from swarmctl.config import load
 from swarmctl.config.schema import BroadcastPayload, ControlMode, ControlModeConfig
@@ -27,7 +29,7 @@ from swarmctl.protocol import (
     decode_high_level_command,
     to_packet,
 )
-from swarmctl.recording.records import TickRows
+from swarmctl.recording.records import TickRecord, TickRows
 from tests.core.test_rules import Flight
 
 FOUR_ONBOARD = Path(__file__).resolve().parents[2] / "configs" / "four-onboard.yaml"
@@ -133,22 +135,31 @@ def test_one_vehicle_gets_its_commands_unicast_and_a_landing_ends_with_a_stop() 
     assert sent_to_cf3 == [HlLand, HlStop]
 
 
-def test_the_sp_columns_are_the_commanded_goal() -> None:
-    flight = _onboard_flight()
-    flight.key(Takeoff())
-    flight.outputs.clear()
-    flight.run(0.05)
+def _last_row(flight: Flight) -> TickRecord:
     rows = [
         row
         for out in _of(flight.outputs, WriteRecord)
         if isinstance(out.record, TickRows)
         for row in out.record.records()
     ]
-    last = rows[-1]
-    assert last.vehicle == "cf4"
-    assert (last.sp_x_m, last.sp_y_m, last.sp_z_m) == (0.5, 0.5, 0.5)
+    return rows[-1]
+
+
+def test_the_sp_columns_are_the_vehicles_planner_replayed_on_the_ground() -> None:
+    flight = _onboard_flight()
+    flight.key(Takeoff())
+    flight.outputs.clear()
+    flight.run(0.5)
+    early = _last_row(flight)
+    assert early.vehicle == "cf4"
+    assert (early.sp_x_m, early.sp_y_m) == (0.5, 0.5)
+    assert early.sp_z_m is not None
+    assert 0.0 < early.sp_z_m < 0.25  # the smooth start
+    flight.run(1.6)
+    top = _last_row(flight)
+    assert top.sp_z_m == pytest.approx(0.5, abs=1e-6)
     # No controller runs on the ground: nothing commanded, no PID terms.
-    assert (last.thrust_cmd, last.z_p_counts) == (0, None)
+    assert (top.thrust_cmd, top.z_p_counts) == (0, None)
 
 
 def test_space_broadcasts_the_emergency_stop_and_a_selection_sends_it_to_one() -> None:

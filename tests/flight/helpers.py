@@ -28,12 +28,20 @@ from swarmctl.flight import (
     TakeoffRequested,
     TrackingErrorTooLarge,
 )
+from swarmctl.flight.states import TrajectoryDone, TrajectoryRequested
+from swarmctl.flight.trajectory import PolyPiece, Trajectory
 
 FLIGHT = FlightConfig()
 GROUND = (0.2, -0.3, 0.03)
 HOVER_THRUST = 38800
 
 #: One instance of every event type the machine knows.
+_ZEROS = (0.0,) * 8
+#: A one-piece trajectory: 0.2 m along x in 2 s (degree-7 coefficients, from the start).
+_FIGURE = TrajectoryRequested(
+    Trajectory((PolyPiece(2.0, (0.0, 0.1, *_ZEROS[2:]), _ZEROS, _ZEROS, _ZEROS),)), name="line"
+)
+
 SAMPLE_EVENTS: dict[type[FlightEvent], FlightEvent] = {
     TakeoffRequested: TakeoffRequested(),
     LandRequested: LandRequested(),
@@ -54,6 +62,8 @@ SAMPLE_EVENTS: dict[type[FlightEvent], FlightEvent] = {
     GeofenceBreach: GeofenceBreach((4.0, 0.0, 1.0)),
     LowBattery: LowBattery(3.0),
     TrackingErrorTooLarge: TrackingErrorTooLarge(0.8),
+    TrajectoryRequested: _FIGURE,
+    TrajectoryDone: TrajectoryDone(),
 }
 
 PATHS: dict[FlightState, tuple[FlightEvent, ...]] = {
@@ -62,6 +72,7 @@ PATHS: dict[FlightState, tuple[FlightEvent, ...]] = {
     FlightState.HOVER: (TakeoffRequested(), TakeoffDone()),
     FlightState.GOTO: (TakeoffRequested(), TakeoffDone(), GoToRequested((0.8, 0.0, 0.6))),
     FlightState.FOLLOW: (TakeoffRequested(), TakeoffDone(), FollowOn((0.0, 0.0, 1.0))),
+    FlightState.TRAJECTORY: (TakeoffRequested(), TakeoffDone(), _FIGURE),
     FlightState.LANDING: (TakeoffRequested(), TakeoffDone(), LandRequested()),
     FlightState.FAILSAFE: (TakeoffRequested(), TakeoffDone(), MocapStale(0.2)),
     FlightState.EMERGENCY: (EmergencyStopRequested(),),

@@ -93,7 +93,7 @@ def test_bind_merges_faults_and_seed() -> None:
         (
             "expect: [{final_state: FLYING}]",
             "expect[0].final_state: unknown state `FLYING` — did you mean `LANDING`? (expected one "
-            "of GROUNDED, TAKEOFF, HOVER, GOTO, FOLLOW, LANDING, FAILSAFE, EMERGENCY)",
+            "of GROUNDED, TAKEOFF, HOVER, GOTO, FOLLOW, TRAJECTORY, LANDING, FAILSAFE, EMERGENCY)",
         ),
         ("expect: [{state_change: landng}]", "unknown state `LANDNG` — did you mean `LANDING`?"),
         ("steps: [{at: -1, land: all}]", "steps[0].at: expected a number >= 0"),

@@ -28,6 +28,8 @@ from swarmctl.core.events import (
     Telemetry,
     TelemetryReading,
     Tick,
+    TrajectoryUploaded,
+    UploadTrajectory,
     VehicleProblem,
     WriteRecord,
 )
@@ -72,6 +74,8 @@ __all__ = [
     "Telemetry",
     "TelemetryReading",
     "Tick",
+    "TrajectoryUploaded",
+    "UploadTrajectory",
     "VehicleProblem",
     "WriteRecord",
     "fallback_at",

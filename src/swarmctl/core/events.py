@@ -17,6 +17,7 @@ if TYPE_CHECKING:
 
     from swarmctl.commands import Command
     from swarmctl.flight.gestures import HandPose
+    from swarmctl.flight.trajectory_memory import TrajectoryUpload
     from swarmctl.mocap.bodies import BodyPose, BodyStatistics
     from swarmctl.model import Alert, DataRate, SwarmSnapshot, Vec3
     from swarmctl.protocol import CrtpPacket
@@ -45,6 +46,8 @@ __all__ = [
     "Telemetry",
     "TelemetryReading",
     "Tick",
+    "TrajectoryUploaded",
+    "UploadTrajectory",
     "VehicleProblem",
     "WriteRecord",
 ]
@@ -180,6 +183,15 @@ class SnapshotDue:
     """The flight has ended: repeats of alerts still held back are counted now."""
 
 
+@dataclass(frozen=True, slots=True)
+class TrajectoryUploaded:
+    """Onboard mode: vehicle ``vehicle``'s trajectory upload ended; ``error`` says why it
+    failed (None: stored and defined, ready to start)."""
+
+    vehicle: int
+    error: str | None = None
+
+
 Event: TypeAlias = (
     OperatorCommand
     | ScriptStep
@@ -194,6 +206,7 @@ Event: TypeAlias = (
     | RecordingStopped
     | Note
     | SnapshotDue
+    | TrajectoryUploaded
 )
 
 # --- outputs -------------------------------------------------------------------------------
@@ -266,6 +279,15 @@ class BroadcastCommand:
 
 
 @dataclass(frozen=True, slots=True)
+class UploadTrajectory:
+    """Onboard mode: write ``upload`` to vehicle ``vehicle``'s trajectory memory and define it;
+    the station answers with ``TrajectoryUploaded``."""
+
+    vehicle: int
+    upload: TrajectoryUpload
+
+
+@dataclass(frozen=True, slots=True)
 class SendCommands:
     """Onboard mode: commands for single vehicles, ``(vehicle index, packet)``, acked."""
 
@@ -282,4 +304,5 @@ Output: TypeAlias = (
     | BroadcastFrame
     | BroadcastCommand
     | SendCommands
+    | UploadTrajectory
 )

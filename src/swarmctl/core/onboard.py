@@ -2,17 +2,18 @@
 
 In offboard mode the core answers each tick with one attitude setpoint per vehicle. In
 onboard mode (``control.mode: onboard``) the same flight machines keep their states and
-plans — GROUNDED, TAKEOFF, HOVER, GOTO, FOLLOW, LANDING, FAILSAFE, EMERGENCY mean what they
-mean offboard, for the UI, the log and the scripts — but what goes out is different:
+plans — GROUNDED, TAKEOFF, HOVER, GOTO, FOLLOW, TRAJECTORY, LANDING, FAILSAFE, EMERGENCY
+mean what they mean offboard, for the UI, the log and the scripts — but what goes out is
+different:
 
 - each mocap frame becomes a broadcast of its poses, packed (crtp.md §5: four positions or two
   poses per packet), per dongle and channel; the item id is the lowest byte of the vehicle's
   radio address, as the firmware's locSrv expects; a stale pose is not sent;
 - each new plan of a machine becomes one high-level command (crtp.md §6): take-off, land,
-  go-to, stop. When every vehicle on a channel gets the same command at once (a swarm-wide
-  take-off), it goes out once, broadcast with the all-groups mask; otherwise each vehicle gets
-  its own, acked. A follow plan, which moves every tick, is streamed as go-tos at
-  ``STREAM_PERIOD_S``;
+  go-to, start a trajectory (uploaded first: ``request_trajectory``), stop. When every
+  vehicle on a channel gets the same command at once (a swarm-wide take-off), it goes out
+  once, broadcast with the all-groups mask; otherwise each vehicle gets its own, acked. A
+  follow plan, which moves every tick, is streamed as go-tos at ``STREAM_PERIOD_S``;
 - the emergency stop (``space``) is broadcast (supervisor and legacy forms), or sent to the
   one selected vehicle.
 
@@ -26,14 +27,25 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from swarmctl.config.schema import BroadcastPayload
-from swarmctl.core.events import BroadcastCommand, BroadcastFrame, SendCommands
-from swarmctl.flight.plans import DescentPlan, FollowPlan, HoldPlan, MovePlan, RampPlan
-from swarmctl.flight.states import FlightState
+from swarmctl.core.events import BroadcastCommand, BroadcastFrame, SendCommands, UploadTrajectory
+from swarmctl.errors import ConfigError
+from swarmctl.flight.hl_planner import Estimate, HlPlanner
+from swarmctl.flight.plans import (
+    DescentPlan,
+    FollowPlan,
+    HoldPlan,
+    MovePlan,
+    RampPlan,
+    TrajectoryPlan,
+)
+from swarmctl.flight.states import FlightState, TrajectoryRequested
+from swarmctl.flight.trajectory_memory import plan_upload
 from swarmctl.protocol import (
     ALL_GROUPS,
     EmergencyStopRequest,
     HlGoTo,
     HlLand,
+    HlStartTrajectory,
     HlStop,
     HlTakeoff,
     LegacyEmergencyStop,
@@ -50,9 +62,11 @@ if TYPE_CHECKING:
     from swarmctl.config.schema import StationConfig
     from swarmctl.core.events import Output
     from swarmctl.flight.machine import FlightMachine
+    from swarmctl.flight.trajectory import Trajectory
+    from swarmctl.flight.trajectory_memory import TrajectoryUpload
     from swarmctl.mocap.bodies import BodyPose
     from swarmctl.model import DataRate, Vec3
-    from swarmctl.protocol import CrtpPacket
+    from swarmctl.protocol import CrtpPacket, HighLevelMessage
 
 __all__ = ["MIN_MOVE_S", "STREAM_PERIOD_S", "OnboardCommander", "Route", "routes"]
 
@@ -67,6 +81,8 @@ STREAM_LEAD_S = 0.1
 FOLLOW_LEAD_S = 0.4
 #: The shortest go-to the station plans (a small nudge must not be a jump).
 MIN_MOVE_S = 0.5
+#: The trajectory-memory slot (``define_trajectory`` id) every upload uses, at offset 0.
+TRAJECTORY_ID = 1
 #: Moves shorter than this are not worth a command (a follow target that did not move).
 _STILL_M = 1e-3
 
@@ -103,8 +119,9 @@ def _emergency_packets() -> tuple[CrtpPacket, ...]:
 class OnboardCommander:
     """The onboard mode's outputs (see the module docstring).
 
-    ``goal(i)`` is the position vehicle ``i`` was last commanded to (None: none, or stopped):
-    the ``sp_*`` columns until the ground replica of the firmware's planner computes its path.
+    Every command sent is replayed through a ground replica of the vehicle's planner
+    (``flight.hl_planner``): ``setpoint(i, now)`` is what vehicle ``i``'s planner commands at
+    ``now``, the ``sp_*`` columns.
     """
 
     def __init__(self, config: StationConfig) -> None:
@@ -129,13 +146,58 @@ class OnboardCommander:
         self._goal_yaw_deg: list[float | None] = [None] * n
         self._flown = [False] * n
         self._streamed_at = [-math.inf] * n
+        self._planners = [HlPlanner() for _ in range(n)]
+        self._stored: list[dict[int, Trajectory]] = [{} for _ in range(n)]
+        """Per vehicle, the trajectories stored in its memory as it flies them (float32)."""
+        self._uploads: dict[int, tuple[TrajectoryRequested, TrajectoryUpload]] = {}
+        """Uploads under way, by vehicle: the request and what is being written."""
+        self._waiting: dict[int, set[int]] = {}
+        """Per request (``id`` of its event), the vehicles whose upload has not ended yet."""
+        self._ready: dict[int, list[tuple[int, TrajectoryRequested]]] = {}
         self._followed: list[tuple[float, Vec3] | None] = [None] * n
         """Per vehicle: the follow setpoint at the last stream, for its velocity."""
 
-    def goal(self, index: int) -> tuple[Vec3, float | None] | None:
-        """The position (and yaw, degrees) vehicle ``index`` was last commanded to."""
-        goal = self._goals[index]
-        return None if goal is None else (goal, self._goal_yaw_deg[index])
+    def setpoint(self, index: int, now: float) -> tuple[Vec3, float] | None:
+        """Position and yaw (degrees) vehicle ``index``'s planner commands at ``now``."""
+        point = self._planners[index].setpoint(now)
+        return None if point is None else (point.position, point.yaw_deg)
+
+    # -- trajectories ------------------------------------------------------------------------
+
+    def request_trajectory(self, index: int, event: TrajectoryRequested) -> list[Output]:
+        """Upload ``event``'s trajectory to vehicle ``index``; it starts once every vehicle
+        of the same request has its upload ended (``uploaded``), together."""
+        try:
+            upload = plan_upload(event.trajectory, TRAJECTORY_ID)
+        except ConfigError:
+            return []  # the operator already parsed it; a trajectory too big is caught there
+        self._uploads[index] = (event, upload)
+        self._waiting.setdefault(id(event), set()).add(index)
+        return [UploadTrajectory(index, upload)]
+
+    def uploaded(self, index: int, ok: bool) -> list[tuple[int, TrajectoryRequested]]:
+        """Vehicle ``index``'s upload ended; the starts due now that its request is complete.
+
+        Each start carries the trajectory as the vehicle stores it (float32).
+        """
+        entry = self._uploads.pop(index, None)
+        if entry is None:
+            return []
+        event, upload = entry
+        key = id(event)
+        if ok:
+            flown = upload.flown
+            self._stored[index] = {TRAJECTORY_ID: flown}
+            start = TrajectoryRequested(
+                flown, event.relative, event.reversed, event.time_scale, event.name
+            )
+            self._ready.setdefault(key, []).append((index, start))
+        waiting = self._waiting.get(key, set())
+        waiting.discard(index)
+        if waiting:
+            return []
+        self._waiting.pop(key, None)
+        return self._ready.pop(key, [])
 
     # -- mocap -------------------------------------------------------------------------------
 
@@ -184,8 +246,20 @@ class OnboardCommander:
 
     # -- the emergency stop ------------------------------------------------------------------
 
+    def _replay(
+        self, i: int, record: HighLevelMessage, now: float, position: Callable[[int], Vec3 | None]
+    ) -> None:
+        """Fly ``record`` on vehicle ``i``'s ground planner, as the vehicle will (from its
+        mocap position when the planner is not flying: what its estimator is fed)."""
+        here = position(i)
+        goal = self._goals[i]
+        origin = here if here is not None else (goal if goal is not None else (0.0, 0.0, 0.0))
+        self._planners[i].apply(record, now, Estimate(origin, 0.0), self._stored[i])
+
     def emergency(self, index: int | None) -> list[Output]:
         """The e-stop for vehicle ``index`` (acked), or broadcast to all (None)."""
+        for i in range(len(self._planners)) if index is None else (index,):
+            self._planners[i].stop()
         if index is not None:
             return [SendCommands(tuple((index, p) for p in _emergency_packets()), emergency=True)]
         return [
@@ -201,12 +275,12 @@ class OnboardCommander:
         now: float,
         machines: Sequence[FlightMachine],
         yaw_offsets_deg: Sequence[float | None],
-        height: Callable[[int], float | None],
+        position: Callable[[int], Vec3 | None],
     ) -> list[Output]:
         """The high-level commands for every plan that changed since the last call.
 
         ``yaw_offsets_deg[i]`` is vehicle ``i``'s mocap yaw minus its own (the yaw sync): the
-        vehicle's planner flies its own yaw. ``height(i)`` is its newest mocap height, for a
+        vehicle's planner flies its own yaw. ``position(i)`` is its newest mocap position, for a
         landing from where it is.
         """
         wanted: dict[int, CrtpPacket] = {}
@@ -215,9 +289,10 @@ class OnboardCommander:
             if plan is self._plans[i] and not isinstance(plan, FollowPlan):
                 continue
             self._plans[i] = plan
-            record = self._command(i, machine, now, yaw_offsets_deg[i], height)
+            record = self._command(i, machine, now, yaw_offsets_deg[i], position)
             if record is not None:
                 wanted[i] = to_packet(record)
+                self._replay(i, record, now, position)
         if not wanted:
             return []
         out: list[Output] = []
@@ -239,8 +314,8 @@ class OnboardCommander:
         machine: FlightMachine,
         now: float,
         offset_deg: float | None,
-        height: Callable[[int], float | None],
-    ) -> HlStop | HlTakeoff | HlLand | HlGoTo | None:
+        position: Callable[[int], Vec3 | None],
+    ) -> HlStop | HlTakeoff | HlLand | HlGoTo | HlStartTrajectory | None:
         """The command that flies vehicle ``i``'s new plan (None: nothing to say)."""
         plan, state, flight = machine.plan, machine.state, self.flight
         goal = self._goals[i]
@@ -254,13 +329,21 @@ class OnboardCommander:
             if isinstance(plan, DescentPlan):
                 x, y, z = plan.x, plan.y, plan.descent.height(now)
             elif goal is not None:
-                z_now = height(i)
-                x, y, z = goal[0], goal[1], goal[2] if z_now is None else z_now
+                here = position(i)
+                x, y, z = goal[0], goal[1], goal[2] if here is None else here[2]
             else:
                 return None
             self._aim(i, (x, y, 0.0), None)
             duration = max(z, 0.0) / flight.landing_speed_mps
             return HlLand(0.0, max(duration, MIN_MOVE_S), use_current_yaw=True)
+        if isinstance(plan, TrajectoryPlan):
+            self._aim(i, plan.run.setpoint(plan.run.end_s)[0], None)
+            return HlStartTrajectory(
+                TRAJECTORY_ID,
+                plan.run.time_scale,
+                relative_position=plan.relative,
+                reversed=plan.run.reversed,
+            )
         if isinstance(plan, MovePlan):
             target = plan.move.target
             return self._go_to(i, machine, target, plan.move.end_t - now, offset_deg)

@@ -23,9 +23,11 @@ from swarmctl.commands import (
     Nudge,
     Quit,
     Select,
+    StartTrajectory,
     Takeoff,
     ToggleFollow,
 )
+from swarmctl.errors import ConfigError
 from swarmctl.flight.states import (
     EmergencyStopRequested,
     FlightEvent,
@@ -35,7 +37,9 @@ from swarmctl.flight.states import (
     LandRequested,
     NudgeRequested,
     TakeoffRequested,
+    TrajectoryRequested,
 )
+from swarmctl.flight.trajectory import parse_trajectory_csv
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -48,7 +52,7 @@ __all__ = ["Decision", "Operator", "QuitMode"]
 _WHILE_QUITTING = (Land, EmergencyStop, Quit, Select)
 #: Swarm-wide flight events (a gesture's) refused once a quit has begun: each would fly a
 #: landing vehicle up again or away.
-_MOVES = (TakeoffRequested, GoToRequested, NudgeRequested, FollowOn)
+_MOVES = (TakeoffRequested, GoToRequested, NudgeRequested, FollowOn, TrajectoryRequested)
 
 
 class QuitMode(enum.Enum):
@@ -123,6 +127,8 @@ class Operator:
             return self._select(command.index)
         if isinstance(command, ToggleFollow):
             return self._toggle_follow(leader)
+        if isinstance(command, StartTrajectory):
+            return self._trajectory(command)
         return self._quit(command)
 
     def allows(self, event: FlightEvent) -> bool:
@@ -150,6 +156,18 @@ class Operator:
             return Decision(notes=("follow needs the leader body in view",))
         self.follow = True
         return Decision(broadcast=FollowOn(leader), notes=("follow on",))
+
+    def _trajectory(self, command: StartTrajectory) -> Decision:
+        try:
+            trajectory = parse_trajectory_csv(command.csv_text, command.source)
+        except ConfigError as exc:
+            return Decision(notes=(f"trajectory refused: {exc}",))
+        if not command.time_scale > 0.0:
+            return Decision(notes=(f"trajectory refused: time scale {command.time_scale:g}",))
+        event = TrajectoryRequested(
+            trajectory, command.relative, command.reversed, command.time_scale, command.source
+        )
+        return self._decide(command.vehicle, event)
 
     def _quit(self, command: Quit) -> Decision:
         if command.immediate or self.quit is not QuitMode.RUNNING:

@@ -40,6 +40,7 @@ from swarmctl.core.events import (
     SnapshotDue,
     TelemetryReading,
     Tick,
+    TrajectoryUploaded,
     VehicleProblem,
     WriteRecord,
 )
@@ -51,6 +52,7 @@ from swarmctl.errors import IllegalTransition
 from swarmctl.flight.gestures import GestureDetector, HandPose, gesture_event
 from swarmctl.flight.machine import AIRBORNE
 from swarmctl.flight.pilot import SwarmPilot
+from swarmctl.flight.plans import TrajectoryPlan
 from swarmctl.flight.states import (
     EmergencyStopRequested,
     FlightState,
@@ -62,6 +64,7 @@ from swarmctl.flight.states import (
     PositionLoopSetpoint,
     StateChanged,
     TakeoffRequested,
+    TrajectoryRequested,
 )
 from swarmctl.model import Alert, SwarmSnapshot
 from swarmctl.protocol import Rpyt, rpyt_packet, to_packet
@@ -148,6 +151,7 @@ class SwarmCore:
             RecordingStopped: self._on_recording_stopped,
             Note: self._on_note,
             SnapshotDue: self._on_snapshot,
+            TrajectoryUploaded: self._on_uploaded,
         }
 
     # -- the interface ----------------------------------------------------------------------
@@ -158,7 +162,10 @@ class SwarmCore:
         if self.onboard is not None:
             self._out.extend(
                 self.onboard.commands(
-                    now, self.pilot.machines, [v.yaw_offset_deg for v in self.vehicles], self._z
+                    now,
+                    self.pilot.machines,
+                    [v.yaw_offset_deg for v in self.vehicles],
+                    self._position,
                 )
             )
         out, self._out = self._out, []
@@ -234,8 +241,26 @@ class SwarmCore:
                     self.flew.add(index)
                 text = f"{action.old.name} -> {action.new.name} ({action.cause})"
                 self._event(now, EventKind.STATE, text, name)
+                self._trajectory_event(now, index, action)
             elif isinstance(action, Alert):
                 self._raise(action)
+
+    def _on_uploaded(self, event: TrajectoryUploaded, now: float) -> None:
+        assert self.onboard is not None
+        if event.error is not None:
+            text = f"trajectory upload failed, not flying it: {event.error}"
+            self._alert(now, "warning", text, self.vehicles[event.vehicle].name)
+        for index, start in self.onboard.uploaded(event.vehicle, event.error is None):
+            self._give(index, start, now, quiet=False, uploaded=True)
+
+    def _trajectory_event(self, now: float, index: int, change: StateChanged) -> None:
+        """``trajectory started: NAME`` / ``trajectory finished`` (report.tracking's window)."""
+        name = self.vehicles[index].name
+        plan = self.pilot.machines[index].plan
+        if change.new is FlightState.TRAJECTORY and isinstance(plan, TrajectoryPlan):
+            self._event(now, EventKind.NOTE, f"trajectory started: {plan.name}", name)
+        elif change.old is FlightState.TRAJECTORY:
+            self._event(now, EventKind.NOTE, f"trajectory finished ({change.cause})", name)
 
     def _on_note(self, event: Note, now: float) -> None:
         self._event(now, EventKind.NOTE, event.text)
@@ -274,9 +299,9 @@ class SwarmCore:
     def _refresh_ready(self) -> None:
         self._ready = all(not v.progress for v in self.vehicles)
 
-    def _z(self, index: int) -> float | None:
+    def _position(self, index: int) -> Vec3 | None:
         pose = self._poses.get(self._bodies[index])
-        return None if pose is None else pose.position[2]
+        return None if pose is None else pose.position
 
     def _leader(self) -> Vec3 | None:
         """The leader body's position, if one is configured and tracked."""
@@ -327,14 +352,16 @@ class SwarmCore:
         """
         if isinstance(event, FollowOn | FollowOff):
             self.operator.follow = isinstance(event, FollowOn)
-        if isinstance(event, TakeoffRequested | GoToRequested):
+        if isinstance(event, TakeoffRequested | GoToRequested | TrajectoryRequested):
             for index in range(len(self.vehicles)):
                 self._give(index, event, now, quiet=True)
             return
         for index, actions in self.pilot.broadcast(event, now).items():
             self._carry_out(now, index, actions)
 
-    def _give(self, index: int, event: FlightEvent, now: float, quiet: bool) -> None:
+    def _give(
+        self, index: int, event: FlightEvent, now: float, quiet: bool, uploaded: bool = False
+    ) -> None:
         vehicle = self.vehicles[index]
         if isinstance(event, TakeoffRequested):
             reason = vehicle.not_ready_reason(self._mocap_fresh(index, now))
@@ -346,12 +373,17 @@ class SwarmCore:
         # the air; goto: those on the floor) without an alert each; one that refuses says why.
         if isinstance(event, TakeoffRequested):
             concerned = state is FlightState.GROUNDED
-        elif isinstance(event, GoToRequested):
+        elif isinstance(event, GoToRequested | TrajectoryRequested):
             concerned = state in _IN_THE_AIR
         else:
             concerned = True
         if quiet and not concerned:
             return
+        if self.onboard is not None and isinstance(event, TrajectoryRequested) and not uploaded:
+            refusal = self.pilot.machines[index].refusal(event, now)
+            if refusal is None:  # upload first; ``_on_uploaded`` starts it
+                self._out.extend(self.onboard.request_trajectory(index, event))
+                return
         try:
             self._carry_out(now, index, self.pilot.handle(index, event, now))
         except IllegalTransition as exc:
@@ -461,7 +493,9 @@ class SwarmCore:
         compute_s = self._stopwatch() - started
         self.timer.record(now, deadline, now + compute_s)
         period = now - self._logged_tick_t
-        goals = None if onboard is None else [onboard.goal(i) for i in range(len(vehicles))]
+        goals = (
+            None if onboard is None else [onboard.setpoint(i, now) for i in range(len(vehicles))]
+        )
         record = rows.tick_rows(
             now, self.vehicles, result, period, compute_s, poses, commands, outputs, goals
         )

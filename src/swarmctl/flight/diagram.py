@@ -48,6 +48,7 @@ _STATE_SETPOINTS = {
     FlightState.HOVER: "position: the hover target",
     FlightState.GOTO: "position: a straight line at ≤ `goto_max_speed_mps`",
     FlightState.FOLLOW: "position: leader + offset, moving at ≤ `goto_max_speed_mps`",
+    FlightState.TRAJECTORY: "position: the trajectory's point (onboard: the vehicle's planner)",
     FlightState.LANDING: "position: descending at `landing_speed_mps`",
     FlightState.FAILSAFE: (
         f"level attitude, yaw rate 0, thrust {FAILSAFE_THRUST_FACTOR:g} × `hover_thrust`"

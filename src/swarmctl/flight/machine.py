@@ -29,6 +29,7 @@ from swarmctl.flight.plans import (
     NoPlan,
     Plan,
     RampPlan,
+    TrajectoryPlan,
     clamp_into,
     nudged,
 )
@@ -63,7 +64,10 @@ from swarmctl.flight.states import (
     TakeoffDone,
     TakeoffRequested,
     TrackingErrorTooLarge,
+    TrajectoryDone,
+    TrajectoryRequested,
 )
+from swarmctl.flight.trajectory import Playback
 
 if TYPE_CHECKING:
     from swarmctl.config.schema import FlightConfig
@@ -82,15 +86,25 @@ __all__ = [
 S = FlightState
 
 #: States in which the ground position loop is flying the vehicle.
-AIRBORNE: tuple[FlightState, ...] = (S.TAKEOFF, S.HOVER, S.GOTO, S.FOLLOW, S.LANDING)
+AIRBORNE: tuple[FlightState, ...] = (
+    S.TAKEOFF,
+    S.HOVER,
+    S.GOTO,
+    S.FOLLOW,
+    S.TRAJECTORY,
+    S.LANDING,
+)
+#: Flying under control, not landing: what a landing, a low battery or a breach can end.
+_FLYING = (S.TAKEOFF, S.HOVER, S.GOTO, S.FOLLOW, S.TRAJECTORY)
 
 #: The one transitions table (design.md lesson 5). Missing pairs are illegal.
 TRANSITIONS: dict[tuple[FlightState, type[FlightEvent]], FlightState] = {
     # operator (keys, scripts, gestures)
     (S.GROUNDED, TakeoffRequested): S.TAKEOFF,
     (S.LANDING, TakeoffRequested): S.TAKEOFF,
-    **{(state, LandRequested): S.LANDING for state in (S.TAKEOFF, S.HOVER, S.GOTO, S.FOLLOW)},
-    **{(state, GoToRequested): S.GOTO for state in (S.HOVER, S.GOTO, S.FOLLOW)},
+    **{(state, LandRequested): S.LANDING for state in _FLYING},
+    **{(state, GoToRequested): S.GOTO for state in (S.HOVER, S.GOTO, S.FOLLOW, S.TRAJECTORY)},
+    (S.HOVER, TrajectoryRequested): S.TRAJECTORY,
     **{(state, NudgeRequested): state for state in (S.HOVER, S.GOTO, S.FOLLOW)},
     (S.HOVER, FollowOn): S.FOLLOW,
     (S.GOTO, FollowOn): S.FOLLOW,
@@ -100,6 +114,7 @@ TRANSITIONS: dict[tuple[FlightState, type[FlightEvent]], FlightState] = {
     # progress
     (S.TAKEOFF, TakeoffDone): S.HOVER,
     (S.GOTO, Arrived): S.HOVER,
+    (S.TRAJECTORY, TrajectoryDone): S.HOVER,
     (S.LANDING, Landed): S.GROUNDED,
     # guards
     **{(state, MocapStale): S.FAILSAFE for state in AIRBORNE},
@@ -109,7 +124,7 @@ TRANSITIONS: dict[tuple[FlightState, type[FlightEvent]], FlightState] = {
     **{(state, LinkDropped): S.EMERGENCY for state in (*AIRBORNE, S.FAILSAFE)},
     **{(state, GeofenceBreach): S.EMERGENCY for state in AIRBORNE},
     **{(state, TrackingErrorTooLarge): S.EMERGENCY for state in AIRBORNE},
-    **{(state, LowBattery): S.LANDING for state in (S.TAKEOFF, S.HOVER, S.GOTO, S.FOLLOW)},
+    **{(state, LowBattery): S.LANDING for state in _FLYING},
 }
 
 #: The event types each state's row of the table accepts, looked up once per state change
@@ -350,6 +365,17 @@ class FlightMachine:
                 yaw,
                 actions,
             )
+        if isinstance(event, TrajectoryRequested):
+            run = Playback.start(
+                event.trajectory,
+                now,
+                time_scale=event.time_scale,
+                reversed_=event.reversed,
+                relative_to=here if event.relative else None,
+            )
+            return TrajectoryPlan(run, event.relative, event.name), yaw, []
+        if isinstance(event, TrajectoryDone) and isinstance(self._plan, TrajectoryPlan):
+            return HoldPlan(self._plan.run.setpoint(now)[0]), yaw, []
         if isinstance(event, NudgeRequested):
             shift = (event.dx, event.dy, event.dz)
             speed = flight.goto_max_speed_mps
@@ -377,6 +403,8 @@ class FlightMachine:
             return (plan.x, plan.y, plan.ramp.target_z)
         if isinstance(plan, MovePlan):
             return plan.move.target
+        if isinstance(plan, TrajectoryPlan):
+            return plan.run.setpoint(plan.run.end_s)[0]
         return plan.target_at(now)
 
     # --- ticks -------------------------------------------------------------------------
@@ -458,7 +486,7 @@ class FlightMachine:
 
         None: the vehicle is landing and has been outside for less than ``BREACH_LANDING_S``.
         """
-        if self._state in (S.TAKEOFF, S.HOVER, S.GOTO, S.FOLLOW):
+        if self._state in _FLYING:
             self._breach_landing_t = now
             return _BREACH_LANDING
         started = self._breach_landing_t
@@ -481,6 +509,8 @@ class FlightMachine:
                 return Landed()
             if now >= plan.descent.floor_t + FLOOR_TIMEOUT_S:
                 return Landed()
+        if state is S.TRAJECTORY and isinstance(plan, TrajectoryPlan) and plan.run.finished(now):
+            return TrajectoryDone()
         if state is S.GOTO and isinstance(plan, MovePlan) and plan.move.done(now) and fresh:
             assert pose is not None
             if math.dist(pose.position, plan.move.target) <= ARRIVE_TOLERANCE_M:
@@ -515,6 +545,8 @@ class FlightMachine:
             deadlines.append(plan.ramp.end_t)
         elif isinstance(plan, MovePlan):
             deadlines.append(plan.move.end_t)
+        elif isinstance(plan, TrajectoryPlan):
+            deadlines.append(plan.run.end_s)
         elif isinstance(plan, DescentPlan):
             deadlines.append(plan.descent.floor_t + FLOOR_TIMEOUT_S)
         if self._pose is not None and self._state in AIRBORNE:

@@ -14,6 +14,7 @@ from swarmctl.control.shaping import LandingDescent, StraightMove, TakeoffRamp, 
 
 if TYPE_CHECKING:
     from swarmctl.config.schema import Box
+    from swarmctl.flight.trajectory import Playback
     from swarmctl.model import Vec3
 
 __all__ = [
@@ -25,6 +26,7 @@ __all__ = [
     "NoPlan",
     "Plan",
     "RampPlan",
+    "TrajectoryPlan",
     "clamp_into",
     "nudged",
 ]
@@ -107,6 +109,19 @@ class MovePlan:
 
 
 @dataclass(frozen=True, slots=True)
+class TrajectoryPlan:
+    """Fly one run of a trajectory (TRAJECTORY); ``name`` is what the log calls it."""
+
+    run: Playback
+    relative: bool
+    name: str
+
+    def target_at(self, now: float) -> Vec3:
+        """The trajectory's position for ``now`` (at rest at its end after it)."""
+        return self.run.setpoint(now)[0]
+
+
+@dataclass(frozen=True, slots=True)
 class FollowPlan:
     """Keep ``offset`` from the leader; ``current`` is the setpoint as of ``t_s`` (FOLLOW)."""
 
@@ -135,7 +150,9 @@ class FollowPlan:
         return FollowPlan(self.offset, rate_limit(self.current, wanted, step), now)
 
 
-Plan: TypeAlias = NoPlan | HoldPlan | RampPlan | DescentPlan | MovePlan | FollowPlan
+Plan: TypeAlias = (
+    NoPlan | HoldPlan | RampPlan | DescentPlan | MovePlan | FollowPlan | TrajectoryPlan
+)
 
 
 def nudged(plan: Plan, here: Vec3, shift: Vec3, now: float, fence: Box, speed_mps: float) -> Plan:

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, TypeAlias
 from swarmctl.model import Alert
 
 if TYPE_CHECKING:
+    from swarmctl.flight.trajectory import Trajectory
     from swarmctl.model import Vec3
 
 __all__ = [
@@ -48,6 +49,8 @@ __all__ = [
     "TakeoffDone",
     "TakeoffRequested",
     "TrackingErrorTooLarge",
+    "TrajectoryDone",
+    "TrajectoryRequested",
 ]
 
 
@@ -64,6 +67,8 @@ class FlightState(enum.Enum):
     """Flying a speed-limited straight line to a target."""
     FOLLOW = "follow"
     """Holding a fixed offset from the leader body (the seed's hand mode)."""
+    TRAJECTORY = "trajectory"
+    """Flying an uploaded trajectory (onboard: the vehicle's own planner flies it)."""
     LANDING = "landing"
     """Descending at the landing speed; the motors are cut below the cut-off height."""
     FAILSAFE = "failsafe"
@@ -133,6 +138,19 @@ class FollowOff(FlightEvent):
 
 
 @dataclass(frozen=True, slots=True)
+class TrajectoryRequested(FlightEvent):
+    """Fly ``trajectory`` from now: ``relative`` to where the vehicle hovers (else as given),
+    ``reversed``, ``time_scale`` times slower (crtp.md §6 start_trajectory)."""
+
+    trajectory: Trajectory
+    relative: bool = True
+    reversed: bool = False
+    time_scale: float = 1.0
+    name: str = "trajectory"
+    """What the log calls it (the file it came from)."""
+
+
+@dataclass(frozen=True, slots=True)
 class EmergencyStopRequested(FlightEvent):
     """Motors off at once; locked until Reset."""
 
@@ -153,6 +171,11 @@ class TakeoffDone(FlightEvent):
 @dataclass(frozen=True, slots=True)
 class Landed(FlightEvent):
     """The vehicle is below the cut-off height while landing."""
+
+
+@dataclass(frozen=True, slots=True)
+class TrajectoryDone(FlightEvent):
+    """The trajectory has reached its end."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -22,8 +22,9 @@ from swarmctl.config._node import line_of
 from swarmctl.config.files import read_small_text
 from swarmctl.config.loader import key_lines
 from swarmctl.config.schema import FaultConfig
-from swarmctl.errors import ScriptError
+from swarmctl.errors import ConfigError, ScriptError
 from swarmctl.flight.states import FlightState
+from swarmctl.flight.trajectory import parse_trajectory_csv
 from swarmctl.scripts._keys import one_of, unknown
 from swarmctl.scripts.schema import (
     EXPECTATION_KINDS,
@@ -58,9 +59,11 @@ _ACTIONS = (
     "radio_loss",
     "unplug",
     "wind",
+    "trajectory",
 )
 _STEP_OPTIONS = {
     "goto": ("vehicle", "yaw_deg"),
+    "trajectory": ("vehicle", "relative", "reverse", "time_scale"),
     "mocap_dropout": ("duration_s",),
     "radio_loss": ("percent",),
     "wind": ("vehicle",),
@@ -174,6 +177,8 @@ def _command(action: str, value: object, table: Mapping[str, Any], where: _Where
         yaw = table.get("yaw_deg")
         yaw_deg = None if yaw is None else _signed(yaw, where.at("yaw_deg"))
         return cmd.GoTo(x, y, z, _name(table.get("vehicle"), where.at("vehicle")), yaw_deg)
+    if action == "trajectory":
+        return _trajectory(value, table, where)
     if action == "follow":
         if value not in (True, False, "on", "off"):
             raise here.error(f"expected on or off, got {value!r}")
@@ -183,6 +188,29 @@ def _command(action: str, value: object, table: Mapping[str, Any], where: _Where
     if command is None:
         raise here.error(f"{key!r} is not a key of the station; keys: {_KEY_NAMES}")
     return command
+
+
+def _trajectory(value: object, table: Mapping[str, Any], where: _Where) -> cmd.StartTrajectory:
+    """``trajectory: FILE.csv`` (relative to the script), checked now: a bad file is an error
+    at load time, not in flight."""
+    here = where.at("trajectory")
+    if not isinstance(value, str) or not value:
+        raise here.error(f"expected a trajectory CSV file, got {value!r}")
+    path = Path(where.path).parent / value
+    text = read_small_text(path, "trajectory file", ScriptError)
+    try:
+        parse_trajectory_csv(text, str(path))
+    except ConfigError as exc:
+        raise here.error(str(exc)) from None
+    flags = {}
+    for key, default in (("relative", True), ("reverse", False)):
+        flag = table.get(key, default)
+        if not isinstance(flag, bool):
+            raise where.at(key).error(f"expected true or false, got {flag!r}")
+        flags[key] = flag
+    scale = _number(table.get("time_scale", 1.0), where.at("time_scale"), positive=True)
+    vehicle = _name(table.get("vehicle"), where.at("vehicle"))
+    return cmd.StartTrajectory(text, str(path), vehicle, flags["relative"], flags["reverse"], scale)
 
 
 def _fault(action: str, value: object, table: Mapping[str, Any], where: _Where) -> FaultConfig:

@@ -38,6 +38,8 @@ from swarmctl.core import (
     SnapshotDue,
     SwarmCore,
     Tick,
+    TrajectoryUploaded,
+    UploadTrajectory,
     WriteRecord,
 )
 from swarmctl.errors import SwarmctlError
@@ -52,6 +54,7 @@ from swarmctl.station.inputs import new_telemetry, poll, problems, watch_recordi
 from swarmctl.station.safety_stop import stop_and_record, vehicles_at_stop
 from swarmctl.station.sending import send_onboard
 from swarmctl.station.vehicles import VehicleRuntime
+from swarmctl.vehicle.trajectory_upload import upload_trajectory
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Coroutine, Mapping, Sequence
@@ -69,6 +72,8 @@ if TYPE_CHECKING:
 __all__ = ["Backends", "Station", "StationResult", "UiRunner"]
 
 _SETTLED = frozenset({FlightState.GROUNDED, FlightState.EMERGENCY})
+#: A trajectory upload (≈ 40 confirmed writes for the 8-piece figure-8) gets this long.
+UPLOAD_TIMEOUT_S = 10.0
 
 
 class _Finished(Exception):  # noqa: N818 - a control-flow signal, not an error
@@ -100,6 +105,7 @@ class Station:
         self._fallback: asyncio.TimerHandle | None = None
         self._vehicles: list[VehicleRuntime] = []
         self._radios: Mapping[int, RadioScheduler] = {}
+        self._group: asyncio.TaskGroup | None = None
         self._records: asyncio.Queue[Record | None] = asyncio.Queue()
         self._snapshot: SwarmSnapshot | None = None
         self._quit_deadline: asyncio.TimerHandle | None = None
@@ -169,6 +175,7 @@ class Station:
             self._feed(Note("station started"))
             try:
                 async with asyncio.TaskGroup() as group:
+                    self._group = group
                     for vehicle in vehicles:
                         group.create_task(vehicle.run(self.toc_cache))
                         group.create_task(problems(vehicle, self._feed))
@@ -223,6 +230,9 @@ class Station:
                 self._snapshot = output.snapshot
             elif isinstance(output, Finish):
                 self.done.set()
+            elif isinstance(output, UploadTrajectory):
+                if self._group is not None and not self._stopping:
+                    self._group.create_task(self._upload(output))
             elif not self._stopping or (
                 not isinstance(output, BroadcastFrame) and output.emergency
             ):
@@ -306,6 +316,22 @@ class Station:
             self._wake.clear()
             new_telemetry(self._vehicles, self._feed)
             self._feed(Tick())
+
+    async def _upload(self, output: UploadTrajectory) -> None:
+        """Onboard mode: one vehicle's trajectory upload, reported back to the core."""
+        runtime = self._vehicles[output.vehicle]
+        error = None
+        try:
+            if runtime.vehicle is None:
+                raise SwarmctlError("not connected")
+            async with asyncio.timeout(UPLOAD_TIMEOUT_S):
+                await upload_trajectory(runtime.vehicle, output.upload)
+        except SwarmctlError as exc:
+            error = str(exc)
+        except TimeoutError:
+            error = f"not confirmed within {UPLOAD_TIMEOUT_S:g} s"
+        if not self._stopping:
+            self._feed(TrajectoryUploaded(output.vehicle, error))
 
     async def _pump(self, queue: asyncio.Queue[Any], event: Callable[[Any], Event]) -> None:
         while True:

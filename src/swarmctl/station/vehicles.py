@@ -25,6 +25,7 @@ from swarmctl.vehicle.watchdog import keep_watchdog
 if TYPE_CHECKING:
     from swarmctl.config.schema import VehicleConfig
     from swarmctl.radio.link import LinkCounters, VehicleLink
+    from swarmctl.vehicle.connect import Vehicle
     from swarmctl.vehicle.telemetry import Telemetry, TelemetrySample
     from swarmctl.vehicle.toc_cache import TocCache
 
@@ -71,6 +72,8 @@ class VehicleRuntime:
         self.name = config.name
         self.link = link
         self.connection: VehicleConnection | None = None
+        self.vehicle: Vehicle | None = None
+        """The connected vehicle while a session runs (its param access, its protocol)."""
         self.telemetry: Telemetry | None = None
         self.problems: asyncio.Queue[str] = asyncio.Queue()
         """Why connect attempts failed, one line each, for the operator's alerts."""
@@ -158,6 +161,7 @@ class VehicleRuntime:
     async def _session(self, cache: TocCache) -> None:
         self.connection = VehicleConnection(self.link, cache)
         vehicle = await self.connection.connect()
+        self.vehicle = vehicle
         variables = ONBOARD_VARIABLES if self.onboard else DEFAULT_VARIABLES
         async with open_telemetry(vehicle, variables, period_ms=TELEMETRY_PERIOD_MS) as telemetry:
             self.telemetry = telemetry
@@ -170,3 +174,4 @@ class VehicleRuntime:
                     await self.link.wait_state(LinkState.LOST)
                     kicks.cancel()
         self.telemetry = None
+        self.vehicle = None
