@@ -21,7 +21,10 @@ radios:
 mocap:
   server: tcp://127.0.0.1:3883
   up_axis: z
-  rate_hz: 100
+  # 50 Hz, not 100: a PA sending 17 vehicles' packed positions at 100 Hz spends 80 % of its air
+  # time on them (swarmctl config check), leaving too little for trajectory uploads and
+  # telemetry; at 50 Hz it keeps more than half. The vehicles' own estimators fuse 50 Hz fine.
+  rate_hz: 50
   stale_after_s: 0.1
   body_mode: trackers
 
@@ -92,4 +95,5 @@ logging:
 sim:
   seed: 1
   dongle_model: PA
+  mocap_rate_hz: 50
   faults: []

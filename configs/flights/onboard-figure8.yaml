@@ -2,7 +2,7 @@
 # 1 m x 0.5 m, 8 s) uploaded into every vehicle's trajectory memory and started with one
 # broadcast per channel, each vehicle relative to where it hovers; then land all. The sp_*
 # columns are the ground replica of each vehicle's planner (flight.hl_planner). The upload
-# (about 45 confirmed memory writes per vehicle) takes about 3 s before the start.
+# (about 45 confirmed memory writes per vehicle) takes about 1.2 s before the start.
 #
 # Tracking: the simulated firmware flies its PID position controller, which, as the
 # firmware's, has no velocity feed-forward: it trails a moving setpoint by 0.3-0.5 s, about
@@ -17,7 +17,7 @@ steps:
   - {at: 20, land: all}
 expect:
   - {state_change: TRAJECTORY, from: 7.5, until: 11.5}
-  - {state_change: HOVER, from: 18, until: 19.7}
+  - {state_change: HOVER, from: 16, until: 19.7}
   - {tracking_error_p95_below: 0.5, from: 7.5, until: 20}
   - {no_crash: true}
   - {all_landed: true}

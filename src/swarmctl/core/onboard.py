@@ -157,6 +157,10 @@ class OnboardCommander:
         self._followed: list[tuple[float, Vec3] | None] = [None] * n
         """Per vehicle: the follow setpoint at the last stream, for its velocity."""
 
+    def command_pipes(self) -> list[tuple[int, int, DataRate]]:
+        """(dongle, channel, rate) of each channel's broadcasts: one dongle per channel."""
+        return [(radio, ch, rate) for (ch, rate), (radio, _) in self._command_pipes.items()]
+
     def setpoint(self, index: int, now: float) -> tuple[Vec3, float] | None:
         """Position and yaw (degrees) vehicle ``index``'s planner commands at ``now``."""
         point = self._planners[index].setpoint(now)

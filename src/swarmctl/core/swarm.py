@@ -247,9 +247,12 @@ class SwarmCore:
 
     def _on_uploaded(self, event: TrajectoryUploaded, now: float) -> None:
         assert self.onboard is not None
+        name = self.vehicles[event.vehicle].name
         if event.error is not None:
             text = f"trajectory upload failed, not flying it: {event.error}"
-            self._alert(now, "warning", text, self.vehicles[event.vehicle].name)
+            self._alert(now, "warning", text, name)
+        else:
+            self._event(now, EventKind.NOTE, "trajectory uploaded", name)
         for index, start in self.onboard.uploaded(event.vehicle, event.error is None):
             self._give(index, start, now, quiet=False, uploaded=True)
 

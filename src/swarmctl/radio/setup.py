@@ -13,6 +13,7 @@ from contextlib import AsyncExitStack, asynccontextmanager
 from typing import TYPE_CHECKING
 
 from swarmctl.radio.base import RadioTarget, open_radio
+from swarmctl.radio.link.config import ONBOARD_KEEPALIVE_S, LinkConfig
 from swarmctl.radio.scheduler import RadioScheduler, open_scheduler
 
 if TYPE_CHECKING:
@@ -20,7 +21,6 @@ if TYPE_CHECKING:
 
     from swarmctl.config.schema import StationConfig
     from swarmctl.radio.executors import InlineExecutor
-    from swarmctl.radio.link.config import LinkConfig
 
 __all__ = ["open_schedulers", "vehicle_targets"]
 
@@ -47,6 +47,9 @@ async def open_schedulers(
     Raises:
         RadioError: when a dongle cannot be opened.
     """
+    if link_config is None and config.onboard:
+        # No setpoint stream to keep alive: polls only for telemetry (ONBOARD_KEEPALIVE_S).
+        link_config = LinkConfig.from_flight(config.flight, keepalive_s=ONBOARD_KEEPALIVE_S)
     async with AsyncExitStack() as stack:
         schedulers: dict[int, RadioScheduler] = {}
         for radio_config in config.radios:

@@ -17,14 +17,18 @@ from typing import TYPE_CHECKING
 from swarmctl.core import BroadcastCommand, BroadcastFrame, SendCommands
 from swarmctl.errors import SwarmctlError
 from swarmctl.radio.link import LinkState, Priority
+from swarmctl.vehicle.watchdog import KICK_PERIOD_S, watchdog_kicks
 
 if TYPE_CHECKING:
     from collections.abc import Mapping, Sequence
 
+    from swarmctl.model import DataRate
     from swarmctl.radio.scheduler import RadioScheduler
+
+    Pipe = tuple[int, int, DataRate]
     from swarmctl.station.vehicles import VehicleRuntime
 
-__all__ = ["send_onboard"]
+__all__ = ["kick_watchdogs", "send_onboard"]
 
 _log = logging.getLogger("swarmctl.station")
 
@@ -62,3 +66,24 @@ def send_onboard(
             link.send_nowait(packet, priority)
         except (asyncio.QueueFull, SwarmctlError) as exc:
             _log.debug("%s: command dropped: %s", link.name, exc)
+
+
+async def kick_watchdogs(radios: Mapping[int, RadioScheduler], pipes: Sequence[Pipe]) -> None:
+    """Kick the e-stop watchdog of every vehicle on ``pipes`` (radio, channel, rate) every
+    ``KICK_PERIOD_S``, by broadcast, while the flight runs (``vehicle.watchdog``)."""
+    kicks = watchdog_kicks()
+    while True:
+        for radio, channel, datarate in pipes:
+            scheduler = radios.get(radio)
+            if scheduler is None or scheduler.error is not None:
+                continue
+            for packet in kicks:
+                try:
+                    # At emergency priority: a kick held up behind a second of mocap frames
+                    # and keep-alives would e-stop every vehicle on the channel.
+                    scheduler.broadcast_nowait(
+                        channel, datarate, packet, repeat=2, priority=Priority.EMERGENCY
+                    )
+                except (asyncio.QueueFull, SwarmctlError) as exc:
+                    _log.debug("watchdog kick dropped: %s", exc)
+        await asyncio.sleep(KICK_PERIOD_S)

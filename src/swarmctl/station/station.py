@@ -52,7 +52,7 @@ from swarmctl.station.backends import Backends, StationResult, UiRunner
 from swarmctl.station.handle import StationHandle
 from swarmctl.station.inputs import new_telemetry, poll, problems, watch_recording
 from swarmctl.station.safety_stop import stop_and_record, vehicles_at_stop
-from swarmctl.station.sending import send_onboard
+from swarmctl.station.sending import kick_watchdogs, send_onboard
 from swarmctl.station.vehicles import VehicleRuntime
 from swarmctl.vehicle.trajectory_upload import upload_trajectory
 
@@ -73,7 +73,9 @@ __all__ = ["Backends", "Station", "StationResult", "UiRunner"]
 
 _SETTLED = frozenset({FlightState.GROUNDED, FlightState.EMERGENCY})
 #: A trajectory upload (≈ 40 confirmed writes for the 8-piece figure-8) gets this long.
-UPLOAD_TIMEOUT_S = 10.0
+UPLOAD_TIMEOUT_S = 30.0
+#: Trajectory uploads a dongle runs at once.
+UPLOADS_PER_DONGLE = 4
 
 
 class _Finished(Exception):  # noqa: N818 - a control-flow signal, not an error
@@ -106,6 +108,7 @@ class Station:
         self._vehicles: list[VehicleRuntime] = []
         self._radios: Mapping[int, RadioScheduler] = {}
         self._group: asyncio.TaskGroup | None = None
+        self._upload_slots: dict[int, asyncio.Semaphore] = {}
         self._records: asyncio.Queue[Record | None] = asyncio.Queue()
         self._snapshot: SwarmSnapshot | None = None
         self._quit_deadline: asyncio.TimerHandle | None = None
@@ -192,6 +195,8 @@ class Station:
                         group.create_task(extra(self.handle))
                     group.create_task(self._finish_when_done())
                     group.create_task(watch_recording(self.sink, self._feed))
+                    if core.onboard is not None:
+                        group.create_task(kick_watchdogs(radios, core.onboard.command_pipes()))
             except* _Finished:
                 pass
             finally:
@@ -320,12 +325,20 @@ class Station:
     async def _upload(self, output: UploadTrajectory) -> None:
         """Onboard mode: one vehicle's trajectory upload, reported back to the core."""
         runtime = self._vehicles[output.vehicle]
+        core = self.core
+        assert core is not None
+        assert core.onboard is not None
+        # A few uploads at a time per dongle: each gets more of the dongle's little unicast air.
+        slot = self._upload_slots.setdefault(
+            core.onboard.routes[output.vehicle].radio, asyncio.Semaphore(UPLOADS_PER_DONGLE)
+        )
         error = None
         try:
             if runtime.vehicle is None:
                 raise SwarmctlError("not connected")
-            async with asyncio.timeout(UPLOAD_TIMEOUT_S):
-                await upload_trajectory(runtime.vehicle, output.upload)
+            async with slot:
+                async with asyncio.timeout(UPLOAD_TIMEOUT_S):  # its own time, not the queue's
+                    await upload_trajectory(runtime.vehicle, output.upload)
         except SwarmctlError as exc:
             error = str(exc)
         except TimeoutError:

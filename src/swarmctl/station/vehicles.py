@@ -20,7 +20,7 @@ from swarmctl.errors import SwarmctlError
 from swarmctl.radio.link import LinkState
 from swarmctl.vehicle.connect import VehicleConnection
 from swarmctl.vehicle.telemetry import DEFAULT_VARIABLES, ONBOARD_VARIABLES, open_telemetry
-from swarmctl.vehicle.watchdog import keep_watchdog
+from swarmctl.vehicle.watchdog import arm_watchdog
 
 if TYPE_CHECKING:
     from swarmctl.config.schema import VehicleConfig
@@ -35,6 +35,11 @@ _log = logging.getLogger("swarmctl.station")
 
 #: Telemetry block period: 10 Hz is plenty for battery, yaw sync and the UI.
 TELEMETRY_PERIOD_MS = 100
+#: Onboard mode: 2.5 Hz. The mocap broadcasts take most of a dongle's air time, and downlink
+#: comes only with polls: a 17-vehicle PA polls each vehicle about 4 times a second
+#: (``swarmctl config check``), so a faster block would fill the vehicle's send queue and
+#: crowd out the replies a trajectory upload waits for.
+ONBOARD_TELEMETRY_PERIOD_MS = 400
 #: Pause between connect attempts after a failure.
 RECONNECT_DELAY_S = 1.0
 
@@ -132,9 +137,6 @@ class VehicleRuntime:
         misses = lost_after if lost else counters.consecutive_failures
         return LinkReading(self.index, health.ack_rate, health.latency_p95_ms, misses)
 
-    def _armed(self) -> None:
-        self.watchdog_armed = True
-
     # -- the task ---------------------------------------------------------------------------------
 
     async def run(self, cache: TocCache) -> None:
@@ -163,15 +165,12 @@ class VehicleRuntime:
         vehicle = await self.connection.connect()
         self.vehicle = vehicle
         variables = ONBOARD_VARIABLES if self.onboard else DEFAULT_VARIABLES
-        async with open_telemetry(vehicle, variables, period_ms=TELEMETRY_PERIOD_MS) as telemetry:
+        period = ONBOARD_TELEMETRY_PERIOD_MS if self.onboard else TELEMETRY_PERIOD_MS
+        async with open_telemetry(vehicle, variables, period_ms=period) as telemetry:
             self.telemetry = telemetry
             await telemetry.wait_first_sample()
-            if not self.onboard:
-                await self.link.wait_state(LinkState.LOST)
-            else:
-                async with asyncio.TaskGroup() as group:
-                    kicks = group.create_task(keep_watchdog(vehicle, self._armed))
-                    await self.link.wait_state(LinkState.LOST)
-                    kicks.cancel()
+            if self.onboard:
+                self.watchdog_armed = await arm_watchdog(vehicle)
+            await self.link.wait_state(LinkState.LOST)
         self.telemetry = None
         self.vehicle = None

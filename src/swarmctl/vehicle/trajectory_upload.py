@@ -10,9 +10,10 @@ the vehicle confirmed byte for byte.
 
 from __future__ import annotations
 
+import asyncio
 from typing import TYPE_CHECKING
 
-from swarmctl.errors import DecodeError, ProtocolError
+from swarmctl.errors import DecodeError, ProtocolError, SwarmctlError
 from swarmctl.flight.trajectory_memory import TRAJECTORY_MEMORY_TYPE
 from swarmctl.protocol import (
     CrtpPacket,
@@ -32,7 +33,20 @@ if TYPE_CHECKING:
     from swarmctl.flight.trajectory_memory import TrajectoryUpload
     from swarmctl.vehicle.connect import Vehicle
 
-__all__ = ["trajectory_memory_id", "upload_trajectory"]
+__all__ = [
+    "REQUEST_RETRIES",
+    "REQUEST_TIMEOUT_S",
+    "WRITE_WINDOW",
+    "trajectory_memory_id",
+    "upload_trajectory",
+]
+
+#: Each request waits this long for its reply before it is sent again: in onboard mode the
+#: mocap broadcasts take most of a dongle's air time, and a reply comes only with a poll.
+REQUEST_TIMEOUT_S = 0.5
+REQUEST_RETRIES = 8
+#: Memory writes in flight at once per vehicle.
+WRITE_WINDOW = 4
 
 
 async def trajectory_memory_id(vehicle: Vehicle) -> int:
@@ -48,12 +62,17 @@ async def trajectory_memory_id(vehicle: Vehicle) -> int:
         reply = await link.request(
             to_packet(MemoryCountRequest()),
             reply_to(Port.MEMORY, MemoryChannel.INFO, count_request),
+            timeout=REQUEST_TIMEOUT_S,
+            retries=REQUEST_RETRIES,
         )
         count = MemoryCountReply.decode(reply.data).count
         for ident in range(count):
             request = MemoryDetailsRequest(ident)
             reply = await link.request(
-                to_packet(request), reply_to(Port.MEMORY, MemoryChannel.INFO, request.encode())
+                to_packet(request),
+                reply_to(Port.MEMORY, MemoryChannel.INFO, request.encode()),
+                timeout=REQUEST_TIMEOUT_S,
+                retries=REQUEST_RETRIES,
             )
             if MemoryDetailsReply.decode(reply.data).memory_type == TRAJECTORY_MEMORY_TYPE:
                 return ident
@@ -71,17 +90,31 @@ async def upload_trajectory(vehicle: Vehicle, upload: TrajectoryUpload) -> None:
     """
     link = vehicle.link
     memory_id = await trajectory_memory_id(vehicle)
-    for write in upload.writes:
-        payload = write.encode(memory_id)
-        reply = await link.request(
-            CrtpPacket(Port.MEMORY, MemoryChannel.WRITE, payload),
-            reply_to(Port.MEMORY, MemoryChannel.WRITE, payload[:5]),
-        )
-        if not write.reply_ok(memory_id, reply.data):
-            raise ProtocolError(
-                f"{vehicle.name}: trajectory memory write at {write.address} refused "
-                f"({reply.data.hex()})"
+    pending = iter(upload.writes)
+
+    async def writer() -> None:
+        # Several writes in flight: each one's ack can bring back the reply of the one before
+        # (downlink rides on acks, crtp.md §2.4), instead of waiting for a poll each.
+        for write in pending:
+            payload = write.encode(memory_id)
+            reply = await link.request(
+                CrtpPacket(Port.MEMORY, MemoryChannel.WRITE, payload),
+                reply_to(Port.MEMORY, MemoryChannel.WRITE, payload[:5]),
+                timeout=REQUEST_TIMEOUT_S,
+                retries=REQUEST_RETRIES,
             )
+            if not write.reply_ok(memory_id, reply.data):
+                raise ProtocolError(
+                    f"{vehicle.name}: trajectory memory write at {write.address} refused "
+                    f"({reply.data.hex()})"
+                )
+
+    try:
+        async with asyncio.TaskGroup() as group:
+            for _ in range(min(WRITE_WINDOW, len(upload.writes))):
+                group.create_task(writer())
+    except* SwarmctlError as failed:
+        raise failed.exceptions[0] from None
     define = upload.define.encode()
     reply = await link.request(to_packet(upload.define), reply_to(Port.HIGH_LEVEL, 0, define[:3]))
     try:

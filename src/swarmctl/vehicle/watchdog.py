@@ -3,16 +3,16 @@
 In onboard mode a Crazyflie flies its high-level commander's plan by itself: if the station
 dies or its dongle is unplugged, nothing would stop it. The firmware's e-stop watchdog is off at
 boot, starts with the first keepalive and then wants one every 1000 ms, or it e-stops and locks
-(crtp.md §4.4). ``keep_watchdog`` sends the first keepalive (acked: the watchdog is armed) and
-then one every ``KICK_PERIOD_S``, on the supervisor port for protocol version ≥ 12 and as the
-legacy localization type before. Once the keepalives stop — the station ended, the dongle is
+(crtp.md §4.4). ``arm_watchdog`` sends each vehicle its first keepalive (acked: the watchdog is
+armed), on the supervisor port for protocol version ≥ 12 and as the legacy localization type
+before; the station then kicks every channel's vehicles with a broadcast of both forms every
+``KICK_PERIOD_S`` (``watchdog_kicks``). Once the keepalives stop — the station ended, the dongle is
 gone — the vehicle stops by itself within the watchdog's second, and stays locked until it is
 power-cycled.
 """
 
 from __future__ import annotations
 
-import asyncio
 import logging
 from typing import TYPE_CHECKING
 
@@ -21,12 +21,16 @@ from swarmctl.protocol import EmergencyStopWatchdog, LegacyEmergencyStopWatchdog
 from swarmctl.radio.link import Priority
 
 if TYPE_CHECKING:
-    from collections.abc import Callable
-
     from swarmctl.protocol import CrtpPacket
     from swarmctl.vehicle.connect import Vehicle
 
-__all__ = ["KICK_PERIOD_S", "SUPERVISOR_PORT_PROTOCOL", "keep_watchdog", "watchdog_packet"]
+__all__ = [
+    "KICK_PERIOD_S",
+    "SUPERVISOR_PORT_PROTOCOL",
+    "arm_watchdog",
+    "watchdog_kicks",
+    "watchdog_packet",
+]
 
 _log = logging.getLogger("swarmctl.vehicle")
 
@@ -44,30 +48,21 @@ def watchdog_packet(protocol_version: int) -> CrtpPacket:
     return to_packet(LegacyEmergencyStopWatchdog())
 
 
-async def keep_watchdog(vehicle: Vehicle, armed: Callable[[], None] | None = None) -> None:
-    """Arm the vehicle's e-stop watchdog, then kick it until cancelled.
+async def arm_watchdog(vehicle: Vehicle) -> bool:
+    """Arm the vehicle's e-stop watchdog with one acked keepalive; True once it was acked.
 
-    ``armed`` is called once the first keepalive was acked. A full queue skips one kick; the
-    link's loss ends the loop quietly (the vehicle then stops by itself).
-
-    A link lost before the first keepalive got through ends it too (the next session arms
-    the watchdog again).
+    The kicks that follow go out as broadcasts, one per channel for every vehicle on it
+    (``watchdog_kicks``): 49 vehicles kicked one by one would take a third of a PA dongle's
+    unicast time. A link lost before the ack returns False (the next session arms again).
     """
-    packet = watchdog_packet(vehicle.protocol_version)
-    link = vehicle.link
     try:
-        await link.send(packet, Priority.SETPOINT)
+        await vehicle.link.send(watchdog_packet(vehicle.protocol_version), Priority.SETPOINT)
     except SwarmctlError as exc:
         _log.info("%s: e-stop watchdog not armed: %s", vehicle.name, exc)
-        return
-    if armed is not None:
-        armed()
-    while True:
-        await asyncio.sleep(KICK_PERIOD_S)
-        try:
-            link.send_nowait(packet, Priority.SETPOINT)
-        except asyncio.QueueFull:
-            continue
-        except SwarmctlError as exc:
-            _log.info("%s: e-stop watchdog no longer kicked: %s", vehicle.name, exc)
-            return
+        return False
+    return True
+
+
+def watchdog_kicks() -> tuple[CrtpPacket, CrtpPacket]:
+    """One kick for every firmware on a channel: the supervisor's and the legacy form."""
+    return (to_packet(EmergencyStopWatchdog()), to_packet(LegacyEmergencyStopWatchdog()))
