@@ -9,7 +9,8 @@
 # Tracking: the simulated firmware flies its PID position controller, which (as the
 # firmware's) has no velocity feed-forward: it trails a moving setpoint by about 0.3-0.5 s,
 # 0.4 m at the figure-8's top speed. The bound below is that measured lag with a margin, not
-# the 10 cm a feed-forward controller (Mellinger, not simulated) would hold.
+# 10 cm: holding 10 cm needs a controller with feed-forward (the firmware's Mellinger), which
+# the simulator does not model.
 description: 49 vehicles, figure-8 together, onboard
 config: ../swarm49.yaml
 duration_s: 30

@@ -12,14 +12,23 @@ from pathlib import Path
 
 import pytest
 
-from swarmctl.commands import EmergencyStop, GoTo, Land, Select, Takeoff
+from swarmctl.commands import EmergencyStop, GoTo, Land, Select, StartTrajectory, Takeoff
 from swarmctl.config import load
 from swarmctl.config.schema import BroadcastPayload, ControlMode, ControlModeConfig
-from swarmctl.core import BroadcastCommand, BroadcastFrame, SendCommands, SendSetpoints, WriteRecord
+from swarmctl.core import (
+    BroadcastCommand,
+    BroadcastFrame,
+    SendCommands,
+    SendSetpoints,
+    TrajectoryUploaded,
+    UploadTrajectory,
+    WriteRecord,
+)
 from swarmctl.protocol import (
     EmergencyStopRequest,
     HlGoTo,
     HlLand,
+    HlStartTrajectory,
     HlStop,
     HlTakeoff,
     LegacyEmergencyStop,
@@ -180,3 +189,36 @@ def test_space_broadcasts_the_emergency_stop_and_a_selection_sends_it_to_one() -
     assert sent.emergency
     assert {i for i, _p in sent.packets} == {1}
     assert not _of(flight.outputs, BroadcastCommand)
+
+
+FIGURE8 = Path(__file__).resolve().parents[2] / "configs" / "trajectories" / "figure8.csv"
+
+
+def test_a_trajectory_is_uploaded_to_each_and_started_together_once_every_upload_ended() -> None:
+    flight = _onboard_flight()
+    flight.key(Takeoff())
+    flight.run(2.1)
+    flight.outputs.clear()
+    text = FIGURE8.read_text(encoding="utf-8")
+    flight.key(StartTrajectory(text, "figure8.csv"))
+    uploads = _of(flight.outputs, UploadTrajectory)
+    assert sorted(u.vehicle for u in uploads) == [0, 1, 2, 3]
+    assert set(flight.core.flight_states().values()) == {"HOVER"}
+    flight.outputs.clear()
+    flight.give(TrajectoryUploaded(0))
+    flight.give(TrajectoryUploaded(1, "no reply"))
+    flight.give(TrajectoryUploaded(2))
+    assert not _of(flight.outputs, BroadcastCommand)
+    assert not _of(flight.outputs, SendCommands)
+    flight.give(TrajectoryUploaded(3))
+    states = flight.core.flight_states()
+    assert states == {"cf1": "TRAJECTORY", "cf2": "HOVER", "cf3": "TRAJECTORY", "cf4": "TRAJECTORY"}
+    # cf3 and cf4 are the whole of channel 90: one broadcast; cf1 shares 80 with cf2: unicast.
+    (broadcast,) = _of(flight.outputs, BroadcastCommand)
+    assert broadcast.channel == 90
+    start = decode_high_level_command(broadcast.packet.data)
+    assert isinstance(start, HlStartTrajectory)
+    assert start.relative_position
+    (unicast,) = _of(flight.outputs, SendCommands)
+    assert [i for i, _p in unicast.packets] == [0]
+    assert ("cf2", "trajectory upload failed, not flying it: no reply") in flight.alerts()

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from swarmctl import commands as cmd
+from swarmctl.commands import StartTrajectory
 from swarmctl.config import load
 from swarmctl.errors import ScriptError
 from swarmctl.scripts import (
@@ -154,3 +155,27 @@ def test_every_shipped_flight_loads_and_binds() -> None:
 def test_missing_file(tmp_path: Path) -> None:
     with pytest.raises(ScriptError, match=r"missing\.yaml: no such file"):
         load_script(tmp_path / "missing.yaml")
+
+
+def test_a_trajectory_step_reads_and_checks_its_csv_when_the_script_loads(tmp_path: Path) -> None:
+    good = tmp_path / "line.csv"
+    good.write_text("1" + ",0" * 32 + "\n", encoding="utf-8")
+    script = loads_script(
+        "duration_s: 10\nsteps:\n  - {at: 2, trajectory: line.csv, reverse: true, time_scale: 2}\n",
+        str(tmp_path / "f.yaml"),
+    )
+    (step,) = script.steps
+    assert isinstance(step, CommandStep)
+    assert isinstance(step.command, StartTrajectory)
+    assert (step.command.reversed, step.command.time_scale, step.command.relative) == (
+        True,
+        2.0,
+        True,
+    )
+    (tmp_path / "bad.csv").write_text("1,0,0\n", encoding="utf-8")
+    for name, problem in (("missing.csv", "missing.csv"), ("bad.csv", "bad.csv:1")):
+        with pytest.raises(ScriptError, match=problem):
+            loads_script(
+                f"duration_s: 10\nsteps:\n  - {{at: 2, trajectory: {name}}}\n",
+                str(tmp_path / "f.yaml"),
+            )
