@@ -18,6 +18,7 @@ from swarmctl.config.schema import BroadcastPayload, ControlMode, ControlModeCon
 from swarmctl.core import (
     BroadcastCommand,
     BroadcastFrame,
+    LinkReading,
     SendCommands,
     SendSetpoints,
     TrajectoryUploaded,
@@ -222,3 +223,12 @@ def test_a_trajectory_is_uploaded_to_each_and_started_together_once_every_upload
     (unicast,) = _of(flight.outputs, SendCommands)
     assert [i for i, _p in unicast.packets] == [0]
     assert ("cf2", "trajectory upload failed, not flying it: no reply") in flight.alerts()
+
+
+def test_a_vehicle_not_answering_unicast_polls_is_reported_once_until_it_answers() -> None:
+    flight = _onboard_flight()
+    for misses in (0, 1, 2, 3, 4, 5, 0, 3):
+        flight.give(LinkReading(1, 1.0, 2.0, misses))
+    silent = [text for name, text in flight.alerts() if name == "cf2" and "not answering" in text]
+    assert len(silent) == 2
+    assert silent[0].startswith("not answering unicast polls (3 in a row)")

@@ -83,6 +83,10 @@ FOLLOW_LEAD_S = 0.4
 MIN_MOVE_S = 0.5
 #: The trajectory-memory slot (``define_trajectory`` id) every upload uses, at offset 0.
 TRAJECTORY_ID = 1
+#: Unacknowledged packets in a row after which a vehicle is reported as not answering. Onboard
+#: a vehicle hears a unicast only every ``ONBOARD_KEEPALIVE_S`` (0.5 s) when idle, so the
+#: link's own loss rule (``flight.link_lost_after``, 20) would take some 10 s to speak.
+SILENT_AFTER_MISSES = 3
 #: Moves shorter than this are not worth a command (a follow target that did not move).
 _STILL_M = 1e-3
 
@@ -155,7 +159,20 @@ class OnboardCommander:
         """Per request (``id`` of its event), the vehicles whose upload has not ended yet."""
         self._ready: dict[int, list[tuple[int, TrajectoryRequested]]] = {}
         self._followed: list[tuple[float, Vec3] | None] = [None] * n
+        self._silent = [False] * n
         """Per vehicle: the follow setpoint at the last stream, for its velocity."""
+
+    def silence(self, index: int, misses: int) -> str | None:
+        """An alert the first time vehicle ``index`` misses ``SILENT_AFTER_MISSES`` acks in a
+        row (until it answers again); None otherwise."""
+        silent = misses >= SILENT_AFTER_MISSES
+        was, self._silent[index] = self._silent[index], silent
+        if silent and not was:
+            return (
+                f"not answering unicast polls ({misses} in a row): it flies on by itself; "
+                "it stops by its e-stop watchdog if the broadcasts do not reach it either"
+            )
+        return None
 
     def command_pipes(self) -> list[tuple[int, int, DataRate]]:
         """(dongle, channel, rate) of each channel's broadcasts: one dongle per channel."""

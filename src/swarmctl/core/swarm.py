@@ -298,6 +298,9 @@ class SwarmCore:
         vehicle = self.vehicles[event.vehicle]
         vehicle.ack_rate, vehicle.latency_p95_ms = event.ack_rate, event.latency_p95_ms
         vehicle.misses = event.misses
+        text = None if self.onboard is None else self.onboard.silence(event.vehicle, event.misses)
+        if text is not None:
+            self._alert(now, "warning", text, vehicle.name)
 
     def _refresh_ready(self) -> None:
         self._ready = all(not v.progress for v in self.vehicles)
