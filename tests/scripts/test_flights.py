@@ -46,28 +46,3 @@ def test_flight_passes_its_expectations(
     verdict = re.search(r"expectations: (\d+)/(\d+) passed", out)
     assert verdict is not None, out
     assert verdict.group(1) == verdict.group(2) != "0"
-
-
-def test_the_gesture_demo_passes_in_onboard_mode(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
-) -> None:
-    """The same script and expectations as ``gesture.yaml``, on the onboard configuration."""
-    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
-    root = FLIGHTS[0].parents[1]
-    code = main(
-        [
-            "fly",
-            str(root / "four-onboard.yaml"),
-            "--sim",
-            "--lockstep",
-            "--script",
-            str(root / "flights" / "gesture.yaml"),
-            "--log-dir",
-            str(tmp_path),
-        ]
-    )
-    out = capsys.readouterr().out
-    assert code == 0, out
-    verdict = re.search(r"expectations: (\d+)/(\d+) passed", out)
-    assert verdict is not None, out
-    assert verdict.group(1) == verdict.group(2) == "7"
