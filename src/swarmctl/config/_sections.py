@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import Literal
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Literal
 
-from swarmctl.config._node import Table, Where, as_list, as_str
+from swarmctl.config._node import Table, Where, as_list, as_str, describe
 from swarmctl.config.schema import (
     Box,
     FlightConfig,
@@ -21,7 +22,11 @@ from swarmctl.config.schema import (
     RadioConfig,
 )
 
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
 __all__ = [
+    "AXES_FOR_UP",
     "DEFAULT_VRPN_PORT",
     "RADIO_KINDS",
     "ReadRadio",
@@ -62,6 +67,8 @@ _AXES_FOR_UP: dict[str, tuple[str, str, str]] = {
     "y": ("x", "-z", "y"),
     "x": ("y", "z", "x"),
 }
+#: The same table, read-only, for the simulated server's ``mocap_up_axis`` fault.
+AXES_FOR_UP: Mapping[str, tuple[str, str, str]] = MappingProxyType(_AXES_FOR_UP)
 _UP_AXIS: dict[str, Literal["x", "y", "z"]] = {"x": "x", "y": "y", "z": "z"}
 _BODY_MODES: dict[str, Literal["trackers", "sensors"]] = {
     "trackers": "trackers",
@@ -349,9 +356,15 @@ def read_flight(top: Table) -> FlightConfig:
 
 def read_logging(top: Table) -> LoggingConfig:
     """The ``logging`` section: where flight logs go."""
-    table = top.table("logging", ("directory", "longest_flight_s"))
+    table = top.table("logging", ("directory", "longest_flight_s", "record_mocap"))
     defaults = LoggingConfig()
+    record_mocap = table.optional("record_mocap")
+    if record_mocap is not None and not isinstance(record_mocap, bool):
+        raise table.at("record_mocap").error(
+            f"expected true or false, got {describe(record_mocap)}"
+        )
     return LoggingConfig(
         directory=table.string("directory", defaults.directory),
         longest_flight_s=table.positive("longest_flight_s", defaults.longest_flight_s),
+        record_mocap=bool(record_mocap),
     )

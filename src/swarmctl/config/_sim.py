@@ -46,7 +46,7 @@ _SIM_KEYS = (
 )
 #: Deck names the config accepts → the firmware's ``deck`` parameter of that deck.
 SIM_DECKS: Mapping[str, str] = MappingProxyType({"flow2": "bcFlow2", "ledring": "bcLedRing"})
-_BODY_KEYS = ("name", "position", "yaw_deg")
+_BODY_KEYS = ("name", "position", "yaw_deg", "replay")
 _MODELS: dict[str, Literal["PA", "CR2"]] = {"PA": "PA", "CR2": "CR2"}
 
 
@@ -76,6 +76,8 @@ FAULT_SPECS: Mapping[str, FaultSpec] = MappingProxyType(
         "motor_failure": FaultSpec("vehicle", True, ("motor",)),
         "mocap_dropout": FaultSpec("body", True, ("duration_s",)),
         "mocap_server_stop": FaultSpec(None, False, ("duration_s",)),
+        "supervisor_locked": FaultSpec("vehicle", True, ()),
+        "mocap_up_axis": FaultSpec(None, False, ("axis",)),
     }
 )
 
@@ -112,11 +114,14 @@ def _read_bodies(table: Table) -> tuple[SimBodyConfig, ...]:
     bodies = []
     for where, entry in table.items("bodies", required=False):
         body = Table(entry, where, _BODY_KEYS)
+        replay = None if body.optional("replay") is None else body.string("replay")
         bodies.append(
             SimBodyConfig(
                 name=body.string("name"),
-                position=body.vec3("position"),
+                # a replayed body starts where its recording does; position is then optional
+                position=body.vec3("position", None if replay is None else (0.0, 0.0, 0.0)),
                 yaw_deg=body.number("yaw_deg", 0.0),
+                replay=replay,
             )
         )
     return tuple(bodies)
@@ -197,6 +202,11 @@ def _read_param(
         return table.integer(name, None, 1, 4)
     if name == "force_n":
         return table.vec3(name)
+    if name == "axis":
+        axis = table.string(name)
+        if axis not in ("x", "y", "z"):
+            raise where.error(f"{axis!r} is not one of x, y, z{_suggest(axis, ('x', 'y', 'z'))}")
+        return axis
     other = table.string(name)
     if other not in vehicles:
         raise where.error(f"unknown vehicle {other!r}{_suggest(other, vehicles)}")

@@ -53,6 +53,7 @@ __all__ = ["SimSwarm"]
 
 #: Ticks per compiled call; bounds the noise buffer (ticks × N × 11 floats).
 _CHUNK_TICKS = 2000
+_REPEAT_WINDOW_S = 0.005  # copies of one broadcast arrive well within this
 #: Standard-normal draws per vehicle and tick: attitude (3), gyro (3), accelerometer (3) …
 NOISE_CHANNELS = 11  # … and the barometer's drift and noise (2)
 _SIGMA_ROWS = (st.ATT_SIGMA, st.GYRO_SIGMA, st.ACC_SIGMA)
@@ -188,12 +189,26 @@ class SimSwarm:
         s[st.SP_THRUST, i] = min(max(float(thrust), 0.0), UINT16_MAX)
 
     def set_position_setpoint(
-        self, i: int, x: float, y: float, z: float, yaw_deg: float, now: float
+        self,
+        i: int,
+        x: float,
+        y: float,
+        z: float,
+        yaw_deg: float,
+        now: float,
+        velocity: tuple[float, float, float] = (0.0, 0.0, 0.0),
     ) -> None:
-        """Onboard position hold at world (x, y, z) with absolute yaw (estimator frame, deg)."""
+        """Onboard position hold at world (x, y, z) with absolute yaw (estimator frame, deg).
+
+        ``velocity`` (world, m/s) is the setpoint's velocity field, which the high-level
+        commander and full-state setpoints fill and the others leave 0. The firmware's PID
+        position controller does not read it in absolute mode (position_controller_pid.c),
+        and neither does the simulated one: it is what ``ctrltarget.vx``…``vz`` log.
+        """
         self._setpoint(i, MODE_POSITION, now)
         s = self._s
         s[st.SP_X, i], s[st.SP_Y, i], s[st.SP_Z, i], s[st.SP_YAW, i] = x, y, z, yaw_deg
+        s[st.SP_VX, i], s[st.SP_VY, i], s[st.SP_VZ, i] = velocity
 
     def set_velocity_setpoint(
         self, i: int, vx: float, vy: float, vz: float, yawrate_dps: float, now: float
@@ -217,9 +232,18 @@ class SimSwarm:
         self._setpoint(i, MODE_STOP, now)
 
     def external_position(self, i: int, x: float, y: float, z: float, now: float) -> None:
-        """An extpos sample (world frame, m) for the onboard position estimate."""
+        """An extpos sample (world frame, m) for the onboard position estimate.
+
+        A copy of the sample just taken (a broadcast is sent several times, as nothing acks it)
+        carries no news about the motion and is dropped, so the tracker's velocity gain, which
+        divides by the sample interval, never sees a sub-millisecond interval.
+        """
         self._check(i)
         s = self._s
+        known = s[st.HAS_POSITION, i] != 0.0 or s[st.EXT_PENDING, i] != 0.0
+        same = (s[st.EXT_X, i], s[st.EXT_Y, i], s[st.EXT_Z, i]) == (x, y, z)
+        if known and same and now - s[st.EXT_TIME, i] < _REPEAT_WINDOW_S:
+            return
         s[st.EXT_X, i], s[st.EXT_Y, i], s[st.EXT_Z, i], s[st.EXT_TIME, i] = x, y, z, now
         s[st.EXT_PENDING, i] = 1.0
 
