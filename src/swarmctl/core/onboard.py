@@ -23,11 +23,11 @@ different:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from swarmctl.config.schema import BroadcastPayload
 from swarmctl.core.events import BroadcastCommand, BroadcastFrame, SendCommands, UploadTrajectory
+from swarmctl.core.routes import routes
 from swarmctl.errors import ConfigError
 from swarmctl.flight.hl_planner import Estimate, HlPlanner
 from swarmctl.flight.plans import (
@@ -68,7 +68,7 @@ if TYPE_CHECKING:
     from swarmctl.model import DataRate, Vec3
     from swarmctl.protocol import CrtpPacket, HighLevelMessage
 
-__all__ = ["MIN_MOVE_S", "STREAM_PERIOD_S", "OnboardCommander", "Route", "routes"]
+__all__ = ["MIN_MOVE_S", "STREAM_PERIOD_S", "OnboardCommander"]
 
 #: Follow targets are streamed as go-tos this often (10 Hz: 49 vehicles fit the radio budget).
 STREAM_PERIOD_S = 0.1
@@ -89,30 +89,6 @@ TRAJECTORY_ID = 1
 SILENT_AFTER_MISSES = 3
 #: Moves shorter than this are not worth a command (a follow target that did not move).
 _STILL_M = 1e-3
-
-
-@dataclass(frozen=True, slots=True)
-class Route:
-    """Where one vehicle's radio traffic goes: its dongle, channel and rate, and the id its
-    firmware reads packed poses by (the lowest byte of its address, crtp.md §5)."""
-
-    radio: int
-    channel: int
-    datarate: DataRate
-    item_id: int
-
-
-def routes(config: StationConfig) -> tuple[Route, ...]:
-    """Each configured vehicle's ``Route``, in configuration order."""
-    found = []
-    for vehicle in config.vehicles:
-        uri = vehicle.uri
-        radio = next(
-            (r.index for r in config.radios if uri.dongle in (r.index, r.serial)), uri.dongle
-        )
-        assert isinstance(radio, int), f"{vehicle.name}: no radio for {uri}"
-        found.append(Route(radio, uri.channel, uri.datarate, uri.address & 0xFF))
-    return tuple(found)
 
 
 def _emergency_packets() -> tuple[CrtpPacket, ...]:
