@@ -32,6 +32,9 @@ control:
   profile: default
   mode: onboard
   broadcast: positions
+  # The Mellinger controller flies the high-level planner's whole setpoint (position, velocity
+  # and acceleration): the firmware's default PID trails a moving setpoint by about 0.5 s.
+  firmware_params: {stabilizer.controller: 2}
 
 vehicles:
   - {name: cf01, uri: radio://0/20/2M/E7E7E7E701, start: [-1.8, -1.8, 0.0]}

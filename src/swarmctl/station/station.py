@@ -169,7 +169,13 @@ class Station:
         async with self.backends.open_mocap() as mocap, self.backends.open_radios() as radios:
             links = {link.name: link for sched in radios.values() for link in sched.links}
             vehicles = [
-                VehicleRuntime(i, v, links[v.name], onboard=self.config.onboard)
+                VehicleRuntime(
+                    i,
+                    v,
+                    links[v.name],
+                    onboard=self.config.onboard,
+                    firmware_params=self.config.control.firmware_params,
+                )
                 for i, v in enumerate(self.config.vehicles)
             ]
             self._radios = radios

@@ -16,13 +16,15 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from swarmctl.core.events import LinkReading, LinkStatus, TelemetryReading
-from swarmctl.errors import SwarmctlError
+from swarmctl.errors import EncodeError, ProtocolError, SwarmctlError
 from swarmctl.radio.link import LinkState
 from swarmctl.vehicle.connect import VehicleConnection
 from swarmctl.vehicle.telemetry import DEFAULT_VARIABLES, ONBOARD_VARIABLES, open_telemetry
 from swarmctl.vehicle.watchdog import arm_watchdog
 
 if TYPE_CHECKING:
+    from collections.abc import Mapping
+
     from swarmctl.config.schema import VehicleConfig
     from swarmctl.radio.link import LinkCounters, VehicleLink
     from swarmctl.vehicle.connect import Vehicle
@@ -66,9 +68,18 @@ class VehicleRuntime:
     """One vehicle's connection and telemetry tasks, and what the swarm core is told of them."""
 
     def __init__(
-        self, index: int, config: VehicleConfig, link: VehicleLink, *, onboard: bool = False
+        self,
+        index: int,
+        config: VehicleConfig,
+        link: VehicleLink,
+        *,
+        onboard: bool = False,
+        firmware_params: Mapping[str, float] | None = None,
     ) -> None:
         self.index = index
+        self.firmware_params = dict(firmware_params or {})
+        """``control.firmware_params``: written once connected, before telemetry starts (so
+        the vehicle is not ready to fly until they are all confirmed)."""
         self.onboard = onboard
         """Onboard mode: log the vehicle's own estimate and target too, and keep its e-stop
         watchdog armed (``vehicle.watchdog``) while connected."""
@@ -137,6 +148,20 @@ class VehicleRuntime:
         misses = lost_after if lost else counters.consecutive_failures
         return LinkReading(self.index, health.ack_rate, health.latency_p95_ms, misses)
 
+    async def _write_params(self, vehicle: Vehicle) -> None:
+        """Write ``firmware_params``, each confirmed by the vehicle's echo.
+
+        Raises:
+            ProtocolError: naming the parameter, for one the vehicle does not have or a value
+                its type cannot hold (the vehicle then stays grounded: the connect is retried).
+        """
+        for name, value in self.firmware_params.items():
+            typed: int | float = int(value) if float(value).is_integer() else value
+            try:
+                await vehicle.write_param(name, typed)
+            except EncodeError as exc:
+                raise ProtocolError(f"{self.name}: control.firmware_params {name}: {exc}") from exc
+
     # -- the task ---------------------------------------------------------------------------------
 
     async def run(self, cache: TocCache) -> None:
@@ -163,6 +188,7 @@ class VehicleRuntime:
     async def _session(self, cache: TocCache) -> None:
         self.connection = VehicleConnection(self.link, cache)
         vehicle = await self.connection.connect()
+        await self._write_params(vehicle)
         self.vehicle = vehicle
         variables = ONBOARD_VARIABLES if self.onboard else DEFAULT_VARIABLES
         period = ONBOARD_TELEMETRY_PERIOD_MS if self.onboard else TELEMETRY_PERIOD_MS
