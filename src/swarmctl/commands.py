@@ -19,6 +19,7 @@ __all__ = [
     "Nudge",
     "Quit",
     "Select",
+    "SelectStep",
     "StartTrajectory",
     "Takeoff",
     "ToggleFollow",
@@ -84,6 +85,17 @@ class Select:
 
 
 @dataclass(frozen=True, slots=True)
+class SelectStep:
+    """Select the next (``step`` 1) or previous (-1) vehicle in config order, wrapping around.
+
+    The number keys reach only vehicles 1-9; Tab and Shift-Tab reach every vehicle of a large
+    swarm. From "all", the next is the first vehicle and the previous the last.
+    """
+
+    step: int
+
+
+@dataclass(frozen=True, slots=True)
 class Quit:
     """First press: land everything, then exit. ``immediate``: stop the motors now and exit."""
 
@@ -109,7 +121,16 @@ class StartTrajectory:
 
 
 Command = (
-    Takeoff | Land | GoTo | Nudge | EmergencyStop | ToggleFollow | Select | Quit | StartTrajectory
+    Takeoff
+    | Land
+    | GoTo
+    | Nudge
+    | EmergencyStop
+    | ToggleFollow
+    | Select
+    | SelectStep
+    | Quit
+    | StartTrajectory
 )
 
 #: The key map shown in the UI footer and in the user guide.
@@ -118,6 +139,7 @@ KEY_HELP: tuple[tuple[str, str], ...] = (
     ("l", "land"),
     ("space", "emergency stop all"),
     ("1-9", "select vehicle"),
+    ("Tab S-Tab", "next / previous vehicle"),
     ("a", "all vehicles"),
     ("arrows PgUp PgDn", "nudge setpoint"),
     ("f", "follow on/off"),
@@ -149,6 +171,8 @@ def parse_key(key: str) -> Command | None:
         " ": EmergencyStop(),
         "f": ToggleFollow(),
         "a": Select(None),
+        "tab": SelectStep(1),
+        "s-tab": SelectStep(-1),
         "q": Quit(),
     }
     if key in simple:

@@ -2,7 +2,18 @@
 
 from __future__ import annotations
 
-from swarmctl.commands import EmergencyStop, GoTo, Land, Nudge, Quit, Select, Takeoff, ToggleFollow
+from swarmctl.commands import (
+    EmergencyStop,
+    GoTo,
+    Land,
+    Nudge,
+    Quit,
+    Select,
+    SelectStep,
+    Takeoff,
+    ToggleFollow,
+    parse_key,
+)
 from swarmctl.core.operator import Operator, QuitMode
 from swarmctl.flight.states import (
     EmergencyStopRequested,
@@ -101,3 +112,23 @@ def test_once_quitting_a_gesture_may_land_or_stop_but_not_fly() -> None:
     assert operator.allows(LandRequested())
     assert operator.allows(EmergencyStopRequested())
     assert operator.allows(FollowOff())
+
+
+def test_tab_and_shift_tab_step_through_every_vehicle_and_wrap() -> None:
+    operator = Operator(NAMES)
+    assert parse_key("tab") == SelectStep(1)
+    assert parse_key("s-tab") == SelectStep(-1)
+    picked = [operator.apply(SelectStep(1), None) and operator.selected_name for _ in range(4)]
+    assert picked == ["cf1", "cf2", "cf3", "cf1"]
+    operator.apply(Select(None), None)
+    operator.apply(SelectStep(-1), None)
+    assert operator.selected_name == "cf3"
+    assert operator.apply(Land(), None).events == ((2, LandRequested()),)
+
+
+def test_stepping_reaches_vehicles_past_the_number_keys() -> None:
+    names = tuple(f"cf{i}" for i in range(1, 50))
+    operator = Operator(names)
+    for _ in range(12):
+        operator.apply(SelectStep(1), None)
+    assert operator.selected_name == "cf12"

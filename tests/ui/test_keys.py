@@ -18,6 +18,7 @@ def test_letters_digits_space_and_arrows_decode_to_the_ui_key_names() -> None:
     assert decoder.feed(b" 3a") == ["space", "3", "a"]
     assert decoder.feed(b"\x1b[A\x1b[B\x1b[C\x1b[D") == ["up", "down", "right", "left"]
     assert decoder.feed(b"\x1b[5~\x1b[6~") == ["pageup", "pagedown"]
+    assert decoder.feed(b"\t\x1b[Z") == ["tab", "s-tab"]
 
 
 def test_an_escape_sequence_split_over_two_reads_is_one_key() -> None:

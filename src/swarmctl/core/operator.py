@@ -23,6 +23,7 @@ from swarmctl.commands import (
     Nudge,
     Quit,
     Select,
+    SelectStep,
     StartTrajectory,
     Takeoff,
     ToggleFollow,
@@ -49,7 +50,7 @@ if TYPE_CHECKING:
 __all__ = ["Decision", "Operator", "QuitMode"]
 
 #: What still acts once a quit has begun: landing, stopping and selecting.
-_WHILE_QUITTING = (Land, EmergencyStop, Quit, Select)
+_WHILE_QUITTING = (Land, EmergencyStop, Quit, Select, SelectStep)
 #: Swarm-wide flight events (a gesture's) refused once a quit has begun: each would fly a
 #: landing vehicle up again or away.
 _MOVES = (TakeoffRequested, GoToRequested, NudgeRequested, FollowOn, TrajectoryRequested)
@@ -125,6 +126,8 @@ class Operator:
             return self._decide(command.vehicle, EmergencyStopRequested())
         if isinstance(command, Select):
             return self._select(command.index)
+        if isinstance(command, SelectStep):
+            return self._select(self._stepped(command.step) + 1)
         if isinstance(command, ToggleFollow):
             return self._toggle_follow(leader)
         if isinstance(command, StartTrajectory):
@@ -147,6 +150,13 @@ class Operator:
             return Decision(notes=(f"there is no vehicle {index}",))
         self.selected = index - 1
         return Decision(notes=(f"keys act on {self.names[self.selected]}",))
+
+    def _stepped(self, step: int) -> int:
+        """The index ``step`` places from the selection (from "all": the first or the last)."""
+        count = len(self.names)
+        if self.selected is None:
+            return 0 if step > 0 else count - 1
+        return (self.selected + step) % count
 
     def _toggle_follow(self, leader: Vec3 | None) -> Decision:
         if self.follow:

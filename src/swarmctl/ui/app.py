@@ -66,6 +66,8 @@ KEY_BINDINGS: tuple[tuple[str, str], ...] = (
     ("right", "right"),
     ("pageup", "pageup"),
     ("pagedown", "pagedown"),
+    ("c-i", "tab"),
+    ("s-tab", "s-tab"),
     ("c-c", "q"),
 )
 

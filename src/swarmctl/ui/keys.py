@@ -39,8 +39,9 @@ if TYPE_CHECKING:
 
 __all__ = ["KeyDecoder", "keyboard_fd", "read_keys"]
 
-#: prompt_toolkit key → our key name; Ctrl-C is left out, it stays a signal in cbreak mode.
-_NAMES = {key: name for key, name in KEY_BINDINGS if not key.startswith(("c-", "<"))}
+#: prompt_toolkit key → our key name (Tab arrives as c-i); Ctrl-C is left out, it stays a
+#: signal in cbreak mode.
+_NAMES = {key: name for key, name in KEY_BINDINGS if key != "c-c" and not key.startswith("<")}
 _JOB_CONTROL = {signal.SIGTTIN, signal.SIGTTOU}
 
 
