@@ -142,10 +142,14 @@ async def _quiet_ui(_snapshots: Callable[[], Any], _commands: Any, done: asyncio
 
 
 async def _flight(
-    config: StationConfig, script: Script, log_dir: Path
+    config: StationConfig, script: Script, log_dir: Path, toc_dir: Path
 ) -> tuple[StationResult, Path | None, float, TruthWatch]:
-    """The lockstep branch of ``swarmctl fly``, silent, with the truth watcher beside it."""
-    from swarmctl.cli.fly_cmd import toc_cache_directory
+    """The lockstep branch of ``swarmctl fly``, silent, with the truth watcher beside it.
+
+    ``toc_dir`` is the run's own, empty TOC cache: with the user's cache, a run's timeline
+    would depend on whether an earlier run had filled it (a cold connect takes longer in
+    virtual time), and a failed run's replay command would not reproduce it.
+    """
     from swarmctl.mocap.client import open_vrpn
     from swarmctl.radio.setup import open_schedulers
     from swarmctl.recording.csv_sink import CsvSink
@@ -182,7 +186,7 @@ async def _flight(
         station = Station(
             config,
             backends,
-            toc_cache=TocCache(toc_cache_directory()),
+            toc_cache=TocCache(toc_dir),
             sink=sink,
             duration_s=None,
             ui=_quiet_ui,
@@ -224,6 +228,7 @@ def fly_run(job: RunJob) -> RunResult:
     log_dir = (
         Path(tempfile.mkdtemp()) if job.log_dir is None else Path(job.log_dir, f"seed-{job.seed}")
     )
+    toc_dir = Path(tempfile.mkdtemp(prefix="swarmctl-campaign-toc-"))
     try:
         script = loads_script(job.script_text, job.script)
         config = loads(job.config_text, job.config_path, job.settings)
@@ -231,7 +236,9 @@ def fly_run(job: RunJob) -> RunResult:
         gc.collect()
         gc.freeze()  # built once per run: keep the simulator out of the collector's full passes
         try:
-            result, tick_path, origin, truth = run_lockstep(_flight(config, script, log_dir))
+            result, tick_path, origin, truth = run_lockstep(
+                _flight(config, script, log_dir, toc_dir)
+            )
         finally:
             gc.unfreeze()
         if tick_path is None:
@@ -263,5 +270,6 @@ def fly_run(job: RunJob) -> RunResult:
         wall = time.perf_counter() - started
         return RunResult(job.index, job.seed, faults, (), (), 0.0, wall, error=message)
     finally:
+        shutil.rmtree(toc_dir, ignore_errors=True)
         if not keep:
             shutil.rmtree(log_dir, ignore_errors=True)
