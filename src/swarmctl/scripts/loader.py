@@ -22,9 +22,11 @@ from swarmctl.config._node import line_of
 from swarmctl.config.files import read_small_text
 from swarmctl.config.loader import key_lines
 from swarmctl.config.schema import FaultConfig
-from swarmctl.errors import ScriptError
+from swarmctl.errors import ConfigError, ScriptError
 from swarmctl.flight.states import FlightState
+from swarmctl.flight.trajectory import parse_trajectory_csv
 from swarmctl.scripts._keys import one_of, unknown
+from swarmctl.scripts.randomize import check_targets, parse_randomize
 from swarmctl.scripts.schema import (
     EXPECTATION_KINDS,
     CommandStep,
@@ -44,7 +46,7 @@ if TYPE_CHECKING:
 
 __all__ = ["bind_script", "load_script", "loads_script"]
 
-_TOP_KEYS = ("description", "config", "duration_s", "seed", "steps", "expect")
+_TOP_KEYS = ("description", "config", "duration_s", "seed", "steps", "expect", "randomize")
 _ACTIONS = (
     "takeoff",
     "land",
@@ -58,12 +60,14 @@ _ACTIONS = (
     "radio_loss",
     "unplug",
     "wind",
+    "trajectory",
 )
 _STEP_OPTIONS = {
     "goto": ("vehicle", "yaw_deg"),
+    "trajectory": ("vehicle", "relative", "reverse", "time_scale"),
     "mocap_dropout": ("duration_s",),
     "radio_loss": ("percent",),
-    "wind": ("vehicle",),
+    "wind": ("vehicle", "duration_s"),
 }
 _WAYPOINT_KEYS = ("after", "position", "tilt_toward_deg", "tilt_side_deg")
 _EXPECT_OPTIONS = ("vehicle", "vehicles", "after", "from", "until", "band_m")
@@ -174,6 +178,8 @@ def _command(action: str, value: object, table: Mapping[str, Any], where: _Where
         yaw = table.get("yaw_deg")
         yaw_deg = None if yaw is None else _signed(yaw, where.at("yaw_deg"))
         return cmd.GoTo(x, y, z, _name(table.get("vehicle"), where.at("vehicle")), yaw_deg)
+    if action == "trajectory":
+        return _trajectory(value, table, where)
     if action == "follow":
         if value not in (True, False, "on", "off"):
             raise here.error(f"expected on or off, got {value!r}")
@@ -183,6 +189,29 @@ def _command(action: str, value: object, table: Mapping[str, Any], where: _Where
     if command is None:
         raise here.error(f"{key!r} is not a key of the station; keys: {_KEY_NAMES}")
     return command
+
+
+def _trajectory(value: object, table: Mapping[str, Any], where: _Where) -> cmd.StartTrajectory:
+    """``trajectory: FILE.csv`` (relative to the script), checked now: a bad file is an error
+    at load time, not in flight."""
+    here = where.at("trajectory")
+    if not isinstance(value, str) or not value:
+        raise here.error(f"expected a trajectory CSV file, got {value!r}")
+    path = Path(where.path).parent / value
+    text = read_small_text(path, "trajectory file", ScriptError)
+    try:
+        parse_trajectory_csv(text, str(path))
+    except ConfigError as exc:
+        raise here.error(str(exc)) from None
+    flags = {}
+    for key, default in (("relative", True), ("reverse", False)):
+        flag = table.get(key, default)
+        if not isinstance(flag, bool):
+            raise where.at(key).error(f"expected true or false, got {flag!r}")
+        flags[key] = flag
+    scale = _number(table.get("time_scale", 1.0), where.at("time_scale"), positive=True)
+    vehicle = _name(table.get("vehicle"), where.at("vehicle"))
+    return cmd.StartTrajectory(text, str(path), vehicle, flags["relative"], flags["reverse"], scale)
 
 
 def _fault(action: str, value: object, table: Mapping[str, Any], where: _Where) -> FaultConfig:
@@ -200,9 +229,12 @@ def _fault(action: str, value: object, table: Mapping[str, Any], where: _Where) 
         if isinstance(value, bool) or not isinstance(value, int) or value < 0:
             raise here.error(f"expected a radio index, got {value!r}")
         return FaultConfig("unplug", radio=value)
-    force = _vec3(value, here)
     vehicle = _name(table.get("vehicle"), where.at("vehicle"))
-    return FaultConfig("wind", vehicle=vehicle, params=MappingProxyType({"force_n": force}))
+    params = {"force_n": _vec3(value, here)}
+    if "duration_s" in table:  # a gust: the force for that long, then the wind as before
+        params["duration_s"] = _number(table["duration_s"], where.at("duration_s"), positive=True)
+    kind = "gust" if "duration_s" in table else "wind"
+    return FaultConfig(kind, vehicle=vehicle, params=MappingProxyType(params))
 
 
 def _parse_hand(raw: object, at: float, where: _Where) -> list[HandWaypoint]:
@@ -331,6 +363,7 @@ def loads_script(text: str, path: str = "<script>") -> Script:
         steps=tuple(sorted(steps, key=lambda s: s.at)),
         hand=tuple(sorted(hand, key=lambda p: p.at)),
         expectations=expectations,
+        randomize=parse_randomize(table.get("randomize"), top.at("randomize")),
         lines=lines,
     )
 
@@ -380,6 +413,13 @@ def bind_script(script: Script, config: StationConfig, origin: float = 0.0) -> S
     for expectation in script.expectations:
         for name in expectation.vehicles:
             _check_vehicle(name, config, top.at(f"expect[{expectation.index}]"))
+    check_targets(
+        script.randomize,
+        vehicles=[v.name for v in config.vehicles],
+        bodies=sorted(bodies),
+        radios=sorted(radios),
+        where=top.at("randomize"),
+    )
     if script.hand and config.flight.gesture is None:
         raise top.error("the script moves the hand but the configuration has no flight.gesture")
     sim = dataclasses.replace(

@@ -17,6 +17,7 @@ if TYPE_CHECKING:
     from swarmctl.commands import Command
     from swarmctl.config.schema import FaultConfig
     from swarmctl.model import Vec3
+    from swarmctl.scripts.randomize import FaultGenerator
 
 __all__ = [
     "EXPECTATION_KINDS",
@@ -97,6 +98,8 @@ EXPECTATION_KINDS: Mapping[str, str] = MappingProxyType(
         "state_change": "a change into state `value` between `from` and `until`",
         "no_stale_data": "mocap age while tracking stays below `value` ms",
         "stopped_before_exit": "the safety stop reached every named vehicle and the motors are off",
+        "on_floor": "airborne (mocap z above 0.1 m) at `from`, on the floor from `until` on",
+        "tracking_error_p95_below": "metres, 95th percentile in HOVER/GOTO/FOLLOW in the window",
     }
 )
 
@@ -143,5 +146,7 @@ class Script:
     steps: tuple[Step, ...]
     hand: tuple[HandWaypoint, ...] = ()
     expectations: tuple[Expectation, ...] = ()
+    randomize: tuple[FaultGenerator, ...] = ()
+    """Faults drawn anew for every run of a campaign (scripts/randomize.py)."""
     lines: Mapping[str, int] = field(default_factory=_no_lines, compare=False, repr=False)
     """Key path → line in the file (``steps[2]`` → 9), for the messages of ``bind_script``."""

@@ -16,14 +16,18 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from swarmctl.core.events import LinkReading, LinkStatus, TelemetryReading
-from swarmctl.errors import SwarmctlError
+from swarmctl.errors import EncodeError, ProtocolError, SwarmctlError
 from swarmctl.radio.link import LinkState
 from swarmctl.vehicle.connect import VehicleConnection
-from swarmctl.vehicle.telemetry import open_telemetry
+from swarmctl.vehicle.telemetry import DEFAULT_VARIABLES, ONBOARD_VARIABLES, open_telemetry
+from swarmctl.vehicle.watchdog import arm_watchdog
 
 if TYPE_CHECKING:
+    from collections.abc import Mapping
+
     from swarmctl.config.schema import VehicleConfig
     from swarmctl.radio.link import LinkCounters, VehicleLink
+    from swarmctl.vehicle.connect import Vehicle
     from swarmctl.vehicle.telemetry import Telemetry, TelemetrySample
     from swarmctl.vehicle.toc_cache import TocCache
 
@@ -33,6 +37,11 @@ _log = logging.getLogger("swarmctl.station")
 
 #: Telemetry block period: 10 Hz is plenty for battery, yaw sync and the UI.
 TELEMETRY_PERIOD_MS = 100
+#: Onboard mode: 2.5 Hz. The mocap broadcasts take most of a dongle's air time, and downlink
+#: comes only with polls: a 17-vehicle PA polls each vehicle about 4 times a second
+#: (``swarmctl config check``), so a faster block would fill the vehicle's send queue and
+#: crowd out the replies a trajectory upload waits for.
+ONBOARD_TELEMETRY_PERIOD_MS = 400
 #: Pause between connect attempts after a failure.
 RECONNECT_DELAY_S = 1.0
 
@@ -58,12 +67,29 @@ def link_health(counters: LinkCounters) -> LinkHealth:
 class VehicleRuntime:
     """One vehicle's connection and telemetry tasks, and what the swarm core is told of them."""
 
-    def __init__(self, index: int, config: VehicleConfig, link: VehicleLink) -> None:
+    def __init__(
+        self,
+        index: int,
+        config: VehicleConfig,
+        link: VehicleLink,
+        *,
+        onboard: bool = False,
+        firmware_params: Mapping[str, float] | None = None,
+    ) -> None:
         self.index = index
+        self.firmware_params = dict(firmware_params or {})
+        """``control.firmware_params``: written once connected, before telemetry starts (so
+        the vehicle is not ready to fly until they are all confirmed)."""
+        self.onboard = onboard
+        """Onboard mode: log the vehicle's own estimate and target too, and keep its e-stop
+        watchdog armed (``vehicle.watchdog``) while connected."""
+        self.watchdog_armed = False
         self.config = config
         self.name = config.name
         self.link = link
         self.connection: VehicleConnection | None = None
+        self.vehicle: Vehicle | None = None
+        """The connected vehicle while a session runs (its param access, its protocol)."""
         self.telemetry: Telemetry | None = None
         self.problems: asyncio.Queue[str] = asyncio.Queue()
         """Why connect attempts failed, one line each, for the operator's alerts."""
@@ -88,7 +114,9 @@ class VehicleRuntime:
         if sample is None:
             return TelemetryReading(self.index, None)
         values = (sample.vbat_v, sample.roll_deg, sample.pitch_deg, sample.yaw_deg)
-        return TelemetryReading(self.index, values, sample.supervisor_info)
+        return TelemetryReading(
+            self.index, values, sample.supervisor_info, sample.estimate, sample.target
+        )
 
     def status_change(self) -> LinkStatus | None:
         """The link status if the core has not been told of it yet, else None."""
@@ -120,6 +148,20 @@ class VehicleRuntime:
         misses = lost_after if lost else counters.consecutive_failures
         return LinkReading(self.index, health.ack_rate, health.latency_p95_ms, misses)
 
+    async def _write_params(self, vehicle: Vehicle) -> None:
+        """Write ``firmware_params``, each confirmed by the vehicle's echo.
+
+        Raises:
+            ProtocolError: naming the parameter, for one the vehicle does not have or a value
+                its type cannot hold (the vehicle then stays grounded: the connect is retried).
+        """
+        for name, value in self.firmware_params.items():
+            typed: int | float = int(value) if float(value).is_integer() else value
+            try:
+                await vehicle.write_param(name, typed)
+            except EncodeError as exc:
+                raise ProtocolError(f"{self.name}: control.firmware_params {name}: {exc}") from exc
+
     # -- the task ---------------------------------------------------------------------------------
 
     async def run(self, cache: TocCache) -> None:
@@ -146,8 +188,15 @@ class VehicleRuntime:
     async def _session(self, cache: TocCache) -> None:
         self.connection = VehicleConnection(self.link, cache)
         vehicle = await self.connection.connect()
-        async with open_telemetry(vehicle, period_ms=TELEMETRY_PERIOD_MS) as telemetry:
+        await self._write_params(vehicle)
+        self.vehicle = vehicle
+        variables = ONBOARD_VARIABLES if self.onboard else DEFAULT_VARIABLES
+        period = ONBOARD_TELEMETRY_PERIOD_MS if self.onboard else TELEMETRY_PERIOD_MS
+        async with open_telemetry(vehicle, variables, period_ms=period) as telemetry:
             self.telemetry = telemetry
             await telemetry.wait_first_sample()
+            if self.onboard:
+                self.watchdog_armed = await arm_watchdog(vehicle)
             await self.link.wait_state(LinkState.LOST)
         self.telemetry = None
+        self.vehicle = None
