@@ -12,7 +12,7 @@ steps:
 expect:
   - {state_change: EMERGENCY, vehicles: [cf3, cf4], from: 7, until: 7.5}
   - {stop_confirmed: true, vehicles: [cf3, cf4], from: 7, until: 7.2}
-  - {on_floor: true, vehicles: [cf3, cf4], from: 8, until: 14}
+  - {on_floor: true, vehicles: [cf3, cf4], from: 7, until: 7.8}
   - {no_crash: true, vehicles: [cf1, cf2]}
   - {max_tracking_error_below: 0.10, vehicles: [cf1, cf2], from: 6.5, until: 10}
   - {state_change: LANDING, vehicles: [cf1, cf2], from: 10, until: 10.2}

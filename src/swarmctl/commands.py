@@ -19,6 +19,8 @@ __all__ = [
     "Nudge",
     "Quit",
     "Select",
+    "SelectStep",
+    "StartTrajectory",
     "Takeoff",
     "ToggleFollow",
     "parse_key",
@@ -83,13 +85,53 @@ class Select:
 
 
 @dataclass(frozen=True, slots=True)
+class SelectStep:
+    """Select the next (``step`` 1) or previous (-1) vehicle in config order, wrapping around.
+
+    The number keys reach only vehicles 1-9; Tab and Shift-Tab reach every vehicle of a large
+    swarm. From "all", the next is the first vehicle and the previous the last.
+    """
+
+    step: int
+
+
+@dataclass(frozen=True, slots=True)
 class Quit:
     """First press: land everything, then exit. ``immediate``: stop the motors now and exit."""
 
     immediate: bool = False
 
 
-Command = Takeoff | Land | GoTo | Nudge | EmergencyStop | ToggleFollow | Select | Quit
+@dataclass(frozen=True, slots=True)
+class StartTrajectory:
+    """Upload a trajectory (Crazyswarm2-style CSV, docs/trajectories.md) and fly it.
+
+    ``csv_text`` is the file's text and ``source`` its name (for messages and the log): the
+    station parses it and, in onboard mode, uploads it to each vehicle's trajectory memory
+    before the start. ``relative``: from where each vehicle hovers; ``reversed``: backwards;
+    ``time_scale``: that many times slower.
+    """
+
+    csv_text: str
+    source: str
+    vehicle: str | None = None
+    relative: bool = True
+    reversed: bool = False
+    time_scale: float = 1.0
+
+
+Command = (
+    Takeoff
+    | Land
+    | GoTo
+    | Nudge
+    | EmergencyStop
+    | ToggleFollow
+    | Select
+    | SelectStep
+    | Quit
+    | StartTrajectory
+)
 
 #: The key map shown in the UI footer and in the user guide.
 KEY_HELP: tuple[tuple[str, str], ...] = (
@@ -97,6 +139,7 @@ KEY_HELP: tuple[tuple[str, str], ...] = (
     ("l", "land"),
     ("space", "emergency stop all"),
     ("1-9", "select vehicle"),
+    ("Tab S-Tab", "next / previous vehicle"),
     ("a", "all vehicles"),
     ("arrows PgUp PgDn", "nudge setpoint"),
     ("f", "follow on/off"),
@@ -128,6 +171,8 @@ def parse_key(key: str) -> Command | None:
         " ": EmergencyStop(),
         "f": ToggleFollow(),
         "a": Select(None),
+        "tab": SelectStep(1),
+        "s-tab": SelectStep(-1),
         "q": Quit(),
     }
     if key in simple:

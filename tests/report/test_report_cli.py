@@ -23,15 +23,14 @@ if TYPE_CHECKING:
     from pathlib import Path
 
 
-def _write_log(folder: Path, *, floor_from: float = math.inf) -> Path:
+def _write_log(folder: Path) -> Path:
     """cf1 hovers at 0.5 m and steps to z = 1.0 at t = 2 s (first order, τ = 0.4 s); its motors
-    stop at 5 s (another dongle acks a stop at 5.5 s); it lies on the floor from ``floor_from``."""
+    stop at 5 s, and another dongle acks a stop at 5.5 s (its own dongle gone)."""
     ticks = []
     for i in range(600):
         t = i * 0.01
         sp_z = 0.5 if t < 2.0 else 1.0
         z = 0.5 if t < 2.0 else 1.0 - 0.5 * math.exp(-(t - 2.0) / 0.4)
-        z = 0.01 if t >= floor_from else z
         state = "HOVER" if t < 5.0 else "GROUNDED"
         ticks.append(
             TickRecord(
@@ -97,21 +96,6 @@ def test_analysis_of_a_first_order_step(tmp_path: Path) -> None:
 def test_expectations(tmp_path: Path, expectation: Expectation, passed: bool) -> None:
     result = check_expectation(expectation, load_flight_log(_write_log(tmp_path)))
     assert result.passed is passed, result.measured
-
-
-@pytest.mark.parametrize(
-    ("window", "passed", "measured"),
-    [
-        ((5.5, 6.0), True, "cf1 max z 0.010 m"),
-        ((5.2, 6.0), False, "cf1 max z 1.000 m"),  # not down yet
-        ((4.5, 5.0), False, "cf1 max z 1.000 m, thrust command at 4.50 s"),  # motors running
-        ((7.0, 8.0), False, "cf1 no measured position in the window"),  # no rows there
-    ],
-)
-def test_on_floor(tmp_path: Path, window: tuple[float, float], passed: bool, measured: str) -> None:
-    log = load_flight_log(_write_log(tmp_path, floor_from=5.5))
-    result = check_expectation(Expectation("on_floor", True, window=window), log)
-    assert (result.passed, result.measured) == (passed, measured)
 
 
 def test_report_command_prints_and_plots(

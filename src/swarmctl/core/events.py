@@ -17,12 +17,15 @@ if TYPE_CHECKING:
 
     from swarmctl.commands import Command
     from swarmctl.flight.gestures import HandPose
+    from swarmctl.flight.trajectory_memory import TrajectoryUpload
     from swarmctl.mocap.bodies import BodyPose, BodyStatistics
-    from swarmctl.model import Alert, SwarmSnapshot
+    from swarmctl.model import Alert, DataRate, SwarmSnapshot, Vec3
     from swarmctl.protocol import CrtpPacket
     from swarmctl.recording.records import Record
 
 __all__ = [
+    "BroadcastCommand",
+    "BroadcastFrame",
     "DongleSaturated",
     "Event",
     "Finish",
@@ -37,11 +40,14 @@ __all__ = [
     "RaiseAlert",
     "RecordingStopped",
     "ScriptStep",
+    "SendCommands",
     "SendSetpoints",
     "SnapshotDue",
     "Telemetry",
     "TelemetryReading",
     "Tick",
+    "TrajectoryUploaded",
+    "UploadTrajectory",
     "VehicleProblem",
     "WriteRecord",
 ]
@@ -97,6 +103,10 @@ class TelemetryReading:
     supervisor_info: int | None = None
     """The sample's ``supervisor.info`` bitfield (crtp.md §4.4; None where not logged): a
     firmware that heard an e-stop is locked until power-cycled, and may not take off."""
+    estimate: Vec3 | None = None
+    """The vehicle's own position estimate (``stateEstimate.x/y/z``; None where not logged)."""
+    target: Vec3 | None = None
+    """The position its own controller aims at (``ctrltarget.x/y/z``; None where not logged)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -173,6 +183,15 @@ class SnapshotDue:
     """The flight has ended: repeats of alerts still held back are counted now."""
 
 
+@dataclass(frozen=True, slots=True)
+class TrajectoryUploaded:
+    """Onboard mode: vehicle ``vehicle``'s trajectory upload ended; ``error`` says why it
+    failed (None: stored and defined, ready to start)."""
+
+    vehicle: int
+    error: str | None = None
+
+
 Event: TypeAlias = (
     OperatorCommand
     | ScriptStep
@@ -187,6 +206,7 @@ Event: TypeAlias = (
     | RecordingStopped
     | Note
     | SnapshotDue
+    | TrajectoryUploaded
 )
 
 # --- outputs -------------------------------------------------------------------------------
@@ -229,4 +249,60 @@ class Finish:
     vehicle is on the floor after a first one."""
 
 
-Output: TypeAlias = SendSetpoints | WriteRecord | RaiseAlert | PublishSnapshot | Finish
+@dataclass(frozen=True, slots=True)
+class BroadcastFrame:
+    """Onboard mode: one mocap frame's poses, packed, for every vehicle on a channel/rate.
+
+    Dongle ``radio`` sends ``packets`` (packed external positions or poses, crtp.md §5) to
+    the broadcast address; a newer frame replaces one not sent yet (``stamp``: the frame's
+    time).
+    """
+
+    radio: int
+    channel: int
+    datarate: DataRate
+    packets: tuple[CrtpPacket, ...]
+    stamp: float
+
+
+@dataclass(frozen=True, slots=True)
+class BroadcastCommand:
+    """Onboard mode: one command for every vehicle on a channel/rate (a high-level command
+    with a group mask, or the emergency stop), sent by dongle ``radio`` without ack."""
+
+    radio: int
+    channel: int
+    datarate: DataRate
+    packet: CrtpPacket
+    emergency: bool = False
+    """Goes ahead of every other packet of that dongle (the e-stop)."""
+
+
+@dataclass(frozen=True, slots=True)
+class UploadTrajectory:
+    """Onboard mode: write ``upload`` to vehicle ``vehicle``'s trajectory memory and define it;
+    the station answers with ``TrajectoryUploaded``."""
+
+    vehicle: int
+    upload: TrajectoryUpload
+
+
+@dataclass(frozen=True, slots=True)
+class SendCommands:
+    """Onboard mode: commands for single vehicles, ``(vehicle index, packet)``, acked."""
+
+    packets: tuple[tuple[int, CrtpPacket], ...]
+    emergency: bool = False
+
+
+Output: TypeAlias = (
+    SendSetpoints
+    | WriteRecord
+    | RaiseAlert
+    | PublishSnapshot
+    | Finish
+    | BroadcastFrame
+    | BroadcastCommand
+    | SendCommands
+    | UploadTrajectory
+)

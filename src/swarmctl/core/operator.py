@@ -23,9 +23,12 @@ from swarmctl.commands import (
     Nudge,
     Quit,
     Select,
+    SelectStep,
+    StartTrajectory,
     Takeoff,
     ToggleFollow,
 )
+from swarmctl.errors import ConfigError
 from swarmctl.flight.states import (
     EmergencyStopRequested,
     FlightEvent,
@@ -35,7 +38,9 @@ from swarmctl.flight.states import (
     LandRequested,
     NudgeRequested,
     TakeoffRequested,
+    TrajectoryRequested,
 )
+from swarmctl.flight.trajectory import parse_trajectory_csv
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -45,10 +50,10 @@ if TYPE_CHECKING:
 __all__ = ["Decision", "Operator", "QuitMode"]
 
 #: What still acts once a quit has begun: landing, stopping and selecting.
-_WHILE_QUITTING = (Land, EmergencyStop, Quit, Select)
+_WHILE_QUITTING = (Land, EmergencyStop, Quit, Select, SelectStep)
 #: Swarm-wide flight events (a gesture's) refused once a quit has begun: each would fly a
 #: landing vehicle up again or away.
-_MOVES = (TakeoffRequested, GoToRequested, NudgeRequested, FollowOn)
+_MOVES = (TakeoffRequested, GoToRequested, NudgeRequested, FollowOn, TrajectoryRequested)
 
 
 class QuitMode(enum.Enum):
@@ -121,8 +126,12 @@ class Operator:
             return self._decide(command.vehicle, EmergencyStopRequested())
         if isinstance(command, Select):
             return self._select(command.index)
+        if isinstance(command, SelectStep):
+            return self._select(self._stepped(command.step) + 1)
         if isinstance(command, ToggleFollow):
             return self._toggle_follow(leader)
+        if isinstance(command, StartTrajectory):
+            return self._trajectory(command)
         return self._quit(command)
 
     def allows(self, event: FlightEvent) -> bool:
@@ -142,6 +151,13 @@ class Operator:
         self.selected = index - 1
         return Decision(notes=(f"keys act on {self.names[self.selected]}",))
 
+    def _stepped(self, step: int) -> int:
+        """The index ``step`` places from the selection (from "all": the first or the last)."""
+        count = len(self.names)
+        if self.selected is None:
+            return 0 if step > 0 else count - 1
+        return (self.selected + step) % count
+
     def _toggle_follow(self, leader: Vec3 | None) -> Decision:
         if self.follow:
             self.follow = False
@@ -150,6 +166,18 @@ class Operator:
             return Decision(notes=("follow needs the leader body in view",))
         self.follow = True
         return Decision(broadcast=FollowOn(leader), notes=("follow on",))
+
+    def _trajectory(self, command: StartTrajectory) -> Decision:
+        try:
+            trajectory = parse_trajectory_csv(command.csv_text, command.source)
+        except ConfigError as exc:
+            return Decision(notes=(f"trajectory refused: {exc}",))
+        if not command.time_scale > 0.0:
+            return Decision(notes=(f"trajectory refused: time scale {command.time_scale:g}",))
+        event = TrajectoryRequested(
+            trajectory, command.relative, command.reversed, command.time_scale, command.source
+        )
+        return self._decide(command.vehicle, event)
 
     def _quit(self, command: Quit) -> Decision:
         if command.immediate or self.quit is not QuitMode.RUNNING:

@@ -21,7 +21,7 @@ from collections import deque
 from typing import TYPE_CHECKING, Any
 
 from swarmctl.alerts import AlertLimiter
-from swarmctl.commands import ToggleFollow
+from swarmctl.commands import EmergencyStop, ToggleFollow
 from swarmctl.core import rows
 from swarmctl.core.events import (
     DongleSaturated,
@@ -40,9 +40,11 @@ from swarmctl.core.events import (
     SnapshotDue,
     TelemetryReading,
     Tick,
+    TrajectoryUploaded,
     VehicleProblem,
     WriteRecord,
 )
+from swarmctl.core.onboard import OnboardCommander
 from swarmctl.core.operator import Operator, QuitMode
 from swarmctl.core.timing import LoopTimer, fallback_at, tick_due
 from swarmctl.core.vehicles import VehicleView
@@ -50,6 +52,7 @@ from swarmctl.errors import IllegalTransition
 from swarmctl.flight.gestures import GestureDetector, HandPose, gesture_event
 from swarmctl.flight.machine import AIRBORNE
 from swarmctl.flight.pilot import SwarmPilot
+from swarmctl.flight.plans import TrajectoryPlan
 from swarmctl.flight.states import (
     EmergencyStopRequested,
     FlightState,
@@ -61,6 +64,7 @@ from swarmctl.flight.states import (
     PositionLoopSetpoint,
     StateChanged,
     TakeoffRequested,
+    TrajectoryRequested,
 )
 from swarmctl.model import Alert, SwarmSnapshot
 from swarmctl.protocol import Rpyt, rpyt_packet, to_packet
@@ -105,10 +109,15 @@ class SwarmCore:
         self.period_s = 1.0 / config.mocap.rate_hz
         self.vehicles = tuple(VehicleView(v) for v in config.vehicles)
         self.pilot = SwarmPilot(
-            [v.name for v in config.vehicles], [v.gains for v in config.vehicles], config.flight
+            [v.name for v in config.vehicles],
+            [v.gains for v in config.vehicles],
+            config.flight,
+            onboard=config.onboard,
         )
         self.operator = Operator([v.name for v in config.vehicles])
         self.timer = LoopTimer(self.period_s)
+        self.onboard = OnboardCommander(config) if config.onboard else None
+        """Onboard mode's broadcasts and high-level commands (None: offboard, ``core.onboard``)."""
         self.alerts: deque[Alert] = deque(maxlen=ALERT_HISTORY)
         """What the operator is shown: repeats coalesced (``swarmctl.alerts``); the log gets all."""
         self.shown = AlertLimiter()
@@ -142,6 +151,7 @@ class SwarmCore:
             RecordingStopped: self._on_recording_stopped,
             Note: self._on_note,
             SnapshotDue: self._on_snapshot,
+            TrajectoryUploaded: self._on_uploaded,
         }
 
     # -- the interface ----------------------------------------------------------------------
@@ -149,6 +159,15 @@ class SwarmCore:
     def handle(self, event: Event, now: float) -> list[Output]:
         """Apply one event at ``now``; return what must be done about it, in order."""
         self._handlers[type(event)](event, now)
+        if self.onboard is not None:
+            self._out.extend(
+                self.onboard.commands(
+                    now,
+                    self.pilot.machines,
+                    [v.yaw_offset_deg for v in self.vehicles],
+                    self._position,
+                )
+            )
         out, self._out = self._out, []
         return out
 
@@ -222,8 +241,29 @@ class SwarmCore:
                     self.flew.add(index)
                 text = f"{action.old.name} -> {action.new.name} ({action.cause})"
                 self._event(now, EventKind.STATE, text, name)
+                self._trajectory_event(now, index, action)
             elif isinstance(action, Alert):
                 self._raise(action)
+
+    def _on_uploaded(self, event: TrajectoryUploaded, now: float) -> None:
+        assert self.onboard is not None
+        name = self.vehicles[event.vehicle].name
+        if event.error is not None:
+            text = f"trajectory upload failed, not flying it: {event.error}"
+            self._alert(now, "warning", text, name)
+        else:
+            self._event(now, EventKind.NOTE, "trajectory uploaded", name)
+        for index, start in self.onboard.uploaded(event.vehicle, event.error is None):
+            self._give(index, start, now, quiet=False, uploaded=True)
+
+    def _trajectory_event(self, now: float, index: int, change: StateChanged) -> None:
+        """``trajectory started: NAME`` / ``trajectory finished`` (report.tracking's window)."""
+        name = self.vehicles[index].name
+        plan = self.pilot.machines[index].plan
+        if change.new is FlightState.TRAJECTORY and isinstance(plan, TrajectoryPlan):
+            self._event(now, EventKind.NOTE, f"trajectory started: {plan.name}", name)
+        elif change.old is FlightState.TRAJECTORY:
+            self._event(now, EventKind.NOTE, f"trajectory finished ({change.cause})", name)
 
     def _on_note(self, event: Note, now: float) -> None:
         self._event(now, EventKind.NOTE, event.text)
@@ -244,6 +284,7 @@ class SwarmCore:
         vehicle = self.vehicles[event.vehicle]
         vehicle.telemetry = event.values
         vehicle.supervisor_info = None if event.values is None else event.supervisor_info
+        vehicle.estimate, vehicle.target = event.estimate, event.target
         self._refresh_ready()
 
     def _on_link_status(self, event: LinkStatus, now: float) -> None:
@@ -257,9 +298,16 @@ class SwarmCore:
         vehicle = self.vehicles[event.vehicle]
         vehicle.ack_rate, vehicle.latency_p95_ms = event.ack_rate, event.latency_p95_ms
         vehicle.misses = event.misses
+        text = None if self.onboard is None else self.onboard.silence(event.vehicle, event.misses)
+        if text is not None:
+            self._alert(now, "warning", text, vehicle.name)
 
     def _refresh_ready(self) -> None:
         self._ready = all(not v.progress for v in self.vehicles)
+
+    def _position(self, index: int) -> Vec3 | None:
+        pose = self._poses.get(self._bodies[index])
+        return None if pose is None else pose.position
 
     def _leader(self) -> Vec3 | None:
         """The leader body's position, if one is configured and tracked."""
@@ -289,6 +337,10 @@ class SwarmCore:
         decision = self.operator.apply(command, self._leader())
         for note in decision.notes:
             self._alert(now, "info", note)
+        if self.onboard is not None and isinstance(command, EmergencyStop):
+            every = decision.broadcast is not None
+            for index in [None] if every else [i for i, _ in decision.events]:
+                self._out.extend(self.onboard.emergency(index))
         if decision.broadcast is not None:
             self._swarm_event(decision.broadcast, now)
         for index, flight_event in decision.events:
@@ -306,14 +358,16 @@ class SwarmCore:
         """
         if isinstance(event, FollowOn | FollowOff):
             self.operator.follow = isinstance(event, FollowOn)
-        if isinstance(event, TakeoffRequested | GoToRequested):
+        if isinstance(event, TakeoffRequested | GoToRequested | TrajectoryRequested):
             for index in range(len(self.vehicles)):
                 self._give(index, event, now, quiet=True)
             return
         for index, actions in self.pilot.broadcast(event, now).items():
             self._carry_out(now, index, actions)
 
-    def _give(self, index: int, event: FlightEvent, now: float, quiet: bool) -> None:
+    def _give(
+        self, index: int, event: FlightEvent, now: float, quiet: bool, uploaded: bool = False
+    ) -> None:
         vehicle = self.vehicles[index]
         if isinstance(event, TakeoffRequested):
             reason = vehicle.not_ready_reason(self._mocap_fresh(index, now))
@@ -325,12 +379,17 @@ class SwarmCore:
         # the air; goto: those on the floor) without an alert each; one that refuses says why.
         if isinstance(event, TakeoffRequested):
             concerned = state is FlightState.GROUNDED
-        elif isinstance(event, GoToRequested):
+        elif isinstance(event, GoToRequested | TrajectoryRequested):
             concerned = state in _IN_THE_AIR
         else:
             concerned = True
         if quiet and not concerned:
             return
+        if self.onboard is not None and isinstance(event, TrajectoryRequested) and not uploaded:
+            refusal = self.pilot.machines[index].refusal(event, now)
+            if refusal is None:  # upload first; ``_on_uploaded`` starts it
+                self._out.extend(self.onboard.request_trajectory(index, event))
+                return
         try:
             self._carry_out(now, index, self.pilot.handle(index, event, now))
         except IllegalTransition as exc:
@@ -376,6 +435,9 @@ class SwarmCore:
 
     def _on_frame(self, event: PoseFrame, now: float) -> None:
         self._poses.update(event.poses)
+        if self.onboard is not None:
+            connected = [v.link == "ready" for v in self.vehicles]
+            self._out.extend(self.onboard.frame(event.poses, now, connected))
         if tick_due(now, self._last_tick_t, self.period_s):
             self._tick(now)
 
@@ -408,7 +470,8 @@ class SwarmCore:
         poses = [latest(body) for body in self._bodies]
         vehicles = self.vehicles
         telemetry = [v.telemetry for v in vehicles]
-        result = self.pilot.tick(
+        onboard = self.onboard
+        result = (self.pilot.tick if onboard is None else self.pilot.tick_machines)(
             now,
             self._fresh_samples(poses),
             consecutive_misses=[v.misses for v in vehicles],
@@ -428,14 +491,19 @@ class SwarmCore:
             pose, readings = poses[i], telemetry[i]
             if pose is not None and readings is not None:
                 self._yaw_check(now, i, states[i] in airborne, pose.yaw_rad, readings)
-            flown = type(setpoints[i]) in _FLOWN
-            packets.append(rpyt_packet(*commands[i]) if flown else _STOP_PACKET)
-        self._out.append(SendSetpoints(tuple(packets)))
+            if onboard is None:
+                flown = type(setpoints[i]) in _FLOWN
+                packets.append(rpyt_packet(*commands[i]) if flown else _STOP_PACKET)
+        if onboard is None:
+            self._out.append(SendSetpoints(tuple(packets)))
         compute_s = self._stopwatch() - started
         self.timer.record(now, deadline, now + compute_s)
         period = now - self._logged_tick_t
+        goals = (
+            None if onboard is None else [onboard.setpoint(i, now) for i in range(len(vehicles))]
+        )
         record = rows.tick_rows(
-            now, self.vehicles, result, period, compute_s, poses, commands, outputs
+            now, self.vehicles, result, period, compute_s, poses, commands, outputs, goals
         )
         self._out.append(WriteRecord(record))
         self.last_tick, self._logged_tick_t = result, now

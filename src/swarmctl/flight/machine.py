@@ -29,6 +29,7 @@ from swarmctl.flight.plans import (
     NoPlan,
     Plan,
     RampPlan,
+    TrajectoryPlan,
     clamp_into,
     nudged,
 )
@@ -63,7 +64,10 @@ from swarmctl.flight.states import (
     TakeoffDone,
     TakeoffRequested,
     TrackingErrorTooLarge,
+    TrajectoryDone,
+    TrajectoryRequested,
 )
+from swarmctl.flight.trajectory import Playback
 
 if TYPE_CHECKING:
     from swarmctl.config.schema import FlightConfig
@@ -82,15 +86,25 @@ __all__ = [
 S = FlightState
 
 #: States in which the ground position loop is flying the vehicle.
-AIRBORNE: tuple[FlightState, ...] = (S.TAKEOFF, S.HOVER, S.GOTO, S.FOLLOW, S.LANDING)
+AIRBORNE: tuple[FlightState, ...] = (
+    S.TAKEOFF,
+    S.HOVER,
+    S.GOTO,
+    S.FOLLOW,
+    S.TRAJECTORY,
+    S.LANDING,
+)
+#: Flying under control, not landing: what a landing, a low battery or a breach can end.
+_FLYING = (S.TAKEOFF, S.HOVER, S.GOTO, S.FOLLOW, S.TRAJECTORY)
 
 #: The one transitions table (design.md lesson 5). Missing pairs are illegal.
 TRANSITIONS: dict[tuple[FlightState, type[FlightEvent]], FlightState] = {
     # operator (keys, scripts, gestures)
     (S.GROUNDED, TakeoffRequested): S.TAKEOFF,
     (S.LANDING, TakeoffRequested): S.TAKEOFF,
-    **{(state, LandRequested): S.LANDING for state in (S.TAKEOFF, S.HOVER, S.GOTO, S.FOLLOW)},
-    **{(state, GoToRequested): S.GOTO for state in (S.HOVER, S.GOTO, S.FOLLOW)},
+    **{(state, LandRequested): S.LANDING for state in _FLYING},
+    **{(state, GoToRequested): S.GOTO for state in (S.HOVER, S.GOTO, S.FOLLOW, S.TRAJECTORY)},
+    (S.HOVER, TrajectoryRequested): S.TRAJECTORY,
     **{(state, NudgeRequested): state for state in (S.HOVER, S.GOTO, S.FOLLOW)},
     (S.HOVER, FollowOn): S.FOLLOW,
     (S.GOTO, FollowOn): S.FOLLOW,
@@ -100,6 +114,7 @@ TRANSITIONS: dict[tuple[FlightState, type[FlightEvent]], FlightState] = {
     # progress
     (S.TAKEOFF, TakeoffDone): S.HOVER,
     (S.GOTO, Arrived): S.HOVER,
+    (S.TRAJECTORY, TrajectoryDone): S.HOVER,
     (S.LANDING, Landed): S.GROUNDED,
     # guards
     **{(state, MocapStale): S.FAILSAFE for state in AIRBORNE},
@@ -109,7 +124,7 @@ TRANSITIONS: dict[tuple[FlightState, type[FlightEvent]], FlightState] = {
     **{(state, LinkDropped): S.EMERGENCY for state in (*AIRBORNE, S.FAILSAFE)},
     **{(state, GeofenceBreach): S.EMERGENCY for state in AIRBORNE},
     **{(state, TrackingErrorTooLarge): S.EMERGENCY for state in AIRBORNE},
-    **{(state, LowBattery): S.LANDING for state in (S.TAKEOFF, S.HOVER, S.GOTO, S.FOLLOW)},
+    **{(state, LowBattery): S.LANDING for state in _FLYING},
 }
 
 #: The event types each state's row of the table accepts, looked up once per state change
@@ -128,11 +143,17 @@ FAILSAFE_THRUST_FACTOR = 0.97
 #: A goto has arrived when its setpoint is at the target and the vehicle within this distance.
 ARRIVE_TOLERANCE_M = 0.1
 
+#: Onboard mode: a vehicle that left the geofence lands (its own controller still flies it well);
+#: one still outside this long after the landing began is stopped (GeofenceBreach → EMERGENCY).
+BREACH_LANDING_S = 1.0
+
 #: Seconds the landing setpoint may sit on the floor before the motors are cut anyway (a vehicle
 #: landing on a box never gets below the cut-off height and would otherwise buzz forever).
 FLOOR_TIMEOUT_S = 3.0
 
 _OFF = OffSetpoint()
+#: What an onboard geofence breach becomes: a landing.
+_BREACH_LANDING = LandRequested()
 _NOWHERE = (math.nan, math.nan, math.nan)
 
 _EMERGENCY_REASONS: dict[type[FlightEvent], str] = {
@@ -165,8 +186,13 @@ class FlightMachine:
         hover_thrust: the vehicle's hover base, for the FAILSAFE descent thrust.
     """
 
-    def __init__(self, name: str, flight: FlightConfig, hover_thrust: int) -> None:
+    def __init__(
+        self, name: str, flight: FlightConfig, hover_thrust: int, *, onboard: bool = False
+    ) -> None:
         self.name = name
+        self.onboard = onboard
+        """Onboard mode: a geofence breach lands first (``BREACH_LANDING_S``)."""
+        self._breach_landing_t: float | None = None
         self.flight = flight
         self.failsafe_thrust = round(hover_thrust * FAILSAFE_THRUST_FACTOR)
         self._state = FlightState.GROUNDED
@@ -188,6 +214,17 @@ class FlightMachine:
     def state(self) -> FlightState:
         """The current flight state (read-only: only the table changes it)."""
         return self._state
+
+    @property
+    def plan(self) -> Plan:
+        """The current plan (a new object on every change; onboard mode turns each new plan
+        into a high-level command, ``swarmctl.core.onboard``)."""
+        return self._plan
+
+    @property
+    def yaw_deg(self) -> float:
+        """The yaw setpoint (degrees, CCW positive, like the mocap)."""
+        return self._yaw_deg
 
     @property
     def pose(self) -> PoseSample | None:
@@ -248,6 +285,8 @@ class FlightMachine:
         old = self._state
         new = TRANSITIONS[(old, type(event))]
         plan, yaw_deg, actions = self._entry(new, event, now)
+        if new is not S.LANDING:
+            self._breach_landing_t = None
         self._state = new  # the only assignment of a flight state in the code base
         self._accepts = _ACCEPTS[new]
         self._plan = plan
@@ -278,7 +317,11 @@ class FlightMachine:
             return NoPlan(), yaw, [SendStop("landed")]
         if new is S.FAILSAFE:
             self._resume_target = self._resume_point(now)
-            text = "mocap stale: holding level and descending"
+            text = (
+                "mocap stale: landing on its own estimate"
+                if self.onboard
+                else "mocap stale: holding level and descending"
+            )
             return NoPlan(), yaw, [self._alert(now, "warning", text)]
         if isinstance(event, MocapResumed):
             assert pose is not None
@@ -322,6 +365,17 @@ class FlightMachine:
                 yaw,
                 actions,
             )
+        if isinstance(event, TrajectoryRequested):
+            run = Playback.start(
+                event.trajectory,
+                now,
+                time_scale=event.time_scale,
+                reversed_=event.reversed,
+                relative_to=here if event.relative else None,
+            )
+            return TrajectoryPlan(run, event.relative, event.name), yaw, []
+        if isinstance(event, TrajectoryDone) and isinstance(self._plan, TrajectoryPlan):
+            return HoldPlan(self._plan.run.setpoint(now)[0]), yaw, []
         if isinstance(event, NudgeRequested):
             shift = (event.dx, event.dy, event.dz)
             speed = flight.goto_max_speed_mps
@@ -349,6 +403,8 @@ class FlightMachine:
             return (plan.x, plan.y, plan.ramp.target_z)
         if isinstance(plan, MovePlan):
             return plan.move.target
+        if isinstance(plan, TrajectoryPlan):
+            return plan.run.setpoint(plan.run.end_s)[0]
         return plan.target_at(now)
 
     # --- ticks -------------------------------------------------------------------------
@@ -405,6 +461,14 @@ class FlightMachine:
                     kind = MocapResumed
             elif kind is LowBattery:
                 self._battery_low = True
+            elif kind is GeofenceBreach and self.onboard:
+                replaced = self._onboard_breach(now, event)
+                if replaced is None:
+                    continue  # landing already; not yet long enough outside to stop
+                if replaced is not event and kind in self._accepts:
+                    text = "left the geofence: landing"
+                    actions.append(self._alert(now, "warning", text))
+                event, kind = replaced, type(replaced)
             if kind in self._accepts:
                 actions.extend(self._fire(event, now))
         progress = self._progress(now)
@@ -416,6 +480,21 @@ class FlightMachine:
         if self._plan is not plan:
             target = self._plan.target_at(now)
         return self._setpoint(target), tuple(actions)
+
+    def _onboard_breach(self, now: float, breach: FlightEvent) -> FlightEvent | None:
+        """Onboard mode: land on a geofence breach; stop only if it goes on while landing.
+
+        None: the vehicle is landing and has been outside for less than ``BREACH_LANDING_S``.
+        """
+        if self._state in _FLYING:
+            self._breach_landing_t = now
+            return _BREACH_LANDING
+        started = self._breach_landing_t
+        if self._state is S.LANDING and (started is None or now - started < BREACH_LANDING_S):
+            if started is None:
+                self._breach_landing_t = now
+            return None
+        return breach
 
     def _progress(self, now: float) -> FlightEvent | None:
         """The progress event due at ``now``, if any (none in HOVER: the common case first)."""
@@ -430,6 +509,8 @@ class FlightMachine:
                 return Landed()
             if now >= plan.descent.floor_t + FLOOR_TIMEOUT_S:
                 return Landed()
+        if state is S.TRAJECTORY and isinstance(plan, TrajectoryPlan) and plan.run.finished(now):
+            return TrajectoryDone()
         if state is S.GOTO and isinstance(plan, MovePlan) and plan.move.done(now) and fresh:
             assert pose is not None
             if math.dist(pose.position, plan.move.target) <= ARRIVE_TOLERANCE_M:
@@ -464,6 +545,8 @@ class FlightMachine:
             deadlines.append(plan.ramp.end_t)
         elif isinstance(plan, MovePlan):
             deadlines.append(plan.move.end_t)
+        elif isinstance(plan, TrajectoryPlan):
+            deadlines.append(plan.run.end_s)
         elif isinstance(plan, DescentPlan):
             deadlines.append(plan.descent.floor_t + FLOOR_TIMEOUT_S)
         if self._pose is not None and self._state in AIRBORNE:

@@ -99,7 +99,8 @@ EXPECTATION_KINDS: Mapping[str, str] = MappingProxyType(
         "no_stale_data": "mocap age while tracking stays below `value` ms",
         "stopped_before_exit": "the safety stop reached every named vehicle and the motors are off",
         "stop_confirmed": "a stop the vehicle acked (a takeover or the safety stop) in the window",
-        "on_floor": "from `from` to `until`, measured z at most 0.05 m and thrust command 0",
+        "on_floor": "airborne (mocap z above 0.1 m) at `from`, on the floor from `until` on",
+        "tracking_error_p95_below": "metres, 95th percentile in HOVER/GOTO/FOLLOW in the window",
     }
 )
 

@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any
 
 from swarmctl.commands import Quit
 from swarmctl.core import (
+    BroadcastFrame,
     Finish,
     Note,
     OperatorCommand,
@@ -39,6 +40,8 @@ from swarmctl.core import (
     SnapshotDue,
     SwarmCore,
     Tick,
+    TrajectoryUploaded,
+    UploadTrajectory,
     WriteRecord,
 )
 from swarmctl.errors import SwarmctlError
@@ -51,16 +54,18 @@ from swarmctl.station.backends import Backends, StationResult, UiRunner
 from swarmctl.station.handle import StationHandle
 from swarmctl.station.inputs import new_telemetry, poll, problems, watch_recording
 from swarmctl.station.safety_stop import stop_and_record, stop_when_gone, vehicles_at_stop
+from swarmctl.station.sending import kick_watchdogs, send_onboard
 from swarmctl.station.vehicles import VehicleRuntime
+from swarmctl.vehicle.trajectory_upload import upload_trajectory
 
 if TYPE_CHECKING:
-    from collections.abc import Callable, Coroutine, Sequence
+    from collections.abc import Callable, Coroutine, Mapping, Sequence
 
     from swarmctl.commands import Command
     from swarmctl.config.schema import StationConfig
     from swarmctl.core import Event, ScriptStep
     from swarmctl.mocap.client import VrpnClient
-    from swarmctl.radio.scheduler import StopReport
+    from swarmctl.radio.scheduler import RadioScheduler, StopReport
     from swarmctl.recording.csv_sink import CsvSink
     from swarmctl.recording.records import Record
     from swarmctl.station.stop_plan import SafetyStopReport
@@ -69,6 +74,10 @@ if TYPE_CHECKING:
 __all__ = ["Backends", "Station", "StationResult", "UiRunner"]
 
 _SETTLED = frozenset({FlightState.GROUNDED, FlightState.EMERGENCY})
+#: A trajectory upload (≈ 40 confirmed writes for the 8-piece figure-8) gets this long.
+UPLOAD_TIMEOUT_S = 30.0
+#: Trajectory uploads a dongle runs at once.
+UPLOADS_PER_DONGLE = 4
 
 
 class _Finished(Exception):  # noqa: N818 - a control-flow signal, not an error
@@ -99,6 +108,9 @@ class Station:
         self._wake = asyncio.Event()
         self._fallback: asyncio.TimerHandle | None = None
         self._vehicles: list[VehicleRuntime] = []
+        self._radios: Mapping[int, RadioScheduler] = {}
+        self._group: asyncio.TaskGroup | None = None
+        self._upload_slots: dict[int, asyncio.Semaphore] = {}
         self._records: asyncio.Queue[Record | None] = asyncio.Queue()
         self._snapshot: SwarmSnapshot | None = None
         self._quit_deadline: asyncio.TimerHandle | None = None
@@ -159,13 +171,22 @@ class Station:
         async with self.backends.open_mocap() as mocap, self.backends.open_radios() as radios:
             links = {link.name: link for sched in radios.values() for link in sched.links}
             vehicles = [
-                VehicleRuntime(i, v, links[v.name]) for i, v in enumerate(self.config.vehicles)
+                VehicleRuntime(
+                    i,
+                    v,
+                    links[v.name],
+                    onboard=self.config.onboard,
+                    firmware_params=self.config.control.firmware_params,
+                )
+                for i, v in enumerate(self.config.vehicles)
             ]
+            self._radios = radios
             self._vehicles = vehicles
             self.core = core = SwarmCore(self.config, loop.time(), time.perf_counter)
             self._feed(Note("station started"))
             try:
                 async with asyncio.TaskGroup() as group:
+                    self._group = group
                     for vehicle in vehicles:
                         group.create_task(vehicle.run(self.toc_cache))
                         group.create_task(problems(vehicle, self._feed))
@@ -182,6 +203,8 @@ class Station:
                         group.create_task(extra(self.handle))
                     group.create_task(self._finish_when_done())
                     group.create_task(watch_recording(self.sink, self._feed))
+                    if core.onboard is not None:
+                        group.create_task(kick_watchdogs(radios, core.onboard.command_pipes()))
                     for index in radios:
                         group.create_task(stop_when_gone(radios, index, self._note_radio))
             except* _Finished:
@@ -222,6 +245,13 @@ class Station:
                 self._snapshot = output.snapshot
             elif isinstance(output, Finish):
                 self.done.set()
+            elif isinstance(output, UploadTrajectory):
+                if self._group is not None and not self._stopping:
+                    self._group.create_task(self._upload(output))
+            elif not self._stopping or (
+                not isinstance(output, BroadcastFrame) and output.emergency
+            ):
+                send_onboard(output, self._radios, self._vehicles)
         if self._stopping:
             return  # the flight's tasks are gone: no fallback tick, no quit timer
         deadline = core.next_deadline()
@@ -304,6 +334,30 @@ class Station:
             self._wake.clear()
             new_telemetry(self._vehicles, self._feed)
             self._feed(Tick())
+
+    async def _upload(self, output: UploadTrajectory) -> None:
+        """Onboard mode: one vehicle's trajectory upload, reported back to the core."""
+        runtime = self._vehicles[output.vehicle]
+        core = self.core
+        assert core is not None
+        assert core.onboard is not None
+        # A few uploads at a time per dongle: each gets more of the dongle's little unicast air.
+        slot = self._upload_slots.setdefault(
+            core.onboard.routes[output.vehicle].radio, asyncio.Semaphore(UPLOADS_PER_DONGLE)
+        )
+        error = None
+        try:
+            if runtime.vehicle is None:
+                raise SwarmctlError("not connected")
+            async with slot:
+                async with asyncio.timeout(UPLOAD_TIMEOUT_S):  # its own time, not the queue's
+                    await upload_trajectory(runtime.vehicle, output.upload)
+        except SwarmctlError as exc:
+            error = str(exc)
+        except TimeoutError:
+            error = f"not confirmed within {UPLOAD_TIMEOUT_S:g} s"
+        if not self._stopping:
+            self._feed(TrajectoryUploaded(output.vehicle, error))
 
     async def _pump(self, queue: asyncio.Queue[Any], event: Callable[[Any], Event]) -> None:
         while True:
