@@ -47,6 +47,7 @@ class StopRequest:
     progress: StopProgress
     done: asyncio.Future[StopReport]
     estop_if_unreached: tuple[Pipe, ...] = ()
+    brief: bool = False
 
 
 class SchedulerSafetyPath:
@@ -104,17 +105,17 @@ class SchedulerSafetyPath:
     ) -> StopReport:
         """Stop vehicles this dongle does not serve (name → target) now; never raises.
 
-        Each gets the stop setpoints ``repeats`` times on its own channel, rate and address,
-        so its acks confirm the stop vehicle by vehicle; then the e-stops are broadcast on
-        each pipe of ``estop_if_unreached`` where one of them did not ack. This dongle's own
-        vehicles keep their setpoints (they only wait for the few ms the stop takes).
+        Each gets the stop setpoints on its own channel, rate and address, up to ``repeats``
+        rounds but no more once a round was acked whole (this dongle's own vehicles wait
+        meanwhile), so its acks confirm the stop vehicle by vehicle; then the e-stops are
+        broadcast on each pipe of ``estop_if_unreached`` where one of them did not ack.
         """
         guests = tuple(
             VehicleLink(name, target, config=self.config, clock=self._clock, wake=_no_wake)
             for name, target in targets.items()
         )
         return await self._request_stop(
-            guests, (), repeats, timeout, tuple(dict.fromkeys(estop_if_unreached))
+            guests, (), repeats, timeout, tuple(dict.fromkeys(estop_if_unreached)), brief=True
         )
 
     async def broadcast_estop(
@@ -139,6 +140,8 @@ class SchedulerSafetyPath:
         repeats: int | None,
         timeout: float | None,  # noqa: ASYNC109 - a bound that ends in a report
         estop_if_unreached: tuple[Pipe, ...] = (),
+        *,
+        brief: bool = False,
     ) -> StopReport:
         repeats = self.config.stop_repeats if repeats is None else repeats
         timeout = self.config.stop_timeout_s if timeout is None else timeout
@@ -146,7 +149,7 @@ class SchedulerSafetyPath:
         if self.error is not None:
             return progress.report(self._clock(), str(self.error))
         future: asyncio.Future[StopReport] = asyncio.get_running_loop().create_future()
-        stop = StopRequest(links, pipes, repeats, progress, future, estop_if_unreached)
+        stop = StopRequest(links, pipes, repeats, progress, future, estop_if_unreached, brief)
         try:
             async with asyncio.timeout(timeout):
                 while self._stop is not None:  # one already waiting: let it go first
@@ -171,7 +174,7 @@ class SchedulerSafetyPath:
             return await send_stop(
                 self.radio, stop.links, repeats=stop.repeats, pipes=stop.pipes,
                 clock=self._clock, progress=stop.progress,
-                estop_if_unreached=stop.estop_if_unreached,
+                estop_if_unreached=stop.estop_if_unreached, brief=stop.brief,
             )  # fmt: skip
         finally:
             self._busy_s += self._clock() - start

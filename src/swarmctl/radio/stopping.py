@@ -119,12 +119,18 @@ _ESTOP_PACKETS = (
 
 
 async def _stop_vehicle(
-    radio: RadioLink, link: VehicleLink, repeats: int, clock: Callable[[], float]
+    radio: RadioLink, link: VehicleLink, repeats: int, clock: Callable[[], float], brief: bool
 ) -> str | None:
-    """Send the stop setpoints; None once acked, else why not."""
+    """Send the stop setpoints; None once acked, else why not.
+
+    ``brief``: no more rounds once one was acked whole (each of its packets) — for a dongle
+    that stops another dongle's vehicles while its own fly on.
+    """
     engine, acked, last_error, sent = link.engine, False, None, 0
     for _ in range(repeats):
+        whole = True
         for raw in _STOP_PACKETS:
+            heard = False
             for wire in engine.emergency_wires(raw):
                 start = clock()
                 ack: Ack | None
@@ -137,7 +143,11 @@ async def _stop_vehicle(
                     ack = None
                 sent += 1
                 end = clock()
-                acked |= engine.settle_emergency(ack, end, end - start)
+                heard |= engine.settle_emergency(ack, end, end - start)
+            acked |= heard
+            whole &= heard
+        if brief and whole:
+            break
     if acked:
         return None
     why = f"no ack to {sent} stop packets"
@@ -157,9 +167,11 @@ async def send_stop(
     clock: Callable[[], float],
     progress: StopProgress | None = None,
     estop_if_unreached: Collection[Pipe] = (),
+    brief: bool = False,
 ) -> StopReport:
     """Stop setpoints to ``links``, then the e-stop broadcasts on ``pipes`` (module docstring),
-    and on each pipe of ``estop_if_unreached`` where one of ``links`` did not ack.
+    and on each pipe of ``estop_if_unreached`` where one of ``links`` did not ack. ``brief``:
+    a vehicle gets no more rounds of stop setpoints once one round was acked whole.
 
     ``progress`` collects the confirmations as they come (the caller reads it if it gives up
     waiting). An unplug ends the sequence early, in the report. Never raises a ``RadioError``.
@@ -167,7 +179,7 @@ async def send_stop(
     done = progress or StopProgress(tuple(link.name for link in links), clock())
     try:
         for link in links:
-            why = await _stop_vehicle(radio, link, repeats, clock)
+            why = await _stop_vehicle(radio, link, repeats, clock, brief)
             if why is None:
                 done.reached.append(link.name)
             else:
