@@ -82,9 +82,10 @@ def test_the_other_dongle_stops_the_orphans_on_their_channel_and_confirms_each()
     assert report.by == 1
     assert report.report.reached == ("A", "B")
     assert report.report.pipes == ()  # every stop acked: no e-stop, nothing locked
-    # One round acked whole is enough: the adopter's own vehicles wait meanwhile.
-    assert _stops(peers["A"]) == 1
-    assert _stops(peers["B"]) == 1
+    # One round acked whole is enough (the adopter's own vehicles wait meanwhile): its two
+    # copies, one per up-bit value, of which the vehicle's safelink takes one or both.
+    assert _stops(peers["A"]) in (1, 2)
+    assert _stops(peers["B"]) in (1, 2)
     assert _estops(peers["A"]) == set()
     assert _stops(peers["C"]) == 0  # dongle 1's own vehicle is not stopped
     assert c_setpoints > 0  # and keeps getting its setpoints
