@@ -30,6 +30,7 @@ import bisect
 import collections
 import csv
 import io
+import statistics
 import sys
 import tempfile
 import time
@@ -42,20 +43,31 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from swarmctl import commands as cmd
-from swarmctl.config import load
-from swarmctl.core import LinkStatus, PoseFrame, SendSetpoints, SwarmCore, WriteRecord
+from swarmctl.config import ControlMode, ControlModeConfig, load
+from swarmctl.core import (
+    BroadcastCommand,
+    BroadcastFrame,
+    LinkStatus,
+    PoseFrame,
+    SendCommands,
+    SendSetpoints,
+    SwarmCore,
+    WriteRecord,
+)
 from swarmctl.flight import TakeoffDone, TakeoffRequested
 from swarmctl.mocap.bodies import BodyPose
 from swarmctl.radio.link import LinkState
 from swarmctl.recording.csv_sink import CsvSink
 from swarmctl.recording.records import TickRecord
+from swarmctl.station.sending import send_onboard
 from swarmctl.station.vehicles import VehicleRuntime
 from swarmctl.vehicle.telemetry import TelemetrySample
 
 if TYPE_CHECKING:
-    from collections.abc import AsyncIterator, Mapping
+    from collections.abc import AsyncIterator, Mapping, Sequence
 
     from swarmctl.config.schema import StationConfig
+    from swarmctl.model import Vec3
     from swarmctl.protocol import CrtpPacket
     from swarmctl.radio.scheduler import RadioScheduler
 
@@ -71,35 +83,70 @@ PERIOD_S = 0.01
 
 
 class FakeLink:
-    """A ready link that encodes the setpoint (as ``VehicleLink`` does) and keeps it."""
+    """A ready link that encodes what it is given (as ``VehicleLink`` does) and keeps it."""
 
     state = LinkState.READY
     lost_reason = None
+    name = "fake"
 
     def __init__(self) -> None:
         self.last: bytes = b""
+        self.commands = 0
 
     def set_setpoint(self, packet: CrtpPacket) -> None:
         self.last = packet.encode()
 
+    def send_nowait(self, packet: CrtpPacket, priority: Any) -> None:
+        self.last = packet.encode()
+        self.commands += 1
+
+
+class FakeScheduler:
+    """A dongle's scheduler that takes onboard broadcasts as ``RadioScheduler`` does (each
+    frame's packets encoded on arrival) and records them: frames and commands per pipe."""
+
+    error = None
+
+    def __init__(self) -> None:
+        self.frames: dict[tuple[int, Any], list[bytes]] = {}
+        self.frame_count = 0
+        self.commands = 0
+
+    def broadcast_frame(
+        self, channel: int, datarate: Any, packets: Sequence[CrtpPacket], *, stamp: float
+    ) -> None:
+        self.frames[channel, datarate] = [packet.encode() for packet in packets]
+        self.frame_count += 1
+
+    def broadcast_nowait(self, channel: int, datarate: Any, packet: CrtpPacket,
+                         *, repeat: int = 3, priority: Any = None) -> None:  # fmt: skip
+        packet.encode()
+        self.commands += 1
+
 
 class FakeTelemetry:
-    """Holds one telemetry sample, as a running ``Telemetry`` would."""
+    """Holds one telemetry sample, as a running ``Telemetry`` would (onboard: with the
+    vehicle's own estimate and target, ``ONBOARD_VARIABLES``)."""
 
-    def __init__(self, yaw_deg: float) -> None:
-        values = MappingProxyType(
-            {
-                "stabilizer.roll": 0.1,
-                "stabilizer.pitch": -0.2,
-                "stabilizer.yaw": yaw_deg,
-                "pm.vbat": 3.9,
-            }
+    def __init__(self, yaw_deg: float, position: Vec3 | None = None) -> None:
+        values = {
+            "stabilizer.roll": 0.1,
+            "stabilizer.pitch": -0.2,
+            "stabilizer.yaw": yaw_deg,
+            "pm.vbat": 3.9,
+        }
+        if position is not None:
+            for axis, value in zip("xyz", position, strict=True):
+                values[f"stateEstimate.{axis}"] = value
+                values[f"ctrltarget.{axis}"] = value
+        self.latest = TelemetrySample(
+            vehicle_time_ms=0, received_at=0.0, values=MappingProxyType(values)
         )
-        self.latest = TelemetrySample(vehicle_time_ms=0, received_at=0.0, values=values)
 
 
-def swarm_config(n: int) -> StationConfig:
-    """``configs/four.yaml`` grown (or cut) to ``n`` vehicles on a 0.4 m grid, no gestures.
+def swarm_config(n: int, *, onboard: bool = False) -> StationConfig:
+    """``configs/four.yaml`` grown (or cut) to ``n`` vehicles on a 0.4 m grid, no gestures;
+    ``onboard``: the same swarm in ``control.mode: onboard``.
 
     The grid (7 × 7 at most, 2.4 m across) is centred on the origin so that every vehicle
     starts inside the ±2 m geofence and really hovers: a vehicle outside it is refused take-off
@@ -113,27 +160,58 @@ def swarm_config(n: int) -> StationConfig:
         start = (0.4 * (i % 7) - 1.2, 0.4 * (i // 7) - 1.2, 0.0)
         vehicles.append(replace(template, name=f"cf{i}", body=f"cf{i}", uri=uri, start=start))
     flight = replace(base.flight, gesture=None)
-    return replace(base, vehicles=tuple(vehicles), flight=flight)
+    config = replace(base, vehicles=tuple(vehicles), flight=flight)
+    if onboard:
+        control = ControlModeConfig(mode=ControlMode.ONBOARD, broadcast=config.control.broadcast)
+        config = replace(config, control=control)
+    return config
 
 
-def _pose(name: str, position: tuple[float, float, float], now: float, seq: int) -> BodyPose:
+def _pose(name: str, position: Vec3, now: float, seq: int) -> BodyPose:
     return BodyPose(name, position, (0.0, 0.0, 0.0, 1.0), 0.0, now, now, seq)
 
 
-def bench_tick(n: int, ticks: int, rng: np.random.Generator) -> float:
-    """µs per vehicle-tick of one station tick (telemetry check, core, outputs) plus records."""
-    config = swarm_config(n)
-    links = [FakeLink() for _ in config.vehicles]
-    vehicles = [VehicleRuntime(i, v, links[i]) for i, v in enumerate(config.vehicles)]  # type: ignore[arg-type]
-    for vehicle in vehicles:
-        vehicle.telemetry = FakeTelemetry(0.0)  # type: ignore[assignment]
-    core = SwarmCore(config, -1.0, time.perf_counter)
-    sink = CsvSink(io.StringIO(), io.StringIO(), flush_period_s=1e9)
-    lost = LinkState.LOST
+class TickBench:
+    """One hovering swarm in one mode, ticked as the station ticks it; ``run`` times a batch.
 
-    def feed(event: Any, now: float) -> None:
-        """What ``Station._feed`` does with the outputs the benchmark's tick gives."""
-        for output in core.handle(event, now):
+    Both modes carry out every output the way ``Station._feed`` does: offboard, setpoints to
+    the links; onboard, frame broadcasts and commands through ``station.sending.send_onboard``
+    to fake schedulers and links; in both, every record into CSV rows by a ``CsvSink``.
+    """
+
+    def __init__(self, n: int, *, onboard: bool) -> None:
+        config = swarm_config(n, onboard=onboard)
+        self.config = config
+        self.links = [FakeLink() for _ in config.vehicles]
+        vehicles = [
+            VehicleRuntime(i, v, self.links[i], onboard=onboard)  # type: ignore[arg-type]
+            for i, v in enumerate(config.vehicles)
+        ]
+        for vehicle, v in zip(vehicles, config.vehicles, strict=True):
+            hover = (v.start[0], v.start[1], 0.5) if onboard else None
+            vehicle.telemetry = FakeTelemetry(0.0, hover)  # type: ignore[assignment]
+        self.vehicles = vehicles
+        self.radios = {r.index: FakeScheduler() for r in config.radios}
+        core = SwarmCore(config, -1.0, time.perf_counter)
+        self.core = core
+        self.sink = CsvSink(io.StringIO(), io.StringIO(), flush_period_s=1e9)
+        self.bodies = [v.body for v in config.vehicles]
+        self.ticks = 0
+        ground = {
+            v.body: _pose(v.body, (v.start[0], v.start[1], 0.02), 0.0, 1) for v in config.vehicles
+        }
+        for i in range(n):  # connected, as the station reports it once the connect is done
+            self.feed(LinkStatus(i, "ready", ""), 0.0)
+        self.tick(ground, 0.0)  # grounded: yaw sync happens
+        core.pilot.broadcast(TakeoffRequested(), 0.0)
+        core.pilot.broadcast(TakeoffDone(), 0.0)
+        for scheduler in self.radios.values():
+            scheduler.frame_count = 0  # the grounded frame's: ``check`` counts the timed ones
+
+    def feed(self, event: Any, now: float) -> None:
+        """What ``Station._feed`` does with the outputs the benchmark's ticks give."""
+        vehicles, sink, lost = self.vehicles, self.sink, LinkState.LOST
+        for output in self.core.handle(event, now):
             if isinstance(output, SendSetpoints):
                 for vehicle, packet in zip(vehicles, output.packets, strict=True):
                     link = vehicle.link
@@ -141,42 +219,79 @@ def bench_tick(n: int, ticks: int, rng: np.random.Generator) -> float:
                         link.set_setpoint(packet)
             elif isinstance(output, WriteRecord):
                 sink.write(output.record)
+            elif isinstance(output, BroadcastFrame | BroadcastCommand | SendCommands):
+                send_onboard(output, self.radios, vehicles)  # type: ignore[arg-type]
 
-    def tick(frame: dict[str, BodyPose], now: float) -> None:
+    def tick(self, frame: Mapping[str, BodyPose], now: float) -> None:
         """What the station's frame task does: new telemetry first, then the frame."""
-        for vehicle in vehicles:
+        for vehicle in self.vehicles:
             reading = vehicle.new_telemetry()
             if reading is not None:
-                feed(reading, now)
-        feed(PoseFrame(frame), now)
+                self.feed(reading, now)
+        self.feed(PoseFrame(frame), now)
 
-    hover = [(v.start[0], v.start[1], 0.5) for v in config.vehicles]
-    noise = rng.normal(0.0, 0.0005, size=(ticks + 1, n, 3))
-    hover_array = np.array(hover)
-    frames = [[tuple(row) for row in (hover_array + noise[k]).tolist()] for k in range(ticks + 1)]
-    ground = {
-        v.body: _pose(v.body, (v.start[0], v.start[1], 0.02), 0.0, 1) for v in config.vehicles
-    }
-    for i in range(n):  # connected, as the station reports it once the connect sequence is done
-        feed(LinkStatus(i, "ready", ""), 0.0)
-    tick(ground, 0.0)  # grounded: yaw sync happens
-    core.pilot.broadcast(TakeoffRequested(), 0.0)
-    core.pilot.broadcast(TakeoffDone(), 0.0)
-    total = 0.0
-    bodies = [v.body for v in config.vehicles]
-    for k in range(1, ticks + 1):
-        now = k * PERIOD_S
-        frame = frames[k]
-        poses = {b: _pose(b, frame[i], now, k + 1) for i, b in enumerate(bodies)}
-        start = time.process_time()
-        tick(poses, now)
-        total += time.process_time() - start
-        sink.flush()  # not timed: the OS write is the file's business
-    assert core.last_tick is not None
-    states = {state.name for state in core.last_tick.states}
-    if states != {"HOVER"} or not core.ready:
-        raise RuntimeError(f"the benchmark swarm should hover, but its states are {states}")
-    return total / ticks / n * 1e6
+    def run(self, frames: Sequence[Sequence[Vec3]]) -> float:
+        """Tick once per frame of positions; µs of process CPU per vehicle-tick."""
+        total = 0.0
+        bodies = self.bodies
+        for frame in frames:
+            self.ticks += 1
+            k = self.ticks
+            now = k * PERIOD_S
+            poses = {b: _pose(b, frame[i], now, k + 1) for i, b in enumerate(bodies)}
+            start = time.process_time()
+            self.tick(poses, now)
+            total += time.process_time() - start
+            self.sink.flush()  # not timed: the OS write is the file's business
+        self.check()
+        return total / len(frames) / len(bodies) * 1e6
+
+    def check(self) -> None:
+        """Raise unless the swarm hovers and (onboard) every frame was broadcast."""
+        core = self.core
+        assert core.last_tick is not None
+        states = {state.name for state in core.last_tick.states}
+        if states != {"HOVER"} or not core.ready:
+            raise RuntimeError(f"the benchmark swarm should hover, but its states are {states}")
+        if core.onboard is not None:
+            pipes = {(r.radio, r.channel, r.datarate) for r in core.onboard.routes}
+            sent = sum(s.frame_count for s in self.radios.values())
+            if sent != len(pipes) * self.ticks:
+                raise RuntimeError(f"{sent} frame broadcasts for {self.ticks} frames")
+
+
+def hover_frames(config: StationConfig, ticks: int, rng: np.random.Generator) -> list[list[Vec3]]:
+    """``ticks`` frames of noisy hover positions (σ 0.5 mm) for ``config``'s vehicles."""
+    hover = np.array([(v.start[0], v.start[1], 0.5) for v in config.vehicles])
+    noise = rng.normal(0.0, 0.0005, size=(ticks, len(hover), 3))
+    return [[tuple(row) for row in (hover + noise[k]).tolist()] for k in range(ticks)]
+
+
+@dataclass(frozen=True, slots=True)
+class ModeTiming:
+    """Median µs per vehicle-frame of each mode over interleaved rounds, for one swarm."""
+
+    n: int
+    offboard_us: float
+    onboard_us: float
+
+    @property
+    def ratio(self) -> float:
+        """Onboard over offboard (issue #15: ≤ 1)."""
+        return self.onboard_us / self.offboard_us
+
+
+def bench_modes(n: int, ticks: int, rounds: int, rng: np.random.Generator) -> ModeTiming:
+    """Both modes on the same swarm and the same frames, interleaved: each round ticks both
+    benches over a fresh batch of frames, in alternating order; medians over the rounds."""
+    offboard, onboard = TickBench(n, onboard=False), TickBench(n, onboard=True)
+    times: dict[bool, list[float]] = {False: [], True: []}
+    for k in range(rounds):
+        frames = hover_frames(offboard.config, ticks, rng)
+        order = (offboard, onboard) if k % 2 == 0 else (onboard, offboard)
+        for bench in order:
+            times[bench is onboard].append(bench.run(frames))
+    return ModeTiming(n, statistics.median(times[False]), statistics.median(times[True]))
 
 
 def bench_naive(n: int, ticks: int, rng: np.random.Generator) -> float:
@@ -194,17 +309,24 @@ def bench_naive(n: int, ticks: int, rng: np.random.Generator) -> float:
     return (time.process_time() - start) / ticks / n * 1e6
 
 
-def report_ticks(ticks: int) -> None:
+def report_ticks(ticks: int, rounds: int) -> list[ModeTiming]:
+    """Print (and return) both modes' µs per vehicle-frame, with the naive baseline."""
     rng = np.random.default_rng(0)
-    print(f"(a) station CPU per vehicle-tick, tick + records ({ticks} ticks, best of 3)")
-    print(f"{'N':>4} {'station µs':>11} {'naive µs':>9} {'ratio':>7} {'per tick':>10}")
+    print(f"(a) station CPU per vehicle-frame, tick + outputs + records, offboard and onboard"
+          f" interleaved ({rounds} rounds of {ticks} frames, medians)")  # fmt: skip
+    print(f"{'N':>4} {'offboard µs':>12} {'onboard µs':>11} {'on/off':>7} {'naive µs':>9}"
+          f" {'off/naive':>10} {'offboard/tick':>14}")  # fmt: skip
+    timings = []
     for n in SIZES:
-        station = min(bench_tick(n, ticks, rng) for _ in range(3))
-        naive = min(bench_naive(n, ticks, rng) for _ in range(3))
+        timing = bench_modes(n, ticks, rounds, rng)
+        naive = statistics.median(bench_naive(n, ticks, rng) for _ in range(3))
         print(
-            f"{n:>4} {station:>11.1f} {naive:>9.1f} {station / naive:>6.1f}x"
-            f" {station * n / 1000:>8.3f}ms"
+            f"{n:>4} {timing.offboard_us:>12.1f} {timing.onboard_us:>11.1f}"
+            f" {timing.ratio:>6.2f}x {naive:>9.1f} {timing.offboard_us / naive:>9.1f}x"
+            f" {timing.offboard_us * n / 1000:>12.3f}ms"
         )
+        timings.append(timing)
+    return timings
 
 
 # -- (b) mocap frame → setpoint handed to the dongle --------------------------------------------
@@ -405,10 +527,11 @@ def main(argv: list[str] | None = None) -> int:
                         help="which measurements (default: all)")  # fmt: skip
     parser.add_argument("--quick", action="store_true", help="fewer ticks, shorter flights")
     parser.add_argument("--repeat", type=int, default=3, help="lockstep flights (best is kept)")
+    parser.add_argument("--rounds", type=int, default=9, help="interleaved rounds of (a)")
     args = parser.parse_args(argv)
     parts = args.parts or ["tick", "latency", "lockstep"]
     if "tick" in parts:
-        report_ticks(300 if args.quick else 2000)
+        report_ticks(100 if args.quick else 400, 3 if args.quick else args.rounds)
     if "latency" in parts:
         report_latency(2.0 if args.quick else 5.0)
     if "lockstep" in parts:

@@ -42,6 +42,7 @@ from swarmctl.flight.states import FlightState, TrajectoryRequested
 from swarmctl.flight.trajectory_memory import plan_upload
 from swarmctl.protocol import (
     ALL_GROUPS,
+    CrtpPacket,
     EmergencyStopRequest,
     HlGoTo,
     HlLand,
@@ -49,10 +50,10 @@ from swarmctl.protocol import (
     HlStop,
     HlTakeoff,
     LegacyEmergencyStop,
-    PackedPoseItem,
-    PackedPositionItem,
-    pack_external_poses,
-    pack_external_positions,
+    PackedExternalPose,
+    PackedExternalPosition,
+    packed_pose_payloads,
+    packed_position_payloads,
     to_packet,
 )
 
@@ -66,7 +67,7 @@ if TYPE_CHECKING:
     from swarmctl.flight.trajectory_memory import TrajectoryUpload
     from swarmctl.mocap.bodies import BodyPose
     from swarmctl.model import DataRate, Vec3
-    from swarmctl.protocol import CrtpPacket, HighLevelMessage
+    from swarmctl.protocol import HighLevelMessage
 
 __all__ = ["MIN_MOVE_S", "STREAM_PERIOD_S", "OnboardCommander"]
 
@@ -107,6 +108,7 @@ class OnboardCommander:
     def __init__(self, config: StationConfig) -> None:
         self.flight = config.flight
         self.routes = routes(config)
+        self._item_ids = [route.item_id for route in self.routes]
         self._poses = config.control.broadcast is BroadcastPayload.POSES
         self._stale_s = config.mocap.stale_after_s
         self._index_of_body = {v.body: i for i, v in enumerate(config.vehicles)}
@@ -225,20 +227,17 @@ class OnboardCommander:
             # the same vehicles' (each then misses some frames, none misses all).
             turn = self._frames % len(ours)
             ours = ours[turn:] + ours[:turn]
-            packets: list[CrtpPacket]
+            item_ids = self._item_ids
             if self._poses:
-                items = [
-                    PackedPoseItem.from_host(self.routes[i].item_id, p.position, p.quaternion)
-                    for i, p in ours
-                ]
-                packets = [to_packet(packet) for packet in pack_external_poses(items)]
+                payloads = packed_pose_payloads(
+                    [(item_ids[i], p.position, p.quaternion) for i, p in ours]
+                )
+                port, ch = PackedExternalPose.PORT, PackedExternalPose.CHANNEL
             else:
-                positions = [
-                    PackedPositionItem.from_host(self.routes[i].item_id, p.position)
-                    for i, p in ours
-                ]
-                packets = [to_packet(packet) for packet in pack_external_positions(positions)]
-            out.append(BroadcastFrame(radio, channel, datarate, tuple(packets), now))
+                payloads = packed_position_payloads([(item_ids[i], p.position) for i, p in ours])
+                port, ch = PackedExternalPosition.PORT, PackedExternalPosition.CHANNEL
+            packets = tuple(CrtpPacket(port, ch, payload) for payload in payloads)
+            out.append(BroadcastFrame(radio, channel, datarate, packets, now))
         return out
 
     # -- the emergency stop ------------------------------------------------------------------
@@ -271,22 +270,24 @@ class OnboardCommander:
         self,
         now: float,
         machines: Sequence[FlightMachine],
-        yaw_offsets_deg: Sequence[float | None],
+        yaw_offset_deg: Callable[[int], float | None],
         position: Callable[[int], Vec3 | None],
     ) -> list[Output]:
         """The high-level commands for every plan that changed since the last call.
 
-        ``yaw_offsets_deg[i]`` is vehicle ``i``'s mocap yaw minus its own (the yaw sync): the
+        ``yaw_offset_deg(i)`` is vehicle ``i``'s mocap yaw minus its own (the yaw sync): the
         vehicle's planner flies its own yaw. ``position(i)`` is its newest mocap position, for a
-        landing from where it is.
+        landing from where it is. Asked after every event, so a swarm whose plans did not
+        change costs one identity check per vehicle.
         """
         wanted: dict[int, CrtpPacket] = {}
+        plans = self._plans
         for i, machine in enumerate(machines):
             plan = machine.plan
-            if plan is self._plans[i] and not isinstance(plan, FollowPlan):
+            if plan is plans[i] and not isinstance(plan, FollowPlan):
                 continue
-            self._plans[i] = plan
-            record = self._command(i, machine, now, yaw_offsets_deg[i], position)
+            plans[i] = plan
+            record = self._command(i, machine, now, yaw_offset_deg(i), position)
             if record is not None:
                 wanted[i] = to_packet(record)
                 self._replay(i, record, now, position)

@@ -164,7 +164,7 @@ class SwarmCore:
                 self.onboard.commands(
                     now,
                     self.pilot.machines,
-                    [v.yaw_offset_deg for v in self.vehicles],
+                    self._yaw_offset_deg,
                     self._position,
                 )
             )
@@ -304,6 +304,9 @@ class SwarmCore:
 
     def _refresh_ready(self) -> None:
         self._ready = all(not v.progress for v in self.vehicles)
+
+    def _yaw_offset_deg(self, index: int) -> float | None:
+        return self.vehicles[index].yaw_offset_deg
 
     def _position(self, index: int) -> Vec3 | None:
         pose = self._poses.get(self._bodies[index])

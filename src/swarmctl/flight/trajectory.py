@@ -25,7 +25,7 @@ firmware flies the same code, so the two cannot drift. Parsing is plain string s
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from swarmctl.errors import ConfigError
@@ -109,11 +109,21 @@ class PolyPiece:
     y: tuple[float, ...]
     z: tuple[float, ...]
     yaw: tuple[float, ...]
+    _derivatives: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...] = field(
+        init=False, repr=False, compare=False
+    )
+    """Per axis, the first and second derivative's coefficients: worked out once, because an
+    onboard flight samples every vehicle's planner each tick (``bench_station.py`` (a))."""
 
     def __post_init__(self) -> None:
         for axis in _AXES:
             if len(getattr(self, axis)) != DEGREE + 1:
                 raise ValueError(f"piece {axis}: expected {DEGREE + 1} coefficients")
+        derivatives = []
+        for coefficients in self.axes:
+            first = _derivative(coefficients)
+            derivatives.append((first, _derivative(first)))
+        object.__setattr__(self, "_derivatives", tuple(derivatives))
 
     @property
     def axes(self) -> tuple[tuple[float, ...], ...]:
@@ -128,9 +138,7 @@ class PolyPiece:
         """
         u = sign * t / time_scale
         values = []
-        for axis in self.axes:
-            first = _derivative(axis)
-            second = _derivative(first)
+        for axis, (first, second) in zip(self.axes, self._derivatives, strict=True):
             values.append(
                 (
                     _horner(axis, u),
@@ -151,10 +159,16 @@ class Trajectory:
     """A piecewise-polynomial trajectory (at least one piece), in its own time from 0."""
 
     pieces: tuple[PolyPiece, ...]
+    _rests: tuple[TrajectoryPoint, TrajectoryPoint] = field(init=False, repr=False, compare=False)
+    """Where a run rests before its start and after its end, forward (the last piece's end)
+    and reversed (the first piece's start): a hovering vehicle's planner is sampled there
+    every tick."""
 
     def __post_init__(self) -> None:
         if not self.pieces:
             raise ValueError("a trajectory needs at least one piece")
+        rests = (self.pieces[-1].end().at_rest(), self.pieces[0].sample(0.0).at_rest())
+        object.__setattr__(self, "_rests", rests)
 
     @property
     def duration_s(self) -> float:
@@ -178,9 +192,7 @@ class Trajectory:
                     return piece.sample(t - length, time_scale, sign=-1.0)
                 return piece.sample(t, time_scale)
             t -= length
-        if reversed_:
-            return self.pieces[0].sample(0.0).at_rest()
-        return self.pieces[-1].end().at_rest()
+        return self._rests[1] if reversed_ else self._rests[0]
 
     def evaluate(self, t: float) -> tuple[Vec3, float]:
         """Position (m) and yaw (rad) at trajectory time ``t``."""
@@ -208,10 +220,18 @@ class Playback:
     yaw_shift_rad: float = 0.0
     landing: bool = False
     """True for a landing segment: the planner stops once it is finished (``hl_planner``)."""
+    _rest: tuple[float, TrajectoryPoint] = field(init=False, repr=False, compare=False)
+    """A time into the run safely past its end, and the point it rests at from then on: a
+    hovering vehicle's planner is sampled there every tick (``bench_station.py`` (a))."""
 
     def __post_init__(self) -> None:
         if not self.time_scale > 0.0:
             raise ValueError(f"time scale must be > 0, got {self.time_scale}")
+        # Past the end by more than rounding, so that sampling there cannot land on the
+        # last piece (``Trajectory.sample`` walks the pieces one subtraction at a time).
+        after = self.duration_s * (1.0 + 1e-9) + 1e-9
+        rest = self.trajectory.sample(after, self.time_scale, reversed_=self.reversed)
+        object.__setattr__(self, "_rest", (after, self._shifted(rest)))
 
     @classmethod
     def start(
@@ -256,7 +276,13 @@ class Playback:
 
     def sample(self, now: float) -> TrajectoryPoint:
         """The commanded point at ``now`` (shifted; at rest after the end)."""
-        point = self.trajectory.sample(now - self.start_s, self.time_scale, reversed_=self.reversed)
+        t = now - self.start_s
+        after, rest = self._rest
+        if t > after:
+            return rest
+        return self._shifted(self.trajectory.sample(t, self.time_scale, reversed_=self.reversed))
+
+    def _shifted(self, point: TrajectoryPoint) -> TrajectoryPoint:
         dx, dy, dz = self.shift
         x, y, z = point.position
         return TrajectoryPoint(

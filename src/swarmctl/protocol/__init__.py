@@ -62,6 +62,8 @@ from swarmctl.protocol.localization import (
     decode_localization_generic,
     pack_external_poses,
     pack_external_positions,
+    packed_pose_payloads,
+    packed_position_payloads,
 )
 from swarmctl.protocol.log import (
     ENTRIES_PER_PACKET,
@@ -378,6 +380,8 @@ __all__ = [
     "manual_thrust_from_percent",
     "pack_external_poses",
     "pack_external_positions",
+    "packed_pose_payloads",
+    "packed_position_payloads",
     "rpyt_packet",
     "stamp_link_bits",
     "to_packet",

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from swarmctl.errors import DecodeError, EncodeError
 from swarmctl.protocol._wire import check_range, expect_byte, pack, to_enum, unpack
@@ -23,7 +23,7 @@ from swarmctl.protocol.ports import (
 from swarmctl.protocol.quaternion import Quaternion, compress_quaternion, decompress_quaternion
 
 if TYPE_CHECKING:
-    from collections.abc import Iterable
+    from collections.abc import Iterable, Sequence
 
     from swarmctl.model import Vec3
 
@@ -40,6 +40,8 @@ __all__ = [
     "decode_localization_generic",
     "pack_external_poses",
     "pack_external_positions",
+    "packed_pose_payloads",
+    "packed_position_payloads",
 ]
 
 # ch 0 external position: 3 × float x, y, z in metres, 12 bytes (crtp.md §5).
@@ -50,14 +52,19 @@ _POSE = struct.Struct("<B7f")
 _POSITION_ITEM = struct.Struct("<B3h")
 # ch 1 type 9 packed pose item: u8 id, 3 × int16 mm, u32 compressed quaternion, 11 bytes.
 _POSE_ITEM = struct.Struct("<B3hI")
+# Whole packed payloads of k items (index k), packed in one call each (``packed_*_payloads``).
+_POSITION_PAYLOADS = tuple(
+    struct.Struct("<" + "B3h" * k) for k in range(PACKED_POSITION_MAX_ITEMS + 1)
+)
+_POSE_PAYLOADS = tuple(struct.Struct("<B" + "B3hI" * k) for k in range(PACKED_POSE_MAX_ITEMS + 1))
 
 
 def _millimetres(position: Vec3, what: str) -> tuple[int, int, int]:
+    x, y, z = position
     try:
-        x, y, z = (round(v * 1000.0) for v in position)
+        return (round(x * 1000.0), round(y * 1000.0), round(z * 1000.0))
     except (OverflowError, ValueError) as exc:
         raise EncodeError(f"{what}: {position!r} is not finite") from exc
-    return (x, y, z)
 
 
 @dataclass(frozen=True, slots=True)
@@ -392,3 +399,65 @@ def decode_localization_generic(data: bytes) -> LocalizationGeneric:
         implemented = ", ".join(str(int(k)) for k in _GENERIC_DECODERS)
         raise DecodeError(f"localization generic: expected type {implemented}, got {int(kind)}")
     return decoder.decode(data)
+
+
+def packed_position_payloads(items: Sequence[tuple[int, Vec3]]) -> list[bytes]:
+    """The payloads of ``pack_external_positions`` for (vehicle id, metres) pairs.
+
+    The same bytes, and the same errors, as encoding the packets of
+    ``PackedPositionItem.from_host`` items, in one ``struct`` call per packet and without the
+    records: the onboard mode packs every mocap frame of the whole swarm (``core.onboard``).
+
+    Raises:
+        EncodeError: for a non-finite position, or an id or coordinate out of range.
+    """
+    values: list[int] = []
+    for vehicle_id, position in items:
+        values.append(vehicle_id)
+        values.extend(_millimetres(position, "packed position"))
+    return _payloads(values, 4, PACKED_POSITION_MAX_ITEMS, _POSITION_PAYLOADS, items, False)
+
+
+def packed_pose_payloads(
+    items: Sequence[tuple[int, Vec3, Quaternion]],
+) -> list[bytes]:
+    """The payloads of ``pack_external_poses`` for (vehicle id, metres, quaternion) triples:
+    as ``packed_position_payloads``, with the type byte and compressed quaternions.
+
+    Raises:
+        EncodeError: for a non-finite position, a zero quaternion, or a field out of range.
+    """
+    values: list[int] = []
+    for vehicle_id, position, orientation in items:
+        values.append(vehicle_id)
+        values.extend(_millimetres(position, "packed pose"))
+        values.append(compress_quaternion(orientation))
+    return _payloads(values, 5, PACKED_POSE_MAX_ITEMS, _POSE_PAYLOADS, items, True)
+
+
+def _payloads(
+    values: list[int],
+    width: int,
+    step: int,
+    layouts: tuple[struct.Struct, ...],
+    items: Sequence[tuple[Any, ...]],
+    poses: bool,
+) -> list[bytes]:
+    """Pack ``values`` (``width`` per item) into payloads of up to ``step`` items."""
+    payloads = []
+    prefix = (LocalizationType.EXT_POSE_PACKED,) if poses else ()
+    for start in range(0, len(items), step):
+        count = min(step, len(items) - start)
+        fields = values[start * width : (start + count) * width]
+        try:
+            payloads.append(layouts[count].pack(*prefix, *fields))
+        except (struct.error, OverflowError, TypeError):
+            # Out of range: the records' own encoding raises the error that names the field.
+            chunk = items[start : start + count]
+            if poses:
+                PackedExternalPose(tuple(PackedPoseItem.from_host(*i) for i in chunk)).encode()
+            else:
+                listed = tuple(PackedPositionItem.from_host(*i) for i in chunk)
+                PackedExternalPosition(listed).encode()
+            raise  # not reached: the records refuse what ``struct`` refused
+    return payloads
