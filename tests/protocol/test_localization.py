@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -20,9 +22,14 @@ from swarmctl.protocol import (
     decode_localization_generic,
     pack_external_poses,
     pack_external_positions,
+    packed_pose_payloads,
+    packed_position_payloads,
     to_packet,
 )
 from tests.protocol.strategies import f32, i16, u8, u32
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
 
 
 def test_external_position_and_pose_goldens() -> None:
@@ -104,3 +111,57 @@ def test_packed_position_round_trip(items: tuple[PackedPositionItem, ...]) -> No
 @given(generic)
 def test_generic_channel_round_trip(record: LocalizationGeneric) -> None:
     assert decode_localization_generic(record.encode()) == record
+
+
+_metres = st.floats(min_value=-40.0, max_value=40.0)
+_position = st.tuples(_metres, _metres, _metres)
+_quaternion = st.tuples(*(st.floats(min_value=-1.0, max_value=1.0) for _ in range(4))).filter(
+    lambda q: sum(v * v for v in q) > 1e-6
+)
+
+
+def _same_outcome(fast: Callable[[], list[bytes]], slow: Callable[[], list[bytes]]) -> None:
+    """Both calls give the same payloads, or raise the same error message."""
+    results: list[object] = []
+    for call in (fast, slow):
+        try:
+            results.append(call())
+        except EncodeError as exc:
+            results.append(str(exc))
+    assert results[0] == results[1]
+
+
+@given(st.lists(st.tuples(st.integers(0, 300), _position), max_size=11))
+def test_packed_position_payloads_are_the_records_bytes_and_errors(
+    items: list[tuple[int, tuple[float, float, float]]],
+) -> None:
+    # Up to ±40 m and ids past 255: some items do not fit, and both say which the same way.
+    _same_outcome(
+        lambda: packed_position_payloads(items),
+        lambda: [
+            packet.encode()
+            for packet in pack_external_positions(
+                PackedPositionItem.from_host(i, p) for i, p in items
+            )
+        ],
+    )
+
+
+@given(st.lists(st.tuples(st.integers(0, 300), _position, _quaternion), max_size=7))
+def test_packed_pose_payloads_are_the_records_bytes_and_errors(
+    items: list[tuple[int, tuple[float, float, float], tuple[float, float, float, float]]],
+) -> None:
+    _same_outcome(
+        lambda: packed_pose_payloads(items),
+        lambda: [
+            packet.encode()
+            for packet in pack_external_poses(PackedPoseItem.from_host(*item) for item in items)
+        ],
+    )
+
+
+def test_packed_payloads_refuse_a_position_that_is_not_finite() -> None:
+    with pytest.raises(EncodeError, match=r"packed position: .* is not finite"):
+        packed_position_payloads([(1, (0.0, 0.0, 0.0)), (2, (float("nan"), 0.0, 0.0))])
+    assert packed_position_payloads([]) == []
+    assert packed_position_payloads([(1, (1.0, -1.0, 0.5))]) == [bytes.fromhex("01e80318fcf401")]
