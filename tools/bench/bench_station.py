@@ -2,14 +2,16 @@
 
 Three measurements (run ``.venv/bin/python tools/bench/bench_station.py [--quick]``):
 
-(a) ``tick``: one control tick for 4, 16 and 49 hovering vehicles as the station runs it — the
-    shell's per-tick telemetry check, ``SwarmCore.handle(PoseFrame)`` on a fresh noisy frame,
-    and the outputs carried out as ``Station._feed`` does (setpoints to fake links, records
-    formatted into CSV rows by a ``CsvSink`` over ``StringIO``).
-    That is the station's own CPU per 100 Hz tick, with no simulator. It is reported in µs per
-    vehicle-tick and as a ratio against the naive baseline of ``bench_control.py`` (the four
-    scalar PIDs of every vehicle in a plain Python loop — the seed's per-vehicle callback,
-    which does no flight logic and no logging at all). Target: ≤ 20 µs per vehicle-tick.
+(a) ``tick``: one mocap frame of 4, 16 and 49 hovering vehicles as the station handles it —
+    the shell's per-tick telemetry check, ``SwarmCore.handle(PoseFrame)`` on a fresh noisy
+    frame, and the outputs carried out as ``Station._feed`` does (offboard: setpoints to fake
+    links; onboard, ``control.mode: onboard``: frame broadcasts and commands through
+    ``send_onboard`` to fake schedulers that encode and keep them; both: records formatted
+    into CSV rows by a ``CsvSink`` over ``StringIO``). Both modes on the same swarms and
+    frames, interleaved in ``--rounds`` rounds, medians: µs per vehicle-frame, the ratio
+    onboard/offboard (issue #15: ≤ 1) and offboard against the naive baseline of
+    ``bench_control.py`` (the four scalar PIDs of every vehicle in a plain Python loop — the
+    seed's per-vehicle callback, which does no flight logic and no logging at all).
 (b) ``latency``: a real-time 4-vehicle flight against the simulated hardware (worker-thread
     dongles, loopback VRPN), from the moment a mocap frame was received to the moment the
     setpoint computed from it is handed to the dongle (``RadioLink.send`` called by the
