@@ -12,6 +12,7 @@ Three measurements (run ``.venv/bin/python tools/bench/bench_station.py [--quick
     onboard/offboard (issue #15: ≤ 1) and offboard against the naive baseline of
     ``bench_control.py`` (the four scalar PIDs of every vehicle in a plain Python loop — the
     seed's per-vehicle callback, which does no flight logic and no logging at all).
+    Target: ≤ 20 µs per vehicle-frame.
 (b) ``latency``: a real-time 4-vehicle flight against the simulated hardware (worker-thread
     dongles, loopback VRPN), from the moment a mocap frame was received to the moment the
     setpoint computed from it is handed to the dongle (``RadioLink.send`` called by the
