@@ -153,7 +153,7 @@ def fly(
                 bodies += (config.flight.gesture.body,)
             radios = world.radios
             backends = Backends(
-                open_mocap=lambda: open_vrpn(world.mocap, bodies=bodies),
+                open_mocap=lambda: open_vrpn(world.mocap, bodies=bodies, draw=world.redial_draws()),
                 open_radios=lambda: open_schedulers(
                     config, backend=radios.backend, executor=radios.executor
                 ),

@@ -61,7 +61,7 @@ def fly_in_one_world(
             radios = world.radios
             bodies = tuple(v.body for v in config.vehicles)
             backends = Backends(
-                open_mocap=lambda: open_vrpn(world.mocap, bodies=bodies),
+                open_mocap=lambda: open_vrpn(world.mocap, bodies=bodies, draw=world.redial_draws()),
                 open_radios=lambda: open_schedulers(
                     config, backend=radios.backend, executor=radios.executor
                 ),

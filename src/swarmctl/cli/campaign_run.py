@@ -176,7 +176,7 @@ async def _flight(
         truth = TruthWatch(world.radios, config)
         radios, mocap = world.radios, world.mocap
         backends = Backends(
-            open_mocap=lambda: open_vrpn(mocap, bodies=tuple(bodies)),
+            open_mocap=lambda: open_vrpn(mocap, bodies=tuple(bodies), draw=world.redial_draws()),
             open_radios=lambda: open_schedulers(
                 config, backend=radios.backend, executor=radios.executor
             ),

@@ -145,10 +145,11 @@ async def _fly(
 
                 played = script
                 extras.append(lambda st: play_script(st, played, origin=origin, world=world))
-            mocap_config = world.mocap
-            radios = world.radios
+            mocap_config, radios, draws = world.mocap, world.radios, world.redial_draws
             backends = Backends(
-                open_mocap=lambda: open_vrpn(mocap_config, bodies=bodies, tap=recorder),
+                open_mocap=lambda: open_vrpn(
+                    mocap_config, bodies=bodies, tap=recorder, draw=draws()
+                ),
                 open_radios=lambda: open_schedulers(
                     config, backend=radios.backend, executor=radios.executor
                 ),

@@ -330,7 +330,9 @@ async def open_vrpn(
         ping_interval_s: how often to ping for the round-trip time.
         silence_timeout_s: drop and redial a connection that carries nothing this long.
         backoff: the redial pauses (default :class:`BackoffPolicy`: 0.1 s doubling to 2 s).
-        draw: uniform draws in [0, 1) for the jitter (default: a fresh ``random.Random``).
+        draw: uniform draws in [0, 1) for the jitter (default: a fresh ``random.Random``;
+            a simulated world passes seeded ones, ``SimWorld.redial_draws``, so its flights
+            replay exactly).
         tap: sees every read from the server first, raw (e.g. a
             :class:`~swarmctl.mocap.recording_file.RecordingWriter`).
 

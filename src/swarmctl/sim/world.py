@@ -15,6 +15,7 @@ serialises the simulated air).
 from __future__ import annotations
 
 import dataclasses
+import random
 from contextlib import asynccontextmanager
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -25,7 +26,7 @@ from swarmctl.sim.vrpn_reports import faults_from_config, streamed_axes
 from swarmctl.sim.vrpn_server import SimVrpnServer, open_sim_vrpn_server
 
 if TYPE_CHECKING:
-    from collections.abc import AsyncIterator, Iterable
+    from collections.abc import AsyncIterator, Callable, Iterable
 
     from swarmctl.config.schema import MocapConfig, StationConfig
     from swarmctl.model import Vec3
@@ -45,6 +46,20 @@ class SimWorld:
     mocap: MocapConfig
     """The configuration's mocap section, pointed at the simulated server."""
     lockstep: bool
+    seed: int = 0
+    """``sim.seed``: everything random in this world draws from it."""
+
+    def redial_draws(self) -> Callable[[], float]:
+        """The jitter draws for the mocap client of this world (``open_vrpn(draw=...)``).
+
+        The client shortens each redial pause by a random fraction. Its default source is
+        seeded by the OS, which is right for a real lab (clients must not redial in step) but
+        makes a simulated flight that restarts its VRPN server unrepeatable: the instant the
+        client comes back, and so every mocap frame after it, would change from run to run.
+        Seeded from ``sim.seed`` (through its own stream, not the server's noise), a lockstep
+        flight replays exactly. Each call starts the sequence afresh.
+        """
+        return random.Random(f"mocap-redial-{self.seed}").random
 
 
 @asynccontextmanager
@@ -97,4 +112,6 @@ async def open_sim_world(
             port=server.port,
             server=f"{scheme}127.0.0.1:{server.port}",
         )
-        yield SimWorld(radios=radios, vrpn=server, mocap=mocap, lockstep=lockstep)
+        yield SimWorld(
+            radios=radios, vrpn=server, mocap=mocap, lockstep=lockstep, seed=config.sim.seed
+        )
