@@ -241,3 +241,9 @@ def test_firmware_params_are_read_as_numbers() -> None:
 def test_firmware_params_refuse_bad_entries(params: dict[str, object], message: str) -> None:
     with pytest.raises(ConfigError, match=message):
         load_data(build({"control.firmware_params": params}))
+
+
+def test_flight_reboot_after_onboard_defaults_to_true_and_can_be_turned_off() -> None:
+    assert load_data(build()).flight.reboot_after_onboard
+    off = load_data(build({"flight.reboot_after_onboard": False}))
+    assert not off.flight.reboot_after_onboard

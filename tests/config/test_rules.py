@@ -543,6 +543,14 @@ CASES: dict[str, tuple[dict[str, object], str]] = {
         {"sim.faults": [{"kind": "latency", "vehicle": "cf1", "ms": 0}]},
         "t.yaml: sim.faults[0].ms: must be positive, got 0",
     ),
+    "reboot_after_onboard not a boolean": (
+        {"flight.reboot_after_onboard": "yes"},
+        "t.yaml: flight.reboot_after_onboard: expected true or false, got 'yes' (a string)",
+    ),
+    "reboot_after_onboard a number": (
+        {"flight.reboot_after_onboard": 1},
+        "t.yaml: flight.reboot_after_onboard: expected true or false, got 1 (an integer)",
+    ),
     "wind force not a vector": (
         {"sim.faults": [{"kind": "wind", "force_n": 0.01}]},
         "t.yaml: sim.faults[0].force_n: expected a list, got 0.01 (a number)",

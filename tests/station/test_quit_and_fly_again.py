@@ -45,11 +45,14 @@ def fly_in_one_world(
     config: StationConfig,
     directory: Path,
     scripts: list[Callable[[StationHandle], Coroutine[Any, Any, None]]],
+    *,
+    pause_s: float = 0.0,
 ) -> tuple[list[StationResult], list[list[str]], list[list[str]]]:
     """Fly one station per script, one after the other, in the same simulated world.
 
+    ``pause_s`` (virtual) passes after each flight, as between two flights in a lab.
     Returns each flight's result, its event notes, and the simulated supervisor state of
-    every vehicle after it ended.
+    every vehicle after it ended (and after the pause).
     """
     results: list[StationResult] = []
     notes: list[list[str]] = []
@@ -79,6 +82,7 @@ def fly_in_one_world(
                 assert sink.event_path is not None
                 _header, events = read_csv(sink.event_path)
                 notes.append([e["text"] for e in events if e["kind"] in ("note", "alert")])
+                await asyncio.sleep(pause_s)
                 with radios.backend.lock:
                     radios.fleet.advance(now())
                     states = radios.fleet.swarm.supervisor_state

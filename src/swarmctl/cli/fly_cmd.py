@@ -262,6 +262,11 @@ def _summary(result: StationResult) -> None:
 
         for line in stop_lines(result.safety_stop):
             print(f"safety stop: {line}", file=sys.stderr)
+    if result.reboot is not None:
+        from swarmctl.station.reboot_plan import reboot_lines
+
+        for line in reboot_lines(result.reboot):
+            print(f"reboot: {line}", file=sys.stderr)
 
 
 def _log_to_stderr() -> None:

@@ -244,6 +244,13 @@ class Table:
             raise self.at(key).error(f"{number} is out of range {low}-{high}")
         return number
 
+    def boolean(self, key: str, default: bool) -> bool:
+        """``true`` or ``false`` (never a number or a string that looks like one)."""
+        value = self._data.get(key, default)
+        if not isinstance(value, bool):
+            raise self.at(key).error(f"expected true or false, got {describe(value)}")
+        return value
+
     def string(self, key: str, default: str | None = None) -> str:
         """A non-empty string; required when ``default`` is None."""
         value = self.required(key) if default is None else self._data.get(key, default)

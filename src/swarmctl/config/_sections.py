@@ -58,6 +58,7 @@ _FLIGHT_KEYS = (
     "link_lost_after",
     "gesture",
     "quit_timeout_s",
+    "reboot_after_onboard",
 )
 _GESTURE_KEYS = ("body", "takeoff_above_m", "land_below_m", "tilt_threshold_deg")
 
@@ -328,6 +329,7 @@ def read_flight(top: Table) -> FlightConfig:
         link_lost_after=table.integer("link_lost_after", d.link_lost_after, 1, 10_000),
         gesture=_read_gesture(table),
         quit_timeout_s=table.positive("quit_timeout_s", d.quit_timeout_s),
+        reboot_after_onboard=table.boolean("reboot_after_onboard", d.reboot_after_onboard),
     )
     if flight.cutoff_height_m >= flight.takeoff_height_m:
         raise table.at("cutoff_height_m").error(

@@ -166,6 +166,9 @@ class FlightConfig:
     quit_timeout_s: float = 5.0
     """A graceful quit (``q``, end of ``--duration``, a first signal) lands every vehicle; the
     motors of any still airborne after this long are stopped."""
+    reboot_after_onboard: bool = True
+    """After an onboard flight, reboot over the radio each vehicle the safety stop confirmed
+    landed with its motors stopped: its e-stop watchdog would lock it otherwise."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -13,8 +13,9 @@ address, exactly as ``fly --sim`` does. In order:
      one for URIs nobody configured; then one scheduler per present dongle and, for every
      vehicle at once: the handshake, the connect sequence (TOCs through the cache), a burst of
      ``PINGS`` echo requests, and one telemetry sample for the battery and supervisor;
-3. with ``fix``: every vehicle whose supervisor is Locked is rebooted over the radio (cflib's
-   ``F3 FE FF`` then ``F3 FE F0 01``, crtp.md §2.3), and once the schedulers are closed and
+3. with ``fix``: every vehicle whose supervisor is Locked is rebooted over the radio
+   (``vehicle.reboot``: cflib's ``F3 FE FF`` then ``F3 FE F0 01``, crtp.md §2.3), and once
+   the schedulers are closed and
    ``REBOOT_SETTLE_S`` has passed, measured again.
 """
 
@@ -39,6 +40,7 @@ from swarmctl.doctor.measurements import (
 from swarmctl.errors import MocapError, RadioError, SwarmctlError
 from swarmctl.model import DataRate, RadioUri
 from swarmctl.protocol import CrtpPacket, LinkChannel, LogType, Port, SupervisorFlag
+from swarmctl.vehicle.reboot import reboot_to_firmware
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -72,8 +74,6 @@ _TELEMETRY: tuple[tuple[str, LogType | None], ...] = (
     ("pm.vbat", LogType.FP16),
     ("supervisor.info", None),
 )
-#: cflib's reboot over the radio: reset-init, then reset into the firmware (crtp.md §2.3).
-_REBOOT = (b"\xfe\xff", b"\xfe\xf0\x01")
 
 
 @dataclass(frozen=True, slots=True)
@@ -193,11 +193,6 @@ async def _pings(link: VehicleLink) -> tuple[int, int, int, float | None]:
     return len(trips), after.transactions - before.transactions, after.acks - before.acks, median
 
 
-async def _reboot(link: VehicleLink) -> None:
-    for data in _REBOOT:
-        await link.send(CrtpPacket(Port.LINK, LinkChannel.NULL, data))
-
-
 async def _probe_vehicle(
     vehicle: VehicleConfig, link: VehicleLink, setup: ProbeSetup, reboot: bool
 ) -> VehicleMeasurement:
@@ -240,7 +235,7 @@ async def _probe_vehicle(
         )
         info = sample.supervisor_info
         if reboot and info is not None and info & SupervisorFlag.IS_LOCKED:
-            await _reboot(link)
+            await reboot_to_firmware(link)
             found = dataclasses.replace(found, rebooted=True)
     except TimeoutError:
         return dataclasses.replace(found, error=f"no answer in time ({connection.progress})")

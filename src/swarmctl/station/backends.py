@@ -14,6 +14,7 @@ if TYPE_CHECKING:
     from swarmctl.mocap.client import VrpnClient
     from swarmctl.model import Alert, LoopTiming, SwarmSnapshot
     from swarmctl.radio.scheduler import RadioScheduler, StopReport
+    from swarmctl.station.reboot_plan import RebootOutcome
     from swarmctl.station.stop_plan import SafetyStopReport
 
 __all__ = ["Backends", "StationResult", "UiRunner"]
@@ -45,3 +46,6 @@ class StationResult:
     timing: LoopTiming
     safety_stop: SafetyStopReport | None = None
     """What the safety stop confirmed (None when the radios never opened)."""
+    reboot: RebootOutcome | None = None
+    """What the reboot after an onboard flight confirmed (None: not an onboard flight, or
+    the stop was interrupted)."""

@@ -11,7 +11,9 @@ unplugged, a bug — the ``finally`` runs the safety stop before the radios clos
 to every vehicle, and the e-stop broadcast only where a vehicle is not confirmed landed with its
 motors stopped (``station.stop_plan``, from the core's ``at_stop()``), shielded from
 cancellation and bounded in time (``station.safety_stop``); the records of that stop reach the
-CSV through the core, as notes.
+CSV through the core, as notes. After an onboard flight, the vehicles that stop confirmed
+landed are rebooted over the radio (``station.rebooting``, ``flight.reboot_after_onboard``):
+their e-stop watchdog would lock them otherwise.
 
 A graceful quit (``q``, the end of ``--duration`` or of a script, a first signal through
 ``request_quit``) lands every airborne vehicle and exits once all are down (the core's rule), or
@@ -51,6 +53,8 @@ from swarmctl.recording.records import EventRecord
 from swarmctl.station.backends import Backends, StationResult, UiRunner
 from swarmctl.station.handle import StationHandle
 from swarmctl.station.inputs import new_telemetry, poll, problems, watch_recording
+from swarmctl.station.reboot_plan import RebootOutcome, plan_reboot, reboot_lines
+from swarmctl.station.rebooting import confirm_reboots, send_reboots
 from swarmctl.station.safety_stop import stop_and_record, vehicles_at_stop
 from swarmctl.station.sending import kick_watchdogs, send_onboard
 from swarmctl.station.vehicles import VehicleRuntime
@@ -66,7 +70,8 @@ if TYPE_CHECKING:
     from swarmctl.radio.scheduler import RadioScheduler, StopReport
     from swarmctl.recording.csv_sink import CsvSink
     from swarmctl.recording.records import Record
-    from swarmctl.station.stop_plan import SafetyStopReport
+    from swarmctl.station.rebooting import PendingReboots
+    from swarmctl.station.stop_plan import SafetyStopReport, VehicleAtStop
     from swarmctl.vehicle.toc_cache import TocCache
 
 __all__ = ["Backends", "Station", "StationResult", "UiRunner"]
@@ -114,6 +119,8 @@ class Station:
         self._quit_deadline: asyncio.TimerHandle | None = None
         self._stopping = False
         self._stop_report: SafetyStopReport | None = None
+        self._reboots: PendingReboots | None = None
+        self._reboot_outcome: RebootOutcome | None = None
         self.handle = StationHandle(
             self.commands,
             self.steps,
@@ -144,6 +151,8 @@ class Station:
                 try:
                     await self._fly(reports)
                 finally:
+                    if self._reboots is not None:
+                        await self._confirm_reboots(self._reboots)
                     self._records.put_nowait(None)
         except* SwarmctlError as group:
             raise _first(group) from None
@@ -155,6 +164,7 @@ class Station:
             alerts=() if core is None else tuple(core.alerts),
             timing=LoopTiming() if core is None else core.timing(),
             safety_stop=self._stop_report,
+            reboot=self._reboot_outcome,
         )
 
     async def _consume(self) -> None:
@@ -216,8 +226,37 @@ class Station:
                 reports.extend(report.dongles)
                 self._feed(SnapshotDue(mocap.snapshot(loop.time()), final=True))
                 self.done.set()
+                if core.onboard is not None:
+                    await self._send_reboots(vehicles, at_stop, report)
                 if report.interruptions:
                     raise asyncio.CancelledError  # held off until the stop had finished
+
+    # -- after an onboard flight: reboot what the watchdog would lock (station.rebooting) -----
+
+    async def _send_reboots(
+        self,
+        vehicles: Sequence[VehicleRuntime],
+        at_stop: Sequence[VehicleAtStop],
+        report: SafetyStopReport,
+    ) -> None:
+        """Reboot what the stop confirmed, unless the configuration or a held-off cancel
+        (a second signal: exit now) says not to; the latter is reported at once."""
+        core = self.core
+        assert core is not None
+        infos = [v.supervisor_info for v in core.vehicles]
+        plan = plan_reboot(at_stop, report, infos, enabled=self.config.flight.reboot_after_onboard)
+        if report.interruptions and plan.reboot:
+            self._reboot_outcome = RebootOutcome(plan, skipped="the stop was interrupted")
+            for line in reboot_lines(self._reboot_outcome):
+                self._feed(Note(f"reboot: {line}"))
+            return
+        self._reboots = await send_reboots(plan, {v.link.name: v.link for v in vehicles})
+
+    async def _confirm_reboots(self, pending: PendingReboots) -> None:
+        outcome = await confirm_reboots(pending, self.backends.open_radios)
+        self._reboot_outcome = outcome
+        for line in reboot_lines(outcome):
+            self._feed(Note(f"reboot: {line}"))
 
     # -- events in, outputs out -------------------------------------------------------------
 
