@@ -68,6 +68,9 @@ def fly_in_one_world(
                 open_radios=lambda: open_schedulers(
                     config, backend=radios.backend, executor=radios.executor
                 ),
+                open_radios_for=lambda part: open_schedulers(
+                    part, backend=radios.backend, executor=radios.executor
+                ),
             )
             for n, script in enumerate(scripts):
                 sink = CsvSink.create(directory / f"logs{n}", datetime(2024, 1, 2, 3, 4, 5))

@@ -132,6 +132,7 @@ async def _fly(
             backends = Backends(
                 open_mocap=lambda: open_vrpn(remote_mocap, bodies=bodies, tap=recorder),
                 open_radios=lambda: open_schedulers(config, backend=remote_backend),
+                open_radios_for=lambda part: open_schedulers(part, backend=remote_backend),
             )
         elif args.sim:
             from swarmctl.sim.world import open_sim_world
@@ -152,11 +153,15 @@ async def _fly(
                 open_radios=lambda: open_schedulers(
                     config, backend=radios.backend, executor=radios.executor
                 ),
+                open_radios_for=lambda part: open_schedulers(
+                    part, backend=radios.backend, executor=radios.executor
+                ),
             )
         else:
             backends = Backends(
                 open_mocap=lambda: open_vrpn(config.mocap, bodies=bodies, tap=recorder),
                 open_radios=lambda: open_schedulers(config),
+                open_radios_for=open_schedulers,
             )
         log_dir = args.log_dir or config.logging.directory
         sink = CsvSink.create(log_dir, datetime.now())

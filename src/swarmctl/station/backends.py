@@ -11,6 +11,7 @@ if TYPE_CHECKING:
     from contextlib import AbstractAsyncContextManager
 
     from swarmctl.commands import Command
+    from swarmctl.config.schema import StationConfig
     from swarmctl.mocap.client import VrpnClient
     from swarmctl.model import Alert, LoopTiming, SwarmSnapshot
     from swarmctl.radio.scheduler import RadioScheduler, StopReport
@@ -32,6 +33,12 @@ class Backends:
 
     open_mocap: Callable[[], AbstractAsyncContextManager[VrpnClient]]
     open_radios: Callable[[], AbstractAsyncContextManager[Mapping[int, RadioScheduler]]]
+    open_radios_for: (
+        Callable[[StationConfig], AbstractAsyncContextManager[Mapping[int, RadioScheduler]]] | None
+    ) = None
+    """The radios of part of the configuration only (its ``radios`` and ``vehicles``): what
+    the reboot after an onboard flight opens again, so a dongle unplugged during the flight
+    does not keep the others' vehicles from being confirmed. None: ``open_radios``."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -4,9 +4,10 @@ Two halves, because a rebooted nRF forgets the flight's links (``vehicle.reboot`
 
 1. ``send_reboots``, while the flight's schedulers are still open: the reset commands to each
    vehicle of the ``RebootPlan`` at once, each vehicle bounded by ``SEND_TIMEOUT_S``;
-2. ``confirm_reboots``, once they are closed: the radios opened again through the station's
-   backends, and each rebooted vehicle given ``ANSWER_TIMEOUT_S`` to answer (handshake and
-   echo) on its fresh link.
+2. ``confirm_reboots``, once they are closed: the radios of the rebooted vehicles opened
+   again through the station's backends (only those: a dongle unplugged during the flight
+   does not stand in the way), and each rebooted vehicle given ``ANSWER_TIMEOUT_S`` to answer
+   (handshake and echo) on its fresh link.
 
 Neither raises a ``SwarmctlError``: what was not confirmed is reported as such.
 """
@@ -14,6 +15,7 @@ Neither raises a ``SwarmctlError``: what was not confirmed is reported as such.
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import logging
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
@@ -23,17 +25,18 @@ from swarmctl.station.reboot_plan import RebootOutcome, RebootPlan
 from swarmctl.vehicle.reboot import reboot_to_firmware, wait_answering
 
 if TYPE_CHECKING:
-    from collections.abc import Callable, Mapping
-    from contextlib import AbstractAsyncContextManager
+    from collections.abc import Collection, Mapping
 
+    from swarmctl.config.schema import StationConfig
     from swarmctl.radio.link import VehicleLink
-    from swarmctl.radio.scheduler import RadioScheduler
+    from swarmctl.station.backends import Backends
 
 __all__ = [
     "ANSWER_TIMEOUT_S",
     "SEND_TIMEOUT_S",
     "PendingReboots",
     "confirm_reboots",
+    "rebooted_part",
     "send_reboots",
 ]
 
@@ -77,17 +80,27 @@ async def send_reboots(plan: RebootPlan, links: Mapping[str, VehicleLink]) -> Pe
     return pending
 
 
+def rebooted_part(config: StationConfig, names: Collection[str]) -> StationConfig:
+    """``config`` cut down to the vehicles ``names`` and the radios they are on."""
+    vehicles = tuple(v for v in config.vehicles if v.name in names)
+    dongles = {v.uri.dongle for v in vehicles}
+    radios = tuple(r for r in config.radios if r.index in dongles or r.serial in dongles)
+    return dataclasses.replace(config, radios=radios, vehicles=vehicles)
+
+
 async def confirm_reboots(
-    pending: PendingReboots,
-    open_radios: Callable[[], AbstractAsyncContextManager[Mapping[int, RadioScheduler]]],
+    pending: PendingReboots, config: StationConfig, backends: Backends
 ) -> RebootOutcome:
-    """Step 2 (module docstring): open the radios again and wait for each rebooted vehicle."""
+    """Step 2 (module docstring): open the radios of the rebooted vehicles again (all of
+    ``config``'s when ``backends`` cannot open a part) and wait for each of them."""
     loop = asyncio.get_running_loop()
     failed = list(pending.failed)
     answered: list[tuple[str, float]] = []
     if pending.sent_at:
+        part = rebooted_part(config, pending.sent_at)
+        opener = backends.open_radios_for
         try:
-            async with open_radios() as radios:
+            async with opener(part) if opener is not None else backends.open_radios() as radios:
                 links = {link.name: link for s in radios.values() for link in s.links}
 
                 async def one(name: str) -> None:

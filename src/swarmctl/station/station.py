@@ -239,8 +239,9 @@ class Station:
         at_stop: Sequence[VehicleAtStop],
         report: SafetyStopReport,
     ) -> None:
-        """Reboot what the stop confirmed, unless the configuration or a held-off cancel
-        (a second signal: exit now) says not to; the latter is reported at once."""
+        """Reboot what the stop confirmed, unless the configuration or a cancellation the
+        stop held off (the program is being torn down) says not to; the latter is reported
+        at once."""
         core = self.core
         assert core is not None
         infos = [v.supervisor_info for v in core.vehicles]
@@ -253,7 +254,7 @@ class Station:
         self._reboots = await send_reboots(plan, {v.link.name: v.link for v in vehicles})
 
     async def _confirm_reboots(self, pending: PendingReboots) -> None:
-        outcome = await confirm_reboots(pending, self.backends.open_radios)
+        outcome = await confirm_reboots(pending, self.config, self.backends)
         self._reboot_outcome = outcome
         for line in reboot_lines(outcome):
             self._feed(Note(f"reboot: {line}"))
