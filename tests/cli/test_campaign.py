@@ -117,7 +117,13 @@ def _running(pids: Sequence[int]) -> list[int]:
 
 
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads worker processes from /proc")
-def test_ctrl_c_stops_with_a_partial_summary_and_reaps_every_worker(tmp_path: Path) -> None:
+@pytest.mark.parametrize("whole_group", [False, True], ids=["sigint", "sigterm-to-the-group"])
+def test_ctrl_c_stops_with_a_partial_summary_and_reaps_every_worker(
+    tmp_path: Path, whole_group: bool
+) -> None:
+    """A Ctrl-C, or a SIGTERM to the whole process group as ``timeout`` sends it (the workers
+    die with the parent, and a second SIGTERM arrives while the parent waits), both end with the
+    partial summary."""
     process = subprocess.Popen(
         [*SWARMCTL, "campaign", CAMPAIGN, "--runs", "8", "--jobs", "1", "--json"],
         cwd=REPO,
@@ -125,6 +131,7 @@ def test_ctrl_c_stops_with_a_partial_summary_and_reaps_every_worker(tmp_path: Pa
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        start_new_session=whole_group,
     )
     try:
         assert process.stderr is not None
@@ -137,7 +144,11 @@ def test_ctrl_c_stops_with_a_partial_summary_and_reaps_every_worker(tmp_path: Pa
             pytest.fail(f"no run finished: {''.join(lines)}")
         workers = _workers(process.pid)
         assert workers, "the campaign runs its flights in worker processes"
-        os.kill(process.pid, signal.SIGINT)
+        if whole_group:
+            os.killpg(process.pid, signal.SIGTERM)
+            os.kill(process.pid, signal.SIGTERM)
+        else:
+            os.kill(process.pid, signal.SIGINT)
         out, rest = process.communicate(timeout=CHILD_BOUND_S)
     finally:
         reap_process(process)

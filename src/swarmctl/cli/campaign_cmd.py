@@ -142,6 +142,8 @@ def _fly_all(args: argparse.Namespace, files: _Files) -> tuple[list[RunResult], 
                     _progress(results[-1], len(results), len(jobs))
         except (KeyboardInterrupt, _TerminatedError):
             interrupted = True
+            # A second SIGTERM (``timeout`` signals the whole group) must not cut the summary.
+            signal.signal(signal.SIGTERM, signal.SIG_IGN)
             print(
                 f"swarmctl: interrupted: waiting for the {len(pending)} runs in flight",
                 file=sys.stderr,
@@ -149,7 +151,14 @@ def _fly_all(args: argparse.Namespace, files: _Files) -> tuple[list[RunResult], 
             )
             for future in pending:
                 future.cancel()
-            results.extend(_outcome(f, submitted[f]) for f in pending if not f.cancelled())
+            try:
+                results.extend(_outcome(f, submitted[f]) for f in pending if not f.cancelled())
+            except KeyboardInterrupt:
+                print(
+                    "swarmctl: interrupted again: the runs in flight are left out",
+                    file=sys.stderr,
+                    flush=True,
+                )
     finally:
         pool.shutdown(wait=True, cancel_futures=True)  # joins every worker process
         signal.signal(signal.SIGTERM, previous)
