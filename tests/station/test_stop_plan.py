@@ -87,6 +87,16 @@ def test_a_clean_stop_says_so_and_claims_no_more() -> None:
     ]
 
 
+def test_a_clean_stop_with_the_watchdog_armed_does_not_promise_an_unlocked_vehicle() -> None:
+    lines = stop_lines(report(watchdog_armed=True))
+    assert lines[1] == (
+        "no e-stop broadcast: every vehicle is confirmed landed with its motors stopped "
+        "(their armed e-stop watchdog locks them once the station stops kicking it, "
+        "unless they are rebooted)"
+    )
+    assert not any("needs no power cycle" in line for line in lines)
+
+
 def test_an_unreached_vehicle_is_named_with_the_reason_and_the_broadcast_pipes_listed() -> None:
     fleet = [vehicle("cf1", S.HOVER), vehicle("cf2", S.HOVER, pipe=B)]
     plan = plan_estop(fleet, {"cf1"})

@@ -18,6 +18,7 @@ expires, the report holds what had been confirmed by then, and says so.
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import logging
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
@@ -190,12 +191,19 @@ async def stop_and_record(
     vehicles: Sequence[VehicleAtStop],
     radios: Mapping[int, RadioScheduler],
     note: Callable[[str], None],
+    *,
+    watchdog_armed: bool = False,
 ) -> SafetyStopReport:
     """The station's safety stop: the stop, and every fact it confirms as a ``note`` on the
-    flight's timeline (and in the log: a warning unless all was confirmed)."""
+    flight's timeline (and in the log: a warning unless all was confirmed).
+
+    ``watchdog_armed``: the vehicles' e-stop watchdog was armed (onboard mode), which the
+    report's lines must not leave out when they say what the next flight needs.
+    """
     names = ", ".join(v.name for v in vehicles)
     note(f"safety stop: stop setpoints to {names}")
     report = await run_safety_stop(radios, vehicles)
+    report = dataclasses.replace(report, watchdog_armed=watchdog_armed)
     level = logging.INFO if report.confirmed else logging.WARNING
     for line in stop_lines(report):
         note(f"safety stop: {line}")

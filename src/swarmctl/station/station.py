@@ -225,7 +225,12 @@ class Station:
                     if timer is not None:
                         timer.cancel()
                 at_stop = vehicles_at_stop([v.link for v in vehicles], core.at_stop())
-                report = await stop_and_record(at_stop, radios, lambda text: self._feed(Note(text)))
+                report = await stop_and_record(
+                    at_stop,
+                    radios,
+                    lambda text: self._feed(Note(text)),
+                    watchdog_armed=self.config.onboard,
+                )
                 self._stop_report = report
                 reports.extend(report.dongles)
                 self._feed(SnapshotDue(mocap.snapshot(loop.time()), final=True))

@@ -131,6 +131,9 @@ class SafetyStopReport:
     """Cancellations (signals, a failing task) that arrived during the stop and were held off."""
     dongles: tuple[StopReport, ...] = ()
     """Each dongle's report of the stop setpoints."""
+    watchdog_armed: bool = False
+    """The vehicles' e-stop watchdog was armed (onboard mode): confirmed landed, they still
+    lock once it is no longer kicked, unless rebooted."""
 
     @property
     def confirmed(self) -> bool:
@@ -155,9 +158,15 @@ def stop_lines(report: SafetyStopReport) -> list[str]:
     lines.extend(f"NOT confirmed: {name}: {why}" for name, why in report.unreached)
     plan = report.plan
     if not plan.needed:
+        after = (
+            "their armed e-stop watchdog locks them once the station stops kicking it, "
+            "unless they are rebooted"
+            if report.watchdog_armed
+            else "the next flight needs no power cycle"
+        )
         lines.append(
             "no e-stop broadcast: every vehicle is confirmed landed with its motors stopped "
-            "(the next flight needs no power cycle)"
+            f"({after})"
         )
     else:
         sent = [p for p in plan.pipes if p in report.broadcast_pipes]
