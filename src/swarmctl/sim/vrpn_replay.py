@@ -55,9 +55,11 @@ __all__ = [
 ]
 
 #: Default lead of the busy yield before each frame on the wall clock: epoll rounds a sleep's
-#: timeout up to the next whole millisecond, plus 0.2 ms for the loop's own latency. Longer
-#: spins cost CPU and, on a contended host, make the scheduler wake us later, not sooner.
-SPIN_S = 0.0012
+#: timeout up to the next whole millisecond, and the wake-up itself comes up to another
+#: millisecond late on a loaded host. With a 1.2 ms lead the replay missed its 1 ms p99 on an
+#: idle machine (1.08-1.25 ms, bench_vrpn_replay.py); with 2 ms it gave 0.37-0.51 ms. Longer
+#: spins cost CPU for nothing: the frame is due by then.
+SPIN_S = 0.002
 
 
 @dataclass(frozen=True, slots=True)
