@@ -60,7 +60,7 @@ def tick_rows(
         readings = vehicle.telemetry
         terms: Sequence[float | None] = outputs[i][_TERMS]
         if goals is not None:
-            # The commanded goal; TODO(hl_planner): the planner's position at ``now`` instead.
+            # The vehicle planner's position and yaw at ``now`` (the ground replica).
             goal = goals[i]
             sp = _NO_SETPOINT if goal is None else (*goal[0], goal[1])
             terms = _NO_TERMS
